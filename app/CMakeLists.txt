@@ -1,0 +1,5 @@
+# app: the `skullcut` executable. The only layer that knows GLFW and ImGui.
+file(GLOB SKULLCUT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_executable(skullcut ${SKULLCUT_APP_SOURCES})
+target_link_libraries(skullcut PRIVATE skullcut::engine skullcut::cut skullcut::haptic skullcut::json
+                      skullcut_warnings)

@@ -1,0 +1,11 @@
+# haptic: device layer, servo loop, contact and collision forces (issue 7). Depends on engine only.
+file(GLOB SKULLCUT_HAPTIC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(SKULLCUT_HAPTIC_SOURCES)
+  add_library(skullcut_haptic STATIC ${SKULLCUT_HAPTIC_SOURCES})
+  target_include_directories(skullcut_haptic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(skullcut_haptic PUBLIC skullcut::engine PRIVATE skullcut_warnings skullcut::hidapi)
+else()
+  add_library(skullcut_haptic INTERFACE)
+  target_link_libraries(skullcut_haptic INTERFACE skullcut::engine)
+endif()
+add_library(skullcut::haptic ALIAS skullcut_haptic)
