@@ -76,57 +76,68 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
 AabbTree::AabbTree(const TriMesh& mesh) : mesh_(&mesh) {
   const uint32_t nt = uint32_t(mesh.triangles.size());
   if (nt == 0) return;
-  std::vector<Vec3> centroids(nt);
-  order_.resize(nt);
+  // Sorting compact records by value (not indices into the mesh) keeps the median splits in cache.
+  std::vector<Primitive> prims(nt);
   for (uint32_t t = 0; t < nt; ++t) {
     const Tri& tri = mesh.triangles[t];
-    centroids[t] = (mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) / 3.0;
-    order_[t] = t;
+    const Vec3 c = (mesh.positions[tri[0]] + mesh.positions[tri[1]] + mesh.positions[tri[2]]) / 3.0;
+    prims[t] = {{float(c.x), float(c.y), float(c.z)}, t};
   }
   nodes_.reserve(2 * (nt / kLeafSize + 1));
-  build(nodes_, 0, nt, centroids, 0);
+  build(nodes_, prims, 0, nt, 0);
+  order_.resize(nt);
+  for (uint32_t i = 0; i < nt; ++i) order_[i] = prims[i].triangle;
 }
 
-// Builds the subtree of order_[begin, end) into nodes in depth-first order and returns its root.
-// The two halves of the top split are built on two threads, each into its own array, then spliced.
-uint32_t AabbTree::build(std::vector<Node>& nodes, uint32_t begin, uint32_t end, const std::vector<Vec3>& centroids,
+// Builds the subtree of prims[begin, end) into nodes in depth-first order and returns its root.
+// Boxes are merged bottom-up. The two halves of the top split are built on two threads, each into
+// its own array, then spliced.
+uint32_t AabbTree::build(std::vector<Node>& nodes, std::vector<Primitive>& prims, uint32_t begin, uint32_t end,
                          int depth) {
   const uint32_t index = uint32_t(nodes.size());
   nodes.push_back({});
-  Aabb box, cbox;
-  for (uint32_t i = begin; i < end; ++i) {
-    const Tri& tri = mesh_->triangles[order_[i]];
-    for (uint32_t v : tri) box.extend(mesh_->positions[v]);
-    cbox.extend(centroids[order_[i]]);
-  }
-  nodes[index].lo = box.lo;
-  nodes[index].hi = box.hi;
   if (end - begin <= kLeafSize) {
-    nodes[index].first = begin;
-    nodes[index].count = end - begin;
+    Aabb box;
+    for (uint32_t i = begin; i < end; ++i)
+      for (uint32_t v : mesh_->triangles[prims[i].triangle]) box.extend(mesh_->positions[v]);
+    nodes[index] = {box.lo, box.hi, begin, end - begin};
     return index;
   }
-  const Vec3 extent = cbox.size();
-  const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-  const uint32_t mid = begin + (end - begin) / 2;
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                   [&](uint32_t a, uint32_t b) { return centroids[a][axis] < centroids[b][axis]; });
-  nodes[index].count = 0;
-  if (depth == 0 && end - begin > 20000) {
-    std::vector<Node> right;
-    right.reserve(nodes.capacity() / 2);
-    auto job = std::async(std::launch::async, [&] { build(right, mid, end, centroids, depth + 1); });
-    build(nodes, begin, mid, centroids, depth + 1);
-    job.get();
-    const uint32_t offset = uint32_t(nodes.size());
-    for (Node& n : right)
-      if (n.count == 0) n.first += offset;
-    nodes[index].first = offset;
-    nodes.insert(nodes.end(), right.begin(), right.end());
-  } else {
-    build(nodes, begin, mid, centroids, depth + 1);
-    nodes[index].first = build(nodes, mid, end, centroids, depth + 1);
+  float lo[3] = {prims[begin].c[0], prims[begin].c[1], prims[begin].c[2]}, hi[3] = {lo[0], lo[1], lo[2]};
+  for (uint32_t i = begin + 1; i < end; ++i)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], prims[i].c[a]), hi[a] = std::max(hi[a], prims[i].c[a]);
+  const float ex = hi[0] - lo[0], ey = hi[1] - lo[1], ez = hi[2] - lo[2];
+  const int axis = ex >= ey && ex >= ez ? 0 : (ey >= ez ? 1 : 2);
+  // Split at the middle of the centroids' extent (one pass); fall back to the median when that
+  // leaves a side nearly empty, so the depth stays logarithmic.
+  const float split = 0.5f * (lo[axis] + hi[axis]);
+  uint32_t mid = uint32_t(std::partition(prims.begin() + begin, prims.begin() + end,
+                                         [axis, split](const Primitive& p) { return p.c[axis] < split; }) -
+                          prims.begin());
+  if (mid - begin < (end - begin) / 8 || end - mid < (end - begin) / 8) {
+    mid = begin + (end - begin) / 2;
+    std::nth_element(prims.begin() + begin, prims.begin() + mid, prims.begin() + end,
+                     [axis](const Primitive& a, const Primitive& b) { return a.c[axis] < b.c[axis]; });
   }
+  uint32_t right;
+  Node rightRoot;
+  if (depth == 0 && end - begin > 20000) {
+    std::vector<Node> rightNodes;
+    rightNodes.reserve(nodes.capacity() / 2);
+    auto job = std::async(std::launch::async, [&] { build(rightNodes, prims, mid, end, depth + 1); });
+    build(nodes, prims, begin, mid, depth + 1);
+    job.get();
+    right = uint32_t(nodes.size());
+    for (Node& n : rightNodes)
+      if (n.count == 0) n.first += right;
+    nodes.insert(nodes.end(), rightNodes.begin(), rightNodes.end());
+  } else {
+    build(nodes, prims, begin, mid, depth + 1);
+    right = build(nodes, prims, mid, end, depth + 1);
+  }
+  rightRoot = nodes[right];
+  const Node& leftRoot = nodes[index + 1];
+  nodes[index] = {glm::min(leftRoot.lo, rightRoot.lo), glm::max(leftRoot.hi, rightRoot.hi), right, 0};
   return index;
 }
 

@@ -59,8 +59,11 @@ class AabbTree {
     uint32_t first;  // leaf: first index into order_; inner: index of the right child (left is next)
     uint32_t count;  // leaf: number of triangles; inner: 0
   };
-  uint32_t build(std::vector<Node>& nodes, uint32_t begin, uint32_t end, const std::vector<Vec3>& centroids,
-                 int depth);
+  struct Primitive {
+    float c[3];  // centroid
+    uint32_t triangle;
+  };
+  uint32_t build(std::vector<Node>& nodes, std::vector<Primitive>& prims, uint32_t begin, uint32_t end, int depth);
 
   const TriMesh* mesh_;
   std::vector<Node> nodes_;
