@@ -1,2 +1,61 @@
+// skullcut: a workbench for planning craniofacial surgery. `skullcut --help` lists the verbs; each
+// verb lives in its own verb_*.cpp and registers itself. Errors end as one line on stderr.
+
+#include <algorithm>
 #include <cstdio>
-int main() { std::puts("skullcut"); return 0; }
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "cli.h"
+
+namespace {
+
+void printHelp() {
+  std::printf(
+      "skullcut - plan craniofacial surgery: mesh a CT, cut the skull, move the segments, export the plan\n\n"
+      "usage: skullcut VERB [ARGS]     (skullcut VERB --help for each verb)\n\n");
+  std::vector<app::Verb> sorted = app::verbs();
+  std::sort(sorted.begin(), sorted.end(), [](const app::Verb& a, const app::Verb& b) { return a.name < b.name; });
+  for (const app::Verb& v : sorted) std::printf("  %-10s %s\n", v.name.c_str(), v.summary.c_str());
+  std::printf(
+      "\nNamed inputs, usable wherever a file is asked for:\n"
+      "  skull      the default skull: libcgal-demo's real CT meshed at iso 2.9 (cached after first use)\n"
+      "  skull-ct   that CT volume (64^3, ~3.9 mm voxels)\n"
+      "  phantom    the procedural skull phantom (outer and inner table, orbits, jaw)\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    printHelp();
+    return args.empty() ? 2 : 0;
+  }
+  const std::string verbName = args[0];
+  const auto& list = app::verbs();
+  auto it = std::find_if(list.begin(), list.end(), [&](const app::Verb& v) { return v.name == verbName; });
+  if (it == list.end()) {
+    std::fprintf(stderr, "skullcut: unknown verb '%s' (skullcut --help lists them)\n", verbName.c_str());
+    return 2;
+  }
+  args.erase(args.begin());
+  if (std::find(args.begin(), args.end(), "--help") != args.end() ||
+      std::find(args.begin(), args.end(), "-h") != args.end()) {
+    std::printf("%s", it->usage.c_str());
+    return 0;
+  }
+  try {
+    return it->run(args);
+  } catch (const app::UsageError& e) {
+    std::fprintf(stderr, "skullcut %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "skullcut %s: out of memory\n", verbName.c_str());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "skullcut %s: %s\n", verbName.c_str(), e.what());
+    return 1;
+  }
+}
