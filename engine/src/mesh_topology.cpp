@@ -298,17 +298,46 @@ OrientResult orientOutward(TriMesh& mesh) {
     }
     componentClosed.push_back(closed);
   }
-  // Volume of each component as it will be after the flips; closed ones with negative volume turn over.
+  // Volume of each component as it will be after the flips.
   std::vector<double> volume(nComponents, 0.0);
   const Vec3 c = mesh.bounds().center();
+  auto corner = [&](uint32_t t, int i) { return mesh.positions[mesh.triangles[t][i]]; };
   for (uint32_t t = 0; t < nt; ++t) {
-    const Tri& tri = mesh.triangles[t];
-    const Vec3 a = mesh.positions[tri[0]] - c, b = mesh.positions[tri[1]] - c, d = mesh.positions[tri[2]] - c;
+    const Vec3 a = corner(t, 0) - c, b = corner(t, 1) - c, d = corner(t, 2) - c;
     volume[componentOf[t]] += (flip[t] == 1 ? -1.0 : 1.0) * glm::dot(a, glm::cross(b, d));
+  }
+  // A closed component nested inside an odd number of others bounds a cavity (an air pocket in
+  // bone) and must face inward: negative volume. Nesting by ray parity from one of its vertices.
+  std::vector<int> wantedSign(nComponents, 1);
+  std::vector<uint32_t> firstTriangle(nComponents, 0xffffffffu);
+  for (uint32_t t = nt; t-- > 0;) firstTriangle[componentOf[t]] = t;
+  size_t nClosed = 0;
+  for (uint32_t k = 0; k < nComponents; ++k) nClosed += componentClosed[k];
+  if (nClosed > 1 && nClosed <= 256) {
+    const Vec3 dir(0.5773502691896258, 0.5774502691896258, 0.5772502691896258);
+    std::vector<uint32_t> crossings(nComponents);
+    for (uint32_t k = 0; k < nComponents; ++k) {
+      if (!componentClosed[k]) continue;
+      const Vec3 p = corner(firstTriangle[k], 0);
+      std::fill(crossings.begin(), crossings.end(), 0u);
+      for (uint32_t t = 0; t < nt; ++t) {
+        const uint32_t other = componentOf[t];
+        if (other == k || !componentClosed[other]) continue;
+        const Vec3 a = corner(t, 0), e1 = corner(t, 1) - a, e2 = corner(t, 2) - a, pv = glm::cross(dir, e2);
+        const double det = glm::dot(e1, pv);
+        if (det == 0.0) continue;
+        const Vec3 tv = p - a, qv = glm::cross(tv, e1);
+        const double u = glm::dot(tv, pv) / det, v = glm::dot(dir, qv) / det, s = glm::dot(e2, qv) / det;
+        if (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && s > 0.0) ++crossings[other];
+      }
+      int depth = 0;
+      for (uint32_t other = 0; other < nComponents; ++other) depth += crossings[other] & 1;
+      wantedSign[k] = depth % 2 ? -1 : 1;
+    }
   }
   for (uint32_t t = 0; t < nt; ++t) {
     const uint32_t comp = componentOf[t];
-    const bool turn = componentClosed[comp] && volume[comp] < 0.0;
+    const bool turn = componentClosed[comp] && volume[comp] * wantedSign[comp] < 0.0;
     if ((flip[t] == 1) != turn) {
       std::swap(mesh.triangles[t][1], mesh.triangles[t][2]);
       ++result.flipped;

@@ -21,16 +21,27 @@ static std::vector<std::string> meshPaths(const std::vector<std::string>& names)
   return paths;
 }
 
-// Chosen by CGAL's own measures (is_closed, is_outward_oriented); the test of mesh_measures checks
-// that claim again against CGAL, so a wrong entry here fails a test rather than hiding.
+// Sorted by a scan with `skullcut info`; the CGAL referee test (mesh_measures_cgal_test.cpp) checks
+// every entry again against CGAL's is_closed and volume, so a wrong entry fails a test.
 std::vector<std::string> closedMeshPaths() {
-  return meshPaths({"anchor", "armadillo", "bear", "blobby", "bones", "cactus", "camel", "cow", "cross", "cube",
-                    "double-torus-example", "dragknob", "elephant", "ellipsoid", "fandisk", "femur", "handle",
-                    "hand", "homer", "sphere", "torus", "tripod", "eight", "elk"});
+  return meshPaths({"anchor_dense", "armadillo", "bear", "bones", "bull", "bunny00", "cactus", "camel",
+                    "couplingdown", "cow", "cube-meshed", "diplodocus", "dino", "double-torus-example", "eight",
+                    "elephant", "elk", "fandisk", "femur", "hand", "handle", "homer", "knot1", "knot2", "man",
+                    "pinion", "refined_elephant", "rotor_small", "sphere966", "triceratops", "turbine"});
 }
 
 std::vector<std::string> openMeshPaths() {
-  return meshPaths({"elephant-with-holes", "cube-ouvert", "hole", "holes", "head", "hedra_open", "bunny00"});
+  return meshPaths({"b9_mesh", "blade", "boeing", "ChineseDragon-10kv", "cylinder", "elephant-with-holes", "head",
+                    "horizons", "lion-head", "mannequin-devil", "mesh_with_border", "mushroom", "nefertiti", "pig",
+                    "three_peaks"});
 }
+
+std::vector<std::string> inconsistentlyOrientedMeshPaths() {
+  return meshPaths({"blobby-shuffled", "cube-shuffled", "cube4-shuffled", "tet-shuffled", "oblong-shuffled"});
+}
+
+std::vector<std::string> nonManifoldMeshPaths() { return meshPaths({"polygon_mesh"}); }
+
+std::string meshName(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
 }  // namespace test

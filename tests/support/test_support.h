@@ -14,5 +14,8 @@ std::string scratchDir(const std::string& name);  // an empty folder under the b
 // Real libcgal-demo meshes (data/meshes/*.off), by category.
 std::vector<std::string> closedMeshPaths();  // closed, manifold, oriented
 std::vector<std::string> openMeshPaths();    // with border
+std::vector<std::string> inconsistentlyOrientedMeshPaths();  // closed, triangles facing both ways
+std::vector<std::string> nonManifoldMeshPaths();             // with non-manifold vertices
+std::string meshName(const std::string& path);               // "armadillo" for .../armadillo.off
 
 }  // namespace test

@@ -62,8 +62,11 @@ Components connectedComponents(const TriMesh& mesh, const MeshAdjacency& adjacen
 size_t weldVertices(TriMesh& mesh, double tolerance = 0.0);
 
 // Flips triangles so that each edge-connected component is consistently oriented, then turns every
-// closed component outward (positive signed volume). Returns false, leaving the rest repaired, when
-// a component is not orientable (a Moebius strip) or not edge-manifold.
+// closed component outward: positive signed volume, except a component nested inside an odd number
+// of others (a cavity, such as an air pocket in bone), which faces inward. orientable is false,
+// the rest still repaired, when a component is not orientable (a Moebius strip) or not edge-manifold.
+// Cost O(#T) plus O(#T) per closed component when there are several (up to 256; beyond, each
+// closed component is simply turned to positive volume).
 struct OrientResult {
   bool orientable = true;
   size_t flipped = 0;
