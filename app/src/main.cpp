@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   const auto& list = app::verbs();
   auto it = std::find_if(list.begin(), list.end(), [&](const app::Verb& v) { return v.name == verbName; });
   if (it == list.end()) {
-    std::fprintf(stderr, "skullcut: unknown verb '%s' (skullcut --help lists them)\n", verbName.c_str());
+    std::fprintf(stderr, "skullcut error: unknown verb '%s' (skullcut --help lists them)\n", verbName.c_str());
     return 2;
   }
   args.erase(args.begin());
@@ -49,13 +49,13 @@ int main(int argc, char** argv) {
   try {
     return it->run(args);
   } catch (const app::UsageError& e) {
-    std::fprintf(stderr, "skullcut %s\n", e.what());
+    std::fprintf(stderr, "skullcut error: %s\n", e.what());
     return 2;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "skullcut %s: out of memory\n", verbName.c_str());
+    std::fprintf(stderr, "skullcut error: %s: out of memory\n", verbName.c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "skullcut %s: %s\n", verbName.c_str(), e.what());
+    std::fprintf(stderr, "skullcut error: %s: %s\n", verbName.c_str(), e.what());
     return 1;
   }
 }

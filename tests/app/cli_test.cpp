@@ -1,0 +1,157 @@
+// The command line as a user calls it: the real binary, real files, exit codes and one-line errors.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sys/wait.h>
+
+#include "engine/mesh_io.h"
+#include "engine/mesh_measures.h"
+#include "engine/volume_io.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+// Runs skullcut with args (shell-quoted by the caller), capturing stdout and stderr.
+Result skullcut(const std::string& args, const std::string& dir) {
+  const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
+  const std::string cmd = std::string(SKULLCUT_EXE) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const std::string& path) {
+    std::ifstream f(path);
+    return std::string((std::istreambuf_iterator<char>(f)), {});
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+// The error lines of stderr (progress lines may precede them).
+std::vector<std::string> errorLines(const std::string& s) {
+  std::vector<std::string> errors;
+  size_t start = 0;
+  while (start < s.size()) {
+    const size_t end = s.find('\n', start);
+    const std::string line = s.substr(start, end - start);
+    if (line.rfind("skullcut error: ", 0) == 0) errors.push_back(line);
+    start = end == std::string::npos ? s.size() : end + 1;
+  }
+  return errors;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = test::scratchDir(std::string("cli-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    ::setenv("XDG_CACHE_HOME", (dir_ + "/cache").c_str(), 1);
+  }
+  void TearDown() override { ::unsetenv("XDG_CACHE_HOME"); }
+  std::string dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, MeshTheRealCtGivesAClosedSkullSizedMesh) {
+  const Result r = skullcut(test::skullCtPath() + " --iso 2.9 -o " + dir_ + "/skull.ply", dir_);
+  // The verb comes first: call again properly, and check the first call was refused as unknown.
+  EXPECT_EQ(r.code, 2);
+  const Result mesh = skullcut("mesh " + test::skullCtPath() + " --iso 2.9 -o " + dir_ + "/skull.ply", dir_);
+  ASSERT_EQ(mesh.code, 0) << mesh.err;
+  EXPECT_NE(mesh.err.find("isosurface at 2.9"), std::string::npos);  // progress on stderr
+  const Result info = skullcut("info " + dir_ + "/skull.ply --json", dir_);
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_TRUE(j["closed"].get<bool>());
+  EXPECT_TRUE(j["oriented"].get<bool>());
+  EXPECT_EQ(j["non_manifold_edges"], 0);
+  EXPECT_EQ(j["boundary_edges"], 0);
+  EXPECT_GT(j["volume"].get<double>(), 0.0);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GT(j["bbox"]["size"][a].get<double>(), 120.0);  // why: a head is 14 to 22 cm along each axis
+    EXPECT_LT(j["bbox"]["size"][a].get<double>(), 260.0);
+  }
+  // The file read back by our own loader is the mesh info described.
+  const engine::TriMesh m = engine::readMesh(dir_ + "/skull.ply");
+  EXPECT_EQ(m.nTriangles(), j["triangles"].get<size_t>());
+}
+
+TEST_F(Cli, MeshOptionsAndFormats) {
+  const Result r = skullcut("mesh skull-ct --upsample 2 --smooth 5 --decimate 60000 -o " + dir_ + "/skull.stl", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const engine::MeshInfo info = engine::meshInfo(engine::readMesh(dir_ + "/skull.stl"));
+  EXPECT_TRUE(info.closed);
+  EXPECT_LE(info.triangles, 60000u);
+  EXPECT_GT(info.triangles, 50000u);
+  const Result glb = skullcut("mesh phantom --format glb -o " + dir_ + "/phantom.bin", dir_);
+  ASSERT_EQ(glb.code, 0) << glb.err;
+  EXPECT_TRUE(engine::meshInfo(engine::readMeshFromMemory(
+                                   [&] {
+                                     std::ifstream f(dir_ + "/phantom.bin", std::ios::binary);
+                                     return std::string((std::istreambuf_iterator<char>(f)), {});
+                                   }(),
+                                   engine::MeshFormat::Glb))
+                  .closed);
+}
+
+TEST_F(Cli, InfoOfTheDefaultSkullAndTheTable) {
+  const Result r = skullcut("info skull", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("closed               yes"), std::string::npos);
+  EXPECT_NE(r.out.find("bbox"), std::string::npos);
+}
+
+TEST_F(Cli, BadInputGivesOneLineAndNoFile) {
+  const std::string out = dir_ + "/out.ply";
+  struct Case {
+    std::string args;
+    int code;
+    std::string mention;
+  };
+  std::ofstream(dir_ + "/garbage.nrrd") << "NRRD0004\ntype: float\ndimension: 3\nsizes: 1000 1000 1000\n"
+                                           "encoding: raw\n\nxx";
+  std::ofstream(dir_ + "/garbage.stl") << "solid x\nfacet normal 0 0 1\n outer loop\n vertex 0 0 nan\n";
+  const std::vector<Case> cases = {
+      {"mesh " + dir_ + "/missing.nrrd --iso 1 -o " + out, 1, "missing.nrrd"},
+      {"mesh " + dir_ + "/garbage.nrrd --iso 1 -o " + out, 1, "garbage.nrrd"},
+      {"mesh skull-ct --iso 99 -o " + out, 1, "nothing to mesh"},
+      {"mesh skull-ct --iso 2.9", 2, "-o"},
+      {"mesh skull-ct --iso two -o " + out, 2, "--iso"},
+      {"mesh skull-ct --iso 2.9 -o " + dir_ + "/out.xyz", 1, "xyz"},
+      {"mesh skull-ct --iso 2.9 --frobnicate -o " + out, 2, "--frobnicate"},
+      {"info " + dir_ + "/garbage.stl", 1, "garbage.stl"},
+      {"info", 2, "MESH"},
+      {"frobnicate", 2, "frobnicate"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    const Result r = skullcut(c.args, dir_);
+    EXPECT_EQ(r.code, c.code);
+    const auto errors = errorLines(r.err);
+    ASSERT_EQ(errors.size(), 1u) << r.err;
+    EXPECT_NE(errors[0].find(c.mention), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.substr(r.err.size() - errors[0].size() - 1), errors[0] + "\n");  // the last line
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+TEST_F(Cli, HelpForEveryVerb) {
+  const Result top = skullcut("--help", dir_);
+  EXPECT_EQ(top.code, 0);
+  for (const char* verb : {"mesh", "info"}) {
+    SCOPED_TRACE(verb);
+    EXPECT_NE(top.out.find(std::string("  ") + verb + " "), std::string::npos);
+    const Result r = skullcut(std::string(verb) + " --help", dir_);
+    EXPECT_EQ(r.code, 0);
+    EXPECT_EQ(r.out.rfind(std::string("usage: skullcut ") + verb, 0), 0u) << r.out;
+  }
+  EXPECT_EQ(skullcut("", dir_).code, 2);  // no verb: the help, and a usage exit code
+}
