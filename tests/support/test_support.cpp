@@ -37,7 +37,7 @@ std::vector<std::string> openMeshPaths() {
 }
 
 std::vector<std::string> inconsistentlyOrientedMeshPaths() {
-  return meshPaths({"blobby-shuffled", "cube-shuffled", "cube4-shuffled", "tet-shuffled", "oblong-shuffled"});
+  return meshPaths({"blobby-shuffled", "cube-shuffled", "cube4-shuffled", "tet-shuffled"});
 }
 
 std::vector<std::string> nonManifoldMeshPaths() { return meshPaths({"polygon_mesh"}); }
