@@ -9,6 +9,9 @@
 #include <thread>
 
 #include <glm/geometric.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "engine/error.h"
 
@@ -24,6 +27,7 @@ namespace {
 struct CaseEntry {
   uint8_t nTriangles = 0;
   uint8_t nCenters = 0;
+  uint16_t cutEdges = 0;  // bit mask of the edges whose corners differ
   std::array<std::array<uint8_t, 3>, 16> triangles{};
   std::array<uint16_t, 4> centerEdges{};  // bit mask of the edges of each centre's loop
 };
@@ -109,6 +113,8 @@ bool buildCase(const CubeGeometry& g, int mask, bool flipAll, CaseEntry& out) {
   for (int e = 0; e < 12; ++e)
     if ((next[e] != -1) != (nIn[e] == 1)) return false;
   out = CaseEntry{};
+  for (int e = 0; e < 12; ++e)
+    if (inside(g.edgeCorners[e][0]) != inside(g.edgeCorners[e][1])) out.cutEdges |= uint16_t(1 << e);
   bool used[12] = {};
   for (int start = 0; start < 12; ++start) {
     if (next[start] == -1 || used[start]) continue;
@@ -173,16 +179,37 @@ struct BitGrid {
   static bool bit(const uint64_t* r, int i) { return (r[i >> 6] >> (i & 63)) & 1; }
 };
 
+// Inside bits of one unpadded row: bit i of out is src[i] >= iso. Four samples a compare with SSE2
+// (every x86-64 has it), a scalar loop elsewhere and for the tail.
+void classifyRow(const float* src, int n, float iso, uint64_t* out) {
+  const int words = (n + 63) / 64;
+  for (int w = 0; w < words; ++w) out[w] = 0;
+  int i = 0;
+#if defined(__SSE2__)
+  const __m128 threshold = _mm_set1_ps(iso);
+  for (; i + 4 <= n; i += 4) {
+    const uint64_t bits = uint64_t(_mm_movemask_ps(_mm_cmpge_ps(_mm_loadu_ps(src + i), threshold)));
+    out[i >> 6] |= bits << (i & 63);
+  }
+#endif
+  for (; i < n; ++i) out[i >> 6] |= uint64_t(src[i] >= iso) << (i & 63);
+}
+
 BitGrid classify(const Volume& v, float iso, int threads) {
   BitGrid g{v.nx + 2, v.ny + 2, v.nz + 2, (v.nx + 2 + 63) / 64, {}};
   g.bits.assign(size_t(g.words) * g.ny * g.nz, 0);
   auto work = [&](int k0, int k1) {
+    std::vector<uint64_t> row(size_t(g.words) + 1, 0);
     for (int k = k0; k < k1; ++k)
       for (int j = 0; j < v.ny; ++j) {
-        const float* src = v.values.data() + v.index(0, j, k);
+        classifyRow(v.values.data() + v.index(0, j, k), v.nx, iso, row.data());
+        // Shift by one for the padding sample at i = 0.
         uint64_t* dst = g.bits.data() + (size_t(k + 1) * g.ny + (j + 1)) * g.words;
-        for (int i = 0; i < v.nx; ++i)
-          if (src[i] >= iso) dst[(i + 1) >> 6] |= uint64_t(1) << ((i + 1) & 63);
+        uint64_t carry = 0;
+        for (int w = 0; w < g.words; ++w) {
+          dst[w] = row[w] << 1 | carry;
+          carry = row[w] >> 63;
+        }
       }
   };
   std::vector<std::thread> pool;
@@ -206,7 +233,7 @@ void marchSlabs(const Volume& vol, const BitGrid& g, float iso, int k0, int k1, 
   const size_t planeSize = size_t(g.nx) * g.ny;
   std::vector<uint32_t> xEdge[2], yEdge[2], zEdge(planeSize, kUnset);
   for (int p = 0; p < 2; ++p) xEdge[p].assign(planeSize, kUnset), yEdge[p].assign(planeSize, kUnset);
-  std::vector<uint32_t> touchedZ, touchedPlane;  // slots to reset when a buffer is reused
+  std::vector<uint32_t> touchedZ, touchedPlane[2];  // slots to reset when a buffer is reused
 
   auto sample = [&](int I, int J, int K) -> float {  // padded coordinates
     const int i = I - 1, j = J - 1, k = K - 1;
@@ -256,15 +283,17 @@ void marchSlabs(const Volume& vol, const BitGrid& g, float iso, int k0, int k1, 
               ref = &zEdge[slot];
               if (*ref == kUnset) touchedZ.push_back(uint32_t(slot));
             } else {
-              std::vector<uint32_t>& plane = axis == 0 ? xEdge[dk ? top : cur] : yEdge[dk ? top : cur];
-              ref = &plane[slot];
-              if (*ref == kUnset && dk) touchedPlane.push_back(uint32_t(slot));
+              const int buffer = dk ? top : cur;
+              ref = &(axis == 0 ? xEdge : yEdge)[buffer][slot];
+              if (*ref == kUnset) touchedPlane[buffer].push_back(uint32_t(slot));
             }
             if (*ref == kUnset) *ref = makeVertex(i + di, j + dj, k + dk, axis);
             return *ref;
           };
-          for (int e = 0; e < 12; ++e)
-            if ((mask >> geo.edgeCorners[e][0] & 1) != (mask >> geo.edgeCorners[e][1] & 1)) ids[e] = edgeId(e);
+          for (unsigned cut = entry.cutEdges; cut; cut &= cut - 1) {
+            const int e = std::countr_zero(cut);
+            ids[e] = edgeId(e);
+          }
           for (int c = 0; c < entry.nCenters; ++c) {
             Vec3 sum(0.0);
             int n = 0;
@@ -286,9 +315,9 @@ void marchSlabs(const Volume& vol, const BitGrid& g, float iso, int k0, int k1, 
       out.topY = yEdge[top];
       break;
     }
-    // Plane k is done: reset it (its slots were all touched as the top of slab k - 1, or here).
-    std::fill(xEdge[cur].begin(), xEdge[cur].end(), kUnset);
-    std::fill(yEdge[cur].begin(), yEdge[cur].end(), kUnset);
+    // Plane k is done: reset the slots it used, for plane k + 2.
+    for (uint32_t s : touchedPlane[cur]) xEdge[cur][s] = kUnset, yEdge[cur][s] = kUnset;
+    touchedPlane[cur].clear();
     cur = top;
   }
 }
