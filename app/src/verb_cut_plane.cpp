@@ -1,0 +1,135 @@
+// skullcut cut-plane MESH --point X,Y,Z --normal X,Y,Z [--rho R] [--open] -o DIR
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "cut/plane_cut.h"
+#include "engine/default_data.h"
+#include "engine/mesh_io.h"
+#include "engine/mesh_topology.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kUsage =
+    "usage: skullcut cut-plane MESH --point X,Y,Z --normal X,Y,Z [--rho R] [--open] -o DIR\n"
+    "  Cuts MESH with the plane through --point (mm) with --normal. Writes DIR/above.EXT (the side the\n"
+    "  normal points to), DIR/below.EXT and DIR/report.json. A closed mesh gives closed, capped parts;\n"
+    "  each side may hold several pieces (listed in the report).\n"
+    "  MESH       a mesh file or a named input (skull, phantom); EXT is the input's format\n"
+    "  --rho R    tolerance in mm: border vertices lie within R of the plane; default 0.05\n"
+    "  --open     cut a closed mesh as a surface, without caps\n"
+    "  --format F output format (stl ply obj off glb ...), default the input's (ply for named inputs)\n";
+
+nlohmann::ordered_json reportJson(const cut::PlaneCutResult& r) {
+  const cut::PlaneCutReport& p = r.report;
+  nlohmann::ordered_json j;
+  j["rho"] = p.rho;
+  j["capped"] = p.capped;
+  j["straddling_triangles"] = p.straddlingTriangles;
+  j["new_vertices"] = p.splitEdges;
+  j["new_triangles"] = p.newTriangles;
+  j["cap_triangles"] = p.capTriangles;
+  j["border_loops"] = p.borderLoops;
+  j["parts"] = {{"above", p.piecesAbove}, {"below", p.piecesBelow}};
+  j["max_border_distance"] = p.maxBorderDistance;
+  j["shortest_new_edge"] = p.shortestNewEdge;
+  j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
+  j["input_slivers_within_rho"] = p.inputSliversWithinRho;
+  j["volume_input"] = p.inputVolume;
+  j["volume_above"] = p.volumeAbove;
+  j["volume_below"] = p.volumeBelow;
+  j["volume_relative_error"] =
+      p.inputVolume != 0 ? std::abs(p.volumeAbove + p.volumeBelow - p.inputVolume) / std::abs(p.inputVolume) : 0.0;
+  j["area_input"] = p.inputArea;
+  j["area_cap"] = p.capArea;
+  nlohmann::ordered_json pieces = nlohmann::ordered_json::array();
+  for (const cut::PlaneCutPiece& piece : r.pieces) {
+    const engine::MeshAdjacency a(piece.mesh);
+    pieces.push_back({{"side", piece.side == cut::Side::Above ? "above" : "below"},
+                      {"vertices", piece.mesh.nVertices()},
+                      {"triangles", piece.mesh.nTriangles()},
+                      {"closed", a.isClosed()},
+                      {"manifold", a.isManifold()},
+                      {"volume", piece.volume}});
+  }
+  j["pieces"] = pieces;
+  return j;
+}
+
+int run(const std::vector<std::string>& argv) {
+  const Args args("cut-plane", argv, {"--point", "--normal", "--rho", "-o", "--format"}, {"--open"});
+  const std::string input = args.positional(0, "MESH");
+  const std::string dir = args.required("-o");
+  cut::Plane plane{args.vec3("--point"), args.vec3("--normal")};
+  cut::PlaneCutParams params;
+  params.rho = args.number("--rho", params.rho);
+  params.open = args.flag("--open");
+  if (!(params.rho > 0)) throw UsageError("cut-plane: --rho must be positive");
+  engine::MeshFormat format = engine::MeshFormat::Ply;
+  if (args.value("--format")) {
+    format = engine::parseMeshFormat(*args.value("--format"));
+  } else if (fs::exists(input)) {
+    format = engine::meshFormatFromPath(input);
+  }
+  Stopwatch clock;
+  const engine::TriMesh mesh = engine::loadMeshInput(input);
+  const double readMs = clock.ms();
+  progress("cut-plane", "read " + input + ": " + std::to_string(mesh.nTriangles()) + " triangles");
+  const cut::PlaneCutResult result = cut::cutByPlane(mesh, plane, params);
+  char line[256];
+  std::snprintf(line, sizeof line, "%zu pieces above, %zu below, %zu new vertices (%.1f ms)", result.report.piecesAbove,
+                result.report.piecesBelow, result.report.splitEdges, result.report.timingsMs.at("cut"));
+  progress("cut-plane", line);
+
+  // Write everything to temporary names first, then rename: nothing half-written on failure.
+  clock.restart();
+  fs::create_directories(dir);
+  const std::string ext = engine::meshFormatExtension(format);
+  const std::vector<std::pair<std::string, engine::TriMesh>> outputs = {
+      {dir + "/above" + ext, cut::mergePieces(result, cut::Side::Above)},
+      {dir + "/below" + ext, cut::mergePieces(result, cut::Side::Below)}};
+  std::vector<std::string> temporaries;
+  try {
+    for (const auto& [path, m] : outputs) {
+      temporaries.push_back(path + ".partial");
+      engine::writeMesh(m, temporaries.back(), format);
+    }
+  } catch (...) {
+    for (const std::string& t : temporaries) fs::remove(t);
+    throw;
+  }
+  for (size_t i = 0; i < outputs.size(); ++i) fs::rename(temporaries[i], outputs[i].first);
+  nlohmann::ordered_json report;
+  report["verb"] = "cut-plane";
+  report["input"] = input;
+  report["parameters"] = {{"point", {plane.point.x, plane.point.y, plane.point.z}},
+                          {"normal", {plane.normal.x, plane.normal.y, plane.normal.z}},
+                          {"rho", params.rho},
+                          {"open", params.open}};
+  report["input_triangles"] = mesh.nTriangles();
+  report["result"] = reportJson(result);
+  nlohmann::ordered_json timings = result.report.timingsMs;
+  timings["read"] = readMs;
+  timings["write"] = clock.ms();
+  report["timings_ms"] = timings;
+  {
+    std::ofstream out(dir + "/report.json.partial");
+    out << report.dump(2) << "\n";
+    if (!out) throw engine::IoError(dir + "/report.json", "cannot write");
+  }
+  fs::rename(dir + "/report.json.partial", dir + "/report.json");
+  progress("cut-plane", "wrote " + outputs[0].first + ", " + outputs[1].first + ", " + dir + "/report.json");
+  return 0;
+}
+
+const RegisterVerb kRegister({"cut-plane", "cut a mesh with a plane into closed, capped parts", kUsage, run});
+
+}  // namespace
+}  // namespace app

@@ -1,0 +1,87 @@
+#pragma once
+// Planar cut (paper, sections 3.2 and 4.2). One-shot: cutByPlane(mesh, plane, params) returns the
+// pieces on each side, a report of what was measured, and for every piece triangle the input triangle
+// it came from.
+//
+// Vertices within rho (mm) of the plane are "on" it and stay where they are; every edge from a vertex
+// above to one below is split where it meets the plane, once for both its triangles, so the parts
+// meet without a crack. The point set of each split triangle is re-triangulated with the Delaunay
+// choice of diagonal (the split points lie on the triangle's edges, so the only freedom is one quad's
+// diagonal; choosing it exactly avoids the slivers a floating-point Delaunay leaves on near-collinear
+// hull points). Elements take the side of their vertices; an element lying within rho of the plane
+// takes the side where more of its area is (the paper's rule). Closed input is capped (section_cap.h),
+// open input is not.
+//
+// Promises, checked by the tests on every cut: every border vertex lies within rho of the plane; no new
+// vertex lies within rho of an input vertex, unless an input triangle is itself thinner than rho there
+// (counted in the report); a closed input gives closed, manifold, oriented pieces whose volumes add up
+// to the input's. A cut that cannot keep them is refused with a reason (CutError) and changes nothing.
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/error.h"
+#include "engine/mesh.h"
+
+namespace cut {
+
+// Why a cut was refused: the plane misses, the input is not manifold, the plane touches the surface
+// tangentially, the section's loops touch. The input is never modified.
+class CutError : public engine::GeometryError {
+ public:
+  using engine::GeometryError::GeometryError;
+};
+
+struct Plane {
+  engine::Vec3 point{0.0};                // mm, any point of the plane
+  engine::Vec3 normal{0.0, 0.0, 1.0};     // points to the "above" side; need not be unit length
+};
+
+struct PlaneCutParams {
+  double rho = 0.05;   // mm: tolerance of the cut; vertices this close to the plane count as on it
+  bool open = false;   // cut a closed mesh as a surface, without caps (open input is never capped)
+};
+
+enum class Side { Above, Below };
+
+struct PlaneCutPiece {
+  Side side;
+  engine::TriMesh mesh;
+  std::vector<uint32_t> parentTriangle;  // #T of mesh: the input triangle each came from; cap: kCapTriangle
+  double volume = 0;                     // mm^3 (meaningful when capped)
+};
+constexpr uint32_t kCapTriangle = 0xffffffffu;
+
+struct PlaneCutReport {
+  double rho = 0;
+  bool capped = false;
+  size_t straddlingTriangles = 0;  // triangles with a vertex above and one below
+  size_t splitEdges = 0;           // = new vertices
+  size_t newTriangles = 0;         // sub-triangles of the split triangles
+  size_t capTriangles = 0;
+  size_t borderLoops = 0;
+  size_t piecesAbove = 0, piecesBelow = 0;
+  size_t inputSliversWithinRho = 0;  // new vertices within rho of an input vertex of a triangle thinner than rho
+  double maxBorderDistance = 0;      // mm, largest distance of a border vertex from the plane
+  double shortestNewEdge = 0;        // mm, over edges with a new vertex (0 when there is none)
+  double smallestNewAngleDeg = 0;    // over the new triangles (split and cap)
+  double inputVolume = 0, volumeAbove = 0, volumeBelow = 0;  // mm^3
+  double inputArea = 0, capArea = 0;                         // mm^2
+  std::map<std::string, double> timingsMs;  // find, split, separate, cap, cut (the whole call)
+};
+
+struct PlaneCutResult {
+  std::vector<PlaneCutPiece> pieces;  // above pieces first, each side's largest first
+  PlaneCutReport report;
+};
+
+// Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
+// plane misses the mesh or the cut cannot keep its promises; the input is never modified.
+PlaneCutResult cutByPlane(const engine::TriMesh& mesh, const Plane& plane, const PlaneCutParams& params = {});
+
+// The pieces of one side merged into one mesh (as `skullcut cut-plane` writes above and below).
+engine::TriMesh mergePieces(const PlaneCutResult& result, Side side);
+
+}  // namespace cut

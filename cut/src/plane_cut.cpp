@@ -1,0 +1,321 @@
+#include "cut/plane_cut.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
+#include <glm/geometric.hpp>
+
+#include "cut/section_cap.h"
+#include "engine/mesh_measures.h"
+#include "engine/mesh_topology.h"
+
+namespace cut {
+
+using engine::Tri;
+using engine::TriMesh;
+using engine::Vec3;
+
+namespace {
+
+double nowMs() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+double angleAt(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 u = b - a, v = c - a;
+  return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+}
+double minAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
+}
+
+// Area of the part of triangle (p, with signed distances s) where s > 0: the paper's side rule for
+// elements that lie within rho of the plane.
+double areaAbove(const Vec3 p[3], const double s[3]) {
+  Vec3 poly[4];
+  int n = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    if (s[i] > 0) poly[n++] = p[i];
+    if ((s[i] > 0) != (s[j] > 0)) poly[n++] = p[i] + (s[i] / (s[i] - s[j])) * (p[j] - p[i]);
+  }
+  double area = 0;
+  for (int i = 1; i + 1 < n; ++i) area += 0.5 * glm::length(glm::cross(poly[i] - poly[0], poly[i + 1] - poly[0]));
+  return area;
+}
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); }
+
+}  // namespace
+
+PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
+  const double t0 = nowMs();
+  if (!(params.rho > 0.0) || !std::isfinite(params.rho)) throw CutError("rho must be a positive number of mm");
+  const double normalLength = glm::length(plane.normal);
+  if (!(normalLength > 0.0) || !std::isfinite(normalLength) || !std::isfinite(glm::dot(plane.point, plane.point)))
+    throw CutError("the plane needs a finite point and a non-zero normal");
+  if (mesh.empty()) throw CutError("the mesh is empty");
+  const Vec3 n = plane.normal / normalLength;
+  const double offset = glm::dot(n, plane.point), rho = params.rho;
+
+  const engine::MeshAdjacency adjacency(mesh);
+  if (adjacency.nNonManifoldEdges() > 0)
+    throw CutError("the mesh has " + std::to_string(adjacency.nNonManifoldEdges()) +
+                   " non-manifold edges; repair it first (skullcut repair)");
+  if (!adjacency.isConsistentlyOriented())
+    throw CutError("the mesh is not consistently oriented; repair it first (skullcut repair)");
+  const bool capped = adjacency.isClosed() && !params.open;
+
+  PlaneCutResult result;
+  PlaneCutReport& report = result.report;
+  report.rho = rho;
+  report.capped = capped;
+
+  // === Find: label every vertex above (+1), below (-1) or on the plane (0).
+  const uint32_t nv = uint32_t(mesh.nVertices());
+  std::vector<double> dist(nv);
+  std::vector<int8_t> label(nv);
+  size_t nAbove = 0, nBelow = 0;
+  for (uint32_t v = 0; v < nv; ++v) {
+    dist[v] = glm::dot(n, mesh.positions[v]) - offset;
+    label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
+    nAbove += label[v] > 0;
+    nBelow += label[v] < 0;
+  }
+  if (nAbove == 0 || nBelow == 0)
+    throw CutError(std::string("the plane misses the mesh: every vertex is ") + (nAbove ? "above" : "below") +
+                   " it or within rho of it");
+  const double t1 = nowMs();
+
+  // === Split: each edge from above to below once, each straddling triangle into two or three.
+  std::vector<Vec3> positions = mesh.positions;
+  std::unordered_map<uint64_t, uint32_t> splitVertex;
+  auto splitPoint = [&](uint32_t a, uint32_t b) {
+    auto [it, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
+    if (inserted) {
+      const uint32_t lo = std::min(a, b), hi = std::max(a, b);  // the same point from both triangles
+      const double t = std::clamp(dist[lo] / (dist[lo] - dist[hi]), 0.0, 1.0);
+      positions.push_back(positions[lo] + t * (positions[hi] - positions[lo]));
+    }
+    return it->second;
+  };
+  const size_t nt = mesh.nTriangles();
+  std::vector<Tri> tris;
+  std::vector<int8_t> side;       // +1 above, -1 below
+  std::vector<uint32_t> parent;
+  std::vector<char> isNew;        // split sub-triangle
+  tris.reserve(nt + 64);
+  side.reserve(nt + 64);
+  parent.reserve(nt + 64);
+  isNew.reserve(nt + 64);
+  auto emit = [&](const Tri& t, int8_t s, uint32_t from, bool created) {
+    tris.push_back(t);
+    side.push_back(s);
+    parent.push_back(from);
+    isNew.push_back(created);
+  };
+  for (uint32_t t = 0; t < nt; ++t) {
+    const Tri& tri = mesh.triangles[t];
+    const int8_t l[3] = {label[tri[0]], label[tri[1]], label[tri[2]]};
+    const bool hasAbove = l[0] > 0 || l[1] > 0 || l[2] > 0, hasBelow = l[0] < 0 || l[1] < 0 || l[2] < 0;
+    if (!(hasAbove && hasBelow)) {
+      int8_t s = hasAbove ? 1 : -1;
+      if (!hasAbove && !hasBelow) {  // within rho of the plane: the side with more of its area
+        const Vec3 p[3] = {mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]};
+        const double sd[3] = {dist[tri[0]], dist[tri[1]], dist[tri[2]]};
+        s = areaAbove(p, sd) >= 0.5 * engine::triangleArea(mesh, t) ? 1 : -1;
+      }
+      emit(tri, s, t, false);
+      continue;
+    }
+    ++report.straddlingTriangles;
+    // Rotate so that corner 0 is the one on the plane (one zero) or the lone side (no zero).
+    int r = 0;
+    const int zeros = (l[0] == 0) + (l[1] == 0) + (l[2] == 0);
+    for (int i = 0; i < 3; ++i)
+      if (zeros == 1 ? l[i] == 0 : (l[i] != l[(i + 1) % 3] && l[i] != l[(i + 2) % 3])) r = i;
+    const uint32_t v0 = tri[r], v1 = tri[(r + 1) % 3], v2 = tri[(r + 2) % 3];
+    if (zeros == 1) {
+      const uint32_t p = splitPoint(v1, v2);
+      if (glm::length(positions[p] - positions[v0]) < rho) ++report.inputSliversWithinRho;
+      emit({v0, v1, p}, label[v1], t, true);
+      emit({v0, p, v2}, label[v2], t, true);
+    } else {
+      const uint32_t p = splitPoint(v0, v1), q = splitPoint(v0, v2);
+      emit({v0, p, q}, label[v0], t, true);
+      // The quad p v1 v2 q: the Delaunay diagonal is the one with the larger smallest angle.
+      const Vec3 &P = positions[p], &A = positions[v1], &B = positions[v2], &Q = positions[q];
+      const double viaPB = std::min(minAngle(P, A, B), minAngle(P, B, Q));
+      const double viaQA = std::min(minAngle(P, A, Q), minAngle(Q, A, B));
+      if (viaPB >= viaQA) {
+        emit({p, v1, v2}, label[v1], t, true);
+        emit({p, v2, q}, label[v1], t, true);
+      } else {
+        emit({p, v1, q}, label[v1], t, true);
+        emit({q, v1, v2}, label[v1], t, true);
+      }
+    }
+  }
+  report.splitEdges = positions.size() - nv;
+  const double t2 = nowMs();
+
+  // === Separate: the border edges between the sides, chained into loops.
+  auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
+  struct EdgeUse {
+    int above = 0, below = 0;
+    uint32_t from = 0, to = 0;  // as the above triangle runs it
+  };
+  std::unordered_map<uint64_t, EdgeUse> bandEdges;
+  for (size_t t = 0; t < tris.size(); ++t) {
+    const Tri& tri = tris[t];
+    if (int(onPlane(tri[0])) + onPlane(tri[1]) + onPlane(tri[2]) < 2) continue;
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t a = tri[i], b = tri[(i + 1) % 3];
+      if (!onPlane(a) || !onPlane(b)) continue;
+      EdgeUse& e = bandEdges[edgeKey(a, b)];
+      if (side[t] > 0) {
+        ++e.above;
+        e.from = a;
+        e.to = b;
+      } else {
+        ++e.below;
+      }
+    }
+  }
+  std::unordered_map<uint32_t, uint32_t> nextOnBorder;
+  std::unordered_map<uint32_t, int> incoming;
+  for (const auto& [key, e] : bandEdges) {
+    if (e.above != 1 || e.below != 1) continue;
+    if (!nextOnBorder.emplace(e.from, e.to).second || ++incoming[e.to] > 1) {
+      const Vec3& p = positions[e.from];
+      throw CutError("the plane touches the surface tangentially near (" + std::to_string(p.x) + ", " +
+                     std::to_string(p.y) + ", " + std::to_string(p.z) + "); move it by more than rho");
+    }
+  }
+  std::vector<std::vector<uint32_t>> loops;
+  std::unordered_map<uint32_t, char> visited;
+  for (const auto& [start, unused] : nextOnBorder) {
+    if (visited.count(start)) continue;
+    std::vector<uint32_t> loop;
+    uint32_t v = start;
+    bool closedLoop = false;
+    while (!visited.count(v)) {
+      visited[v] = 1;
+      loop.push_back(v);
+      report.maxBorderDistance = std::max(report.maxBorderDistance, v < nv ? std::abs(dist[v]) : 0.0);
+      auto it = nextOnBorder.find(v);
+      if (it == nextOnBorder.end()) break;
+      v = it->second;
+      closedLoop = v == start;
+    }
+    if (capped && !closedLoop) throw CutError("a border of the section does not close; the mesh may be damaged");
+    loops.push_back(std::move(loop));
+  }
+  report.borderLoops = loops.size();
+  const double t3 = nowMs();
+
+  // === Cap the section: one triangulation, used by both sides with opposite orientations.
+  std::vector<Tri> cap;
+  if (capped) cap = capSection(positions, loops, n);
+  report.capTriangles = cap.size();
+  const double t4 = nowMs();
+
+  // === Pieces: each side's triangles (with its cap), split into edge-connected components.
+  for (int8_t s : {int8_t(1), int8_t(-1)}) {
+    std::vector<uint32_t> local(positions.size(), 0xffffffffu);
+    TriMesh sideMesh;
+    std::vector<uint32_t> sideParent;
+    auto add = [&](Tri t, uint32_t from) {
+      for (uint32_t& v : t) {
+        if (local[v] == 0xffffffffu) {
+          local[v] = uint32_t(sideMesh.positions.size());
+          sideMesh.positions.push_back(positions[v]);
+        }
+        v = local[v];
+      }
+      sideMesh.triangles.push_back(t);
+      sideParent.push_back(from);
+    };
+    for (size_t t = 0; t < tris.size(); ++t)
+      if (side[t] == s) add(tris[t], parent[t]);
+    for (const Tri& c : cap) add(s > 0 ? Tri{c[0], c[2], c[1]} : c, kCapTriangle);
+    const engine::MeshAdjacency sideAdjacency(sideMesh);
+    const engine::Components comps = engine::connectedComponents(sideMesh, sideAdjacency);
+    std::vector<PlaneCutPiece> pieces(comps.count);
+    std::vector<std::vector<uint32_t>> pieceLocal(comps.count);
+    for (PlaneCutPiece& p : pieces) p.side = s > 0 ? Side::Above : Side::Below;
+    for (uint32_t t = 0; t < sideMesh.nTriangles(); ++t) {
+      const uint32_t c = comps.ofTriangle[t];
+      PlaneCutPiece& piece = pieces[c];
+      std::vector<uint32_t>& map = pieceLocal[c];
+      if (map.empty()) map.assign(sideMesh.nVertices(), 0xffffffffu);
+      Tri tri = sideMesh.triangles[t];
+      for (uint32_t& v : tri) {
+        if (map[v] == 0xffffffffu) {
+          map[v] = uint32_t(piece.mesh.positions.size());
+          piece.mesh.positions.push_back(sideMesh.positions[v]);
+        }
+        v = map[v];
+      }
+      piece.mesh.triangles.push_back(tri);
+      piece.parentTriangle.push_back(sideParent[t]);
+    }
+    for (PlaneCutPiece& p : pieces) {
+      if (capped) {
+        const engine::MeshAdjacency a(p.mesh);
+        if (!a.isClosed() || !a.isManifold() || !a.isConsistentlyOriented())
+          throw CutError("the cut would leave a piece that is not a closed manifold solid (the plane grazes the "
+                         "surface); move it by more than rho");
+      }
+      p.volume = engine::signedVolume(p.mesh);
+    }
+    std::sort(pieces.begin(), pieces.end(),
+              [](const PlaneCutPiece& a, const PlaneCutPiece& b) { return a.mesh.nTriangles() > b.mesh.nTriangles(); });
+    (s > 0 ? report.piecesAbove : report.piecesBelow) = pieces.size();
+    for (PlaneCutPiece& p : pieces) {
+      (s > 0 ? report.volumeAbove : report.volumeBelow) += p.volume;
+      result.pieces.push_back(std::move(p));
+    }
+  }
+  const double t5 = nowMs();
+
+  // === Measures of what the cut created.
+  report.newTriangles = size_t(std::count(isNew.begin(), isNew.end(), char(1)));
+  double shortest = 1e300, smallest = M_PI;
+  auto measure = [&](const Tri& t, bool capTriangle) {
+    const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
+    smallest = std::min(smallest, minAngle(a, b, c));
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t u = t[i], w = t[(i + 1) % 3];
+      if (capTriangle || u >= nv || w >= nv) shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
+    }
+  };
+  for (size_t t = 0; t < tris.size(); ++t)
+    if (isNew[t]) measure(tris[t], false);
+  for (const Tri& c : cap) {
+    measure(c, true);
+    report.capArea += 0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
+  }
+  report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
+  report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
+  report.inputVolume = engine::signedVolume(mesh);
+  report.inputArea = engine::surfaceArea(mesh);
+  report.timingsMs = {{"find", t1 - t0}, {"split", t2 - t1}, {"separate", (t3 - t2) + (t5 - t4)},
+                      {"cap", t4 - t3}, {"cut", t5 - t0}};
+  return result;
+}
+
+TriMesh mergePieces(const PlaneCutResult& result, Side side) {
+  TriMesh merged;
+  for (const PlaneCutPiece& p : result.pieces) {
+    if (p.side != side) continue;
+    const uint32_t base = uint32_t(merged.positions.size());
+    merged.positions.insert(merged.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
+    for (const Tri& t : p.mesh.triangles) merged.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+  }
+  return merged;
+}
+
+}  // namespace cut

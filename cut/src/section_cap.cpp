@@ -1,0 +1,102 @@
+// The only translation unit of cut/ that includes CGAL's 2D triangulation headers.
+#include "cut/section_cap.h"
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Constrained_triangulation_face_base_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <cmath>
+#include <list>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "engine/error.h"
+
+namespace cut {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+struct FaceInfo {
+  int nesting = -1;  // number of constraints crossed from the infinite face; odd = inside the section
+};
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Kernel>;
+using Fbi = CGAL::Triangulation_face_base_with_info_2<FaceInfo, Kernel>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<Kernel, Fbi>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+// No intersection tag: crossing constraints throw, and we refuse such a section with a reason.
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
+
+// Nesting levels by flood fill from the infinite face, crossing one constraint per level.
+void markNesting(Cdt& cdt) {
+  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
+  std::list<Cdt::Face_handle> border{cdt.infinite_face()};
+  int level = 0;
+  while (!border.empty()) {
+    std::list<Cdt::Face_handle> next;
+    while (!border.empty()) {
+      Cdt::Face_handle start = border.front();
+      border.pop_front();
+      if (start->info().nesting != -1) continue;
+      std::list<Cdt::Face_handle> queue{start};
+      start->info().nesting = level;
+      while (!queue.empty()) {
+        Cdt::Face_handle f = queue.front();
+        queue.pop_front();
+        for (int i = 0; i < 3; ++i) {
+          Cdt::Face_handle n = f->neighbor(i);
+          if (n->info().nesting != -1) continue;
+          if (cdt.is_constrained({f, i})) {
+            next.push_back(n);
+          } else {
+            n->info().nesting = level;
+            queue.push_back(n);
+          }
+        }
+      }
+    }
+    border.swap(next);
+    ++level;
+  }
+}
+
+}  // namespace
+
+std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
+                                    const std::vector<std::vector<uint32_t>>& loops, const engine::Vec3& normal) {
+  // An orthonormal basis (u, v) of the plane with u x v = normal.
+  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
+  const engine::Vec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
+  Cdt cdt;
+  size_t nPoints = 0;
+  try {
+    for (const auto& loop : loops) {
+      if (loop.size() < 3) throw engine::GeometryError("a border loop of the section has fewer than 3 vertices");
+      std::vector<Cdt::Vertex_handle> handles;
+      for (uint32_t id : loop) {
+        const engine::Vec3& p = positions[id];
+        Cdt::Vertex_handle h = cdt.insert(Kernel::Point_2(glm::dot(p, u), glm::dot(p, v)));
+        if (cdt.number_of_vertices() == nPoints)
+          throw engine::GeometryError("two border vertices of the section project to the same point");
+        nPoints = cdt.number_of_vertices();
+        h->info() = id;
+        handles.push_back(h);
+      }
+      for (size_t i = 0; i < handles.size(); ++i) cdt.insert_constraint(handles[i], handles[(i + 1) % handles.size()]);
+    }
+  } catch (const CGAL::Failure_exception&) {
+    throw engine::GeometryError("the section's border loops cross each other once projected on the plane");
+  }
+  markNesting(cdt);
+  std::vector<engine::Tri> cap;
+  cap.reserve(cdt.number_of_faces());
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+    if (f->info().nesting % 2 == 1)
+      cap.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});  // CGAL faces are ccw
+  return cap;
+}
+
+}  // namespace cut
