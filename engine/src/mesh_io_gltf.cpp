@@ -1,0 +1,440 @@
+// glTF 2.0 through tinygltf: .gltf (JSON, buffer embedded as a base64 data URI) and .glb (binary container).
+// Reading takes every triangle primitive (modes TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) of the meshes reached from
+// the default scene (or scene 0), with node transforms applied; a file without scenes gives every primitive of every
+// mesh untransformed. Every accessor, buffer view and index is bounds-checked here: tinygltf does not.
+// The one translation unit holding the tinygltf and stb implementations.
+
+#define TINYGLTF_IMPLEMENTATION
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <tiny_gltf.h>
+
+#include <sys/stat.h>
+
+#include <cmath>
+#include <sstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/mat4x4.hpp>
+
+#include "mesh_io_internal.h"
+
+namespace engine::io {
+
+namespace {
+
+constexpr size_t kMaxJsonDepth = 128;   // real glTF nests a handful of levels; this keeps recursion bounded
+constexpr size_t kMaxNodeDepth = 1024;  // deeper hierarchies are refused rather than walked
+
+// tinygltf's messages span lines; ours are one line.
+std::string oneLine(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ';';
+  if (s.size() > 300) s = s.substr(0, 300) + "...";
+  return s;
+}
+
+// Refuses JSON nested deeper than kMaxJsonDepth (brackets outside strings), before any parser recurses on it.
+void requireShallowJson(std::string_view json, const std::string& name) {
+  size_t depth = 0;
+  bool inString = false;
+  for (size_t i = 0; i < json.size(); ++i) {
+    const char c = json[i];
+    if (inString) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) fail(name, "glTF JSON nested deeper than " + std::to_string(kMaxJsonDepth));
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+// === File-system callbacks: none at all for in-memory reads; regular files only otherwise.
+
+bool noFileExists(const std::string&, void*) { return false; }
+std::string sameFilePath(const std::string& path, void*) { return path; }
+bool noReadWholeFile(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
+  if (err) *err += "external file '" + path + "' not allowed when reading from memory\n";
+  return false;
+}
+bool noWriteWholeFile(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "writing files is not allowed here\n";
+  return false;
+}
+bool regularFileExists(const std::string& path, void*) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+bool readRegularFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  if (!regularFileExists(path, user)) {
+    if (err) *err += "'" + path + "' is not a regular file\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, path, user);
+}
+
+// Images are never decoded: skullcut only needs geometry.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;
+}
+
+// === Bounds-checked accessor views
+
+struct View {
+  const unsigned char* data = nullptr;
+  size_t stride = 0;
+  size_t count = 0;
+  int componentType = 0;
+};
+
+size_t componentSize(int componentType) {
+  switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    case TINYGLTF_COMPONENT_TYPE_DOUBLE: return 8;
+  }
+  return 0;
+}
+
+View viewOf(const tinygltf::Model& model, int index, int wantType, const std::string& name, const char* what) {
+  const std::string where = std::string("glTF ") + what + " accessor " + std::to_string(index);
+  if (index < 0 || size_t(index) >= model.accessors.size()) fail(name, where + " does not exist");
+  const tinygltf::Accessor& a = model.accessors[size_t(index)];
+  if (a.sparse.isSparse) fail(name, where + " is sparse (not supported)");
+  if (a.type != wantType) fail(name, where + " has the wrong type");
+  const size_t elem = componentSize(a.componentType) * size_t(wantType == TINYGLTF_TYPE_VEC3 ? 3 : 1);
+  if (elem == 0) fail(name, where + " has an unknown component type");
+  View v;
+  v.componentType = a.componentType;
+  v.count = a.count;
+  if (a.count == 0) return v;
+  if (a.bufferView < 0 || size_t(a.bufferView) >= model.bufferViews.size())
+    fail(name, where + " has no valid buffer view");
+  const tinygltf::BufferView& bv = model.bufferViews[size_t(a.bufferView)];
+  if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size()) fail(name, where + ": buffer view has no buffer");
+  const size_t bufSize = model.buffers[size_t(bv.buffer)].data.size();
+  if (bv.byteOffset > bufSize || bv.byteLength > bufSize - bv.byteOffset)
+    fail(name, where + ": buffer view reaches beyond its buffer");
+  v.stride = bv.byteStride ? bv.byteStride : elem;
+  if (v.stride < elem || v.stride > 255) fail(name, where + ": invalid byte stride " + std::to_string(v.stride));
+  if (a.byteOffset > bv.byteLength || elem > bv.byteLength - a.byteOffset)
+    fail(name, where + " starts beyond its buffer view");
+  const size_t avail = bv.byteLength - a.byteOffset - elem;
+  if (a.count - 1 > avail / v.stride)
+    fail(name, where + ": " + std::to_string(a.count) + " elements do not fit its buffer view");
+  v.data = model.buffers[size_t(bv.buffer)].data.data() + bv.byteOffset + a.byteOffset;
+  return v;
+}
+
+glm::dmat4 localMatrix(const tinygltf::Node& node, const std::string& name) {
+  if (!node.matrix.empty()) {
+    if (node.matrix.size() != 16) fail(name, "glTF node matrix does not have 16 numbers");
+    return glm::make_mat4(node.matrix.data());  // column-major, as glTF stores it
+  }
+  glm::dmat4 m(1.0);
+  if (!node.translation.empty()) {
+    if (node.translation.size() != 3) fail(name, "glTF node translation does not have 3 numbers");
+    m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+  }
+  if (!node.rotation.empty()) {
+    if (node.rotation.size() != 4) fail(name, "glTF node rotation does not have 4 numbers");
+    glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);  // stored x, y, z, w
+    const double len = glm::length(q);
+    if (!(len > 0.0) || !std::isfinite(len)) fail(name, "glTF node rotation is not a valid quaternion");
+    m = m * glm::mat4_cast(q / len);
+  }
+  if (!node.scale.empty()) {
+    if (node.scale.size() != 3) fail(name, "glTF node scale does not have 3 numbers");
+    m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+  }
+  return m;
+}
+
+class Collector {
+ public:
+  Collector(const tinygltf::Model& model, const std::string& name, size_t budget)
+      : model_(model), name_(name), budget_(budget) {}
+
+  void addMesh(int meshIndex, const glm::dmat4& m) {
+    if (meshIndex < 0 || size_t(meshIndex) >= model_.meshes.size())
+      fail(name_, "glTF node refers to mesh " + std::to_string(meshIndex) + ", which does not exist");
+    const bool flip = glm::determinant(glm::dmat3(m)) < 0.0;
+    for (const tinygltf::Primitive& prim : model_.meshes[size_t(meshIndex)].primitives) addPrimitive(prim, m, flip);
+  }
+
+  TriMesh take() { return std::move(mesh_); }
+
+ private:
+  void addPrimitive(const tinygltf::Primitive& prim, const glm::dmat4& m, bool flip) {
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+      return;  // points and lines carry no surface
+    auto it = prim.attributes.find("POSITION");
+    if (it == prim.attributes.end()) fail(name_, "glTF triangle primitive without POSITION");
+    const View pos = viewOf(model_, it->second, TINYGLTF_TYPE_VEC3, name_, "POSITION");
+    if (pos.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) fail(name_, "glTF POSITION accessor is not float");
+    const size_t base = mesh_.positions.size();
+    if (pos.count > budget_ - std::min(budget_, base))
+      fail(name_, "glTF scene expands to more than " + std::to_string(budget_) + " vertices");
+    for (size_t i = 0; i < pos.count; ++i) {
+      float xyz[3];
+      std::memcpy(xyz, pos.data + i * pos.stride, sizeof(xyz));
+      const glm::dvec4 p = m * glm::dvec4(xyz[0], xyz[1], xyz[2], 1.0);
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        fail(name_, "glTF vertex " + std::to_string(base + i) + " has a non-finite coordinate");
+      mesh_.positions.emplace_back(p.x, p.y, p.z);
+    }
+
+    std::vector<uint32_t> idx;
+    if (prim.indices >= 0) {
+      const View iv = viewOf(model_, prim.indices, TINYGLTF_TYPE_SCALAR, name_, "index");
+      const size_t cs = componentSize(iv.componentType);
+      if (iv.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+          iv.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+          iv.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+        fail(name_, "glTF index accessor is not of an unsigned integer type");
+      idx.resize(iv.count);
+      for (size_t i = 0; i < iv.count; ++i) {
+        const unsigned char* p = iv.data + i * iv.stride;
+        uint32_t v = 0;
+        if (cs == 1)
+          v = p[0];
+        else if (cs == 2)
+          v = loadScalar<uint16_t>(reinterpret_cast<const char*>(p));
+        else
+          v = loadScalar<uint32_t>(reinterpret_cast<const char*>(p));
+        if (v >= pos.count)
+          fail(name_, "glTF index " + std::to_string(v) + " out of range (" + std::to_string(pos.count) + " vertices)");
+        idx[i] = v;
+      }
+    } else {
+      idx.resize(pos.count);
+      for (size_t i = 0; i < pos.count; ++i) idx[i] = uint32_t(i);
+    }
+
+    auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+      if (mesh_.triangles.size() >= budget_)
+        fail(name_, "glTF scene expands to more than " + std::to_string(budget_) + " triangles");
+      Tri t{uint32_t(base + a), uint32_t(base + b), uint32_t(base + c)};
+      if (flip) std::swap(t[1], t[2]);
+      mesh_.triangles.push_back(t);
+    };
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+      if (idx.size() % 3 != 0) fail(name_, "glTF triangle primitive with " + std::to_string(idx.size()) + " indices");
+      for (size_t i = 0; i + 2 < idx.size(); i += 3) emit(idx[i], idx[i + 1], idx[i + 2]);
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+      for (size_t i = 0; i + 2 < idx.size(); ++i) {
+        if (idx[i] == idx[i + 1] || idx[i + 1] == idx[i + 2] || idx[i] == idx[i + 2]) continue;  // strip joints
+        if (i % 2 == 0)
+          emit(idx[i], idx[i + 1], idx[i + 2]);
+        else
+          emit(idx[i + 1], idx[i], idx[i + 2]);
+      }
+    } else {
+      for (size_t i = 1; i + 1 < idx.size(); ++i) emit(idx[0], idx[i], idx[i + 1]);
+    }
+  }
+
+  const tinygltf::Model& model_;
+  const std::string& name_;
+  size_t budget_;
+  TriMesh mesh_;
+};
+
+}  // namespace
+
+TriMesh readGltf(std::string_view bytes, const std::string& name, bool expectBinary, const std::string& baseDir,
+                 bool allowFiles) {
+  if (bytes.size() >= std::numeric_limits<uint32_t>::max()) fail(name, "glTF files of 4 GiB or more are not supported");
+  const bool binary = bytes.substr(0, 4) == "glTF";
+  if (expectBinary && !binary) fail(name, "not a GLB file (no 'glTF' magic)");
+  std::string_view json = bytes;
+  size_t glbLength = bytes.size();
+  if (binary) {
+    // The container layout, checked completely here (tinygltf trusts the BIN chunk's declared length).
+    if (bytes.size() < 20) fail(name, "GLB shorter than its 20-byte header");
+    const uint32_t version = loadScalar<uint32_t>(bytes.data() + 4);
+    const uint64_t length = loadScalar<uint32_t>(bytes.data() + 8);
+    const uint64_t jsonLength = loadScalar<uint32_t>(bytes.data() + 12);
+    if (version != 2) fail(name, "GLB version " + std::to_string(version) + " (only 2 is supported)");
+    if (length > bytes.size())
+      fail(name, "GLB declares " + std::to_string(length) + " bytes but the file has " + std::to_string(bytes.size()));
+    if (loadScalar<uint32_t>(bytes.data() + 16) != 0x4E4F534Au) fail(name, "GLB first chunk is not JSON");
+    if (20 + jsonLength > length) fail(name, "GLB JSON chunk reaches beyond the declared length");
+    const uint64_t binStart = 20 + jsonLength;
+    if (binStart < length) {
+      if (binStart + 8 > length) fail(name, "GLB BIN chunk header truncated");
+      const uint64_t binLength = loadScalar<uint32_t>(bytes.data() + binStart);
+      if (binStart + 8 + binLength > length) fail(name, "GLB BIN chunk reaches beyond the declared length");
+      if (loadScalar<uint32_t>(bytes.data() + binStart + 4) != 0x004E4942u) fail(name, "GLB second chunk is not BIN");
+    }
+    json = bytes.substr(20, size_t(jsonLength));
+    glbLength = size_t(length);
+  }
+  requireShallowJson(json, name);
+
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(skipImage, nullptr);
+  tinygltf::FsCallbacks fs{};
+  if (allowFiles) {
+    fs = tinygltf::FsCallbacks{regularFileExists, sameFilePath, readRegularFile, noWriteWholeFile, nullptr};
+  } else {
+    fs = tinygltf::FsCallbacks{noFileExists, sameFilePath, noReadWholeFile, noWriteWholeFile, nullptr};
+  }
+  loader.SetFsCallbacks(fs);
+  tinygltf::Model model;
+  std::string err;
+  std::string warn;
+  bool ok = false;
+  try {
+    if (binary) {
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                       unsigned(glbLength), allowFiles ? baseDir : "");
+    } else {
+      ok = loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()),
+                                      allowFiles ? baseDir : "");
+    }
+  } catch (const std::exception& e) {
+    fail(name, std::string("malformed glTF: ") + oneLine(e.what()));
+  }
+  if (!ok) fail(name, "malformed glTF: " + oneLine(err.empty() ? "unknown error" : err));
+
+  // Instancing may repeat a mesh; bound what a file of this size may expand to.
+  const size_t budget = std::min<size_t>(std::numeric_limits<uint32_t>::max(), 16 * bytes.size() + (size_t(1) << 20));
+  Collector collect(model, name, budget);
+  int sceneIndex = model.defaultScene;
+  if (sceneIndex < 0 && !model.scenes.empty()) sceneIndex = 0;
+  if (sceneIndex >= 0) {
+    if (size_t(sceneIndex) >= model.scenes.size()) fail(name, "glTF default scene does not exist");
+    std::vector<char> visited(model.nodes.size(), 0);
+    struct Item {
+      int node;
+      glm::dmat4 parent;
+      size_t depth;
+    };
+    std::vector<Item> stack;
+    for (int n : model.scenes[size_t(sceneIndex)].nodes) stack.push_back({n, glm::dmat4(1.0), 0});
+    while (!stack.empty()) {
+      const Item item = stack.back();
+      stack.pop_back();
+      if (item.node < 0 || size_t(item.node) >= model.nodes.size())
+        fail(name, "glTF scene refers to node " + std::to_string(item.node) + ", which does not exist");
+      if (visited[size_t(item.node)])
+        fail(name, "glTF node " + std::to_string(item.node) + " has two parents or is in a cycle");
+      if (item.depth > kMaxNodeDepth) fail(name, "glTF node hierarchy deeper than " + std::to_string(kMaxNodeDepth));
+      visited[size_t(item.node)] = 1;
+      const tinygltf::Node& node = model.nodes[size_t(item.node)];
+      const glm::dmat4 world = item.parent * localMatrix(node, name);
+      if (node.mesh >= 0) collect.addMesh(node.mesh, world);
+      for (int c : node.children) stack.push_back({c, world, item.depth + 1});
+    }
+  } else {
+    for (size_t i = 0; i < model.meshes.size(); ++i) collect.addMesh(int(i), glm::dmat4(1.0));
+  }
+  return collect.take();
+}
+
+std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name) {
+  requireFloatRange(mesh, name);
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "skullcut";
+  if (!mesh.triangles.empty()) {  // an empty mesh is a file without scenes (tinygltf cannot write an empty one)
+    model.scenes.emplace_back();
+    model.defaultScene = 0;
+    const size_t nv = mesh.positions.size();
+    const size_t nt = mesh.triangles.size();
+    // Area-weighted vertex normals; unit length as glTF requires (+z where no triangle gives a direction).
+    std::vector<Vec3> normals(nv, Vec3(0.0));
+    for (const Tri& t : mesh.triangles) {
+      const Vec3 n =
+          glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+      if (std::isfinite(n.x) && std::isfinite(n.y) && std::isfinite(n.z))
+        for (uint32_t v : t) normals[v] += n;
+    }
+    tinygltf::Buffer buffer;
+    std::string data;
+    data.reserve(nv * 24 + nt * 12);
+    std::vector<double> lo(3, std::numeric_limits<double>::max());
+    std::vector<double> hi(3, std::numeric_limits<double>::lowest());
+    for (const Vec3& p : mesh.positions)
+      for (int k = 0; k < 3; ++k) {
+        const float f = float(p[k]);
+        appendScalar<float>(data, f);
+        lo[size_t(k)] = std::min(lo[size_t(k)], double(f));
+        hi[size_t(k)] = std::max(hi[size_t(k)], double(f));
+      }
+    for (const Vec3& n : normals) {
+      const double len = glm::length(n);
+      const Vec3 u = (len > 0.0 && std::isfinite(len)) ? n / len : Vec3(0.0, 0.0, 1.0);
+      for (int k = 0; k < 3; ++k) appendScalar<float>(data, float(u[k]));
+    }
+    for (const Tri& t : mesh.triangles)
+      for (uint32_t v : t) appendScalar<uint32_t>(data, v);
+    buffer.data.assign(data.begin(), data.end());
+    model.buffers.push_back(std::move(buffer));
+
+    auto addView = [&](size_t offset, size_t length, int target) {
+      tinygltf::BufferView bv;
+      bv.buffer = 0;
+      bv.byteOffset = offset;
+      bv.byteLength = length;
+      bv.target = target;
+      model.bufferViews.push_back(bv);
+      return int(model.bufferViews.size() - 1);
+    };
+    auto addAccessor = [&](int view, int componentType, int type, size_t count) {
+      tinygltf::Accessor a;
+      a.bufferView = view;
+      a.byteOffset = 0;
+      a.componentType = componentType;
+      a.type = type;
+      a.count = count;
+      model.accessors.push_back(a);
+      return int(model.accessors.size() - 1);
+    };
+    const int posView = addView(0, nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+    const int nrmView = addView(nv * 12, nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+    const int idxView = addView(nv * 24, nt * 12, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    const int posAcc = addAccessor(posView, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+    model.accessors[size_t(posAcc)].minValues = lo;
+    model.accessors[size_t(posAcc)].maxValues = hi;
+    const int nrmAcc = addAccessor(nrmView, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+    const int idxAcc = addAccessor(idxView, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, nt * 3);
+
+    tinygltf::Primitive prim;
+    prim.attributes["POSITION"] = posAcc;
+    prim.attributes["NORMAL"] = nrmAcc;
+    prim.indices = idxAcc;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    tinygltf::Mesh gm;
+    gm.name = "skullcut";
+    gm.primitives.push_back(std::move(prim));
+    model.meshes.push_back(std::move(gm));
+    tinygltf::Node node;
+    node.mesh = 0;
+    model.nodes.push_back(std::move(node));
+    model.scenes[0].nodes.push_back(0);
+  }
+  tinygltf::TinyGLTF writer;
+  std::ostringstream os;
+  if (!writer.WriteGltfSceneToStream(&model, os, /*prettyPrint=*/!binary, /*writeBinary=*/binary))
+    fail(name, "tinygltf could not serialise the mesh");
+  return std::move(os).str();
+}
+
+}  // namespace engine::io
