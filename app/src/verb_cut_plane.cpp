@@ -41,7 +41,7 @@ nlohmann::ordered_json reportJson(const cut::PlaneCutResult& r) {
   j["max_border_distance"] = p.maxBorderDistance;
   j["shortest_new_edge"] = p.shortestNewEdge;
   j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
-  j["input_slivers_within_rho"] = p.inputSliversWithinRho;
+  j["new_vertices_near_input"] = p.newVerticesNearInput;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;
   j["volume_below"] = p.volumeBelow;

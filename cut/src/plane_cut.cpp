@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <map>
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
 
 #include "cut/section_cap.h"
 #include "engine/mesh_measures.h"
@@ -47,6 +50,31 @@ double areaAbove(const Vec3 p[3], const double s[3]) {
 }
 
 uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); }
+
+// The solid each component belongs to: a component facing outward (positive volume) is a solid of its
+// own; a cavity (negative volume) belongs to the smallest solid whose bounding box holds it.
+std::vector<uint32_t> solidOfComponent(const TriMesh& mesh, const engine::Components& components) {
+  std::vector<double> volume(components.count, 0.0);
+  std::vector<engine::Aabb> box(components.count);
+  for (uint32_t t = 0; t < mesh.nTriangles(); ++t) {
+    const Tri& tri = mesh.triangles[t];
+    const uint32_t c = components.ofTriangle[t];
+    volume[c] += glm::dot(mesh.positions[tri[0]], glm::cross(mesh.positions[tri[1]], mesh.positions[tri[2]])) / 6.0;
+    for (uint32_t v : tri) box[c].extend(mesh.positions[v]);
+  }
+  std::vector<uint32_t> solid(components.count);
+  for (uint32_t c = 0; c < components.count; ++c) {
+    solid[c] = c;
+    if (volume[c] >= 0) continue;
+    double best = 1e300;
+    for (uint32_t o = 0; o < components.count; ++o) {
+      const bool holds = volume[o] > 0 && glm::all(glm::lessThanEqual(box[o].lo, box[c].lo)) &&
+                         glm::all(glm::greaterThanEqual(box[o].hi, box[c].hi));
+      if (holds && volume[o] < best) best = volume[o], solid[c] = o;
+    }
+  }
+  return solid;
+}
 
 }  // namespace
 
@@ -139,7 +167,6 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
     const uint32_t v0 = tri[r], v1 = tri[(r + 1) % 3], v2 = tri[(r + 2) % 3];
     if (zeros == 1) {
       const uint32_t p = splitPoint(v1, v2);
-      if (glm::length(positions[p] - positions[v0]) < rho) ++report.inputSliversWithinRho;
       emit({v0, v1, p}, label[v1], t, true);
       emit({v0, p, v2}, label[v2], t, true);
     } else {
@@ -166,6 +193,7 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   struct EdgeUse {
     int above = 0, below = 0;
     uint32_t from = 0, to = 0;  // as the above triangle runs it
+    uint32_t parent = 0;        // the input triangle of the above triangle
   };
   std::unordered_map<uint64_t, EdgeUse> bandEdges;
   for (size_t t = 0; t < tris.size(); ++t) {
@@ -179,46 +207,114 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
         ++e.above;
         e.from = a;
         e.to = b;
+        e.parent = parent[t];
       } else {
         ++e.below;
       }
     }
   }
-  std::unordered_map<uint32_t, uint32_t> nextOnBorder;
-  std::unordered_map<uint32_t, int> incoming;
+  // The border: edges between an above and a below triangle, as the above side runs them. Where the
+  // plane touches a saddle, a vertex carries two passages of the border; that is allowed (each part
+  // gets one copy of the vertex per fan below), but every border vertex must be entered as often as
+  // it is left.
+  std::vector<std::pair<uint32_t, uint32_t>> border;
+  std::vector<uint32_t> borderComponent;  // the input component each border edge belongs to
+  const engine::Components inputComponents = engine::connectedComponents(mesh, adjacency);
+  std::unordered_map<uint32_t, int> balance;  // out - in
   for (const auto& [key, e] : bandEdges) {
     if (e.above != 1 || e.below != 1) continue;
-    if (!nextOnBorder.emplace(e.from, e.to).second || ++incoming[e.to] > 1) {
-      const Vec3& p = positions[e.from];
-      throw CutError("the plane touches the surface tangentially near (" + std::to_string(p.x) + ", " +
-                     std::to_string(p.y) + ", " + std::to_string(p.z) + "); move it by more than rho");
+    border.emplace_back(e.from, e.to);
+    borderComponent.push_back(inputComponents.ofTriangle[e.parent]);
+    ++balance[e.from];
+    --balance[e.to];
+  }
+  for (const auto& [v, b] : balance)
+    if (b != 0 && capped)
+      throw CutError("a border of the section does not close near (" + std::to_string(positions[v].x) + ", " +
+                     std::to_string(positions[v].y) + ", " + std::to_string(positions[v].z) + ")");
+  auto onBorder = [&](uint32_t v) { return balance.count(v) > 0; };
+
+  // Chords: an edge inside one side whose two ends are both on the border. The cap may take the same
+  // two vertices as one of its edges, which would give that edge three triangles; split each chord at
+  // its midpoint (it stays within rho of the plane, the surface is unchanged).
+  if (capped) {
+    std::unordered_map<uint64_t, uint32_t> chordMidpoint;
+    for (const auto& [key, e] : bandEdges) {
+      const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+      if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b)) {
+        chordMidpoint.emplace(key, uint32_t(positions.size()));
+        positions.push_back(0.5 * (positions[a] + positions[b]));
+      }
+    }
+    report.splitEdges += chordMidpoint.size();
+    if (!chordMidpoint.empty()) {
+      const size_t count = tris.size();
+      for (size_t t = 0; t < count; ++t) {
+        std::vector<Tri> pending{tris[t]}, done;
+        while (!pending.empty()) {
+          const Tri tri = pending.back();
+          pending.pop_back();
+          int i = 0;
+          while (i < 3 && !chordMidpoint.count(edgeKey(tri[i], tri[(i + 1) % 3]))) ++i;
+          if (i == 3) {
+            done.push_back(tri);
+            continue;
+          }
+          const uint32_t a = tri[i], b = tri[(i + 1) % 3], c = tri[(i + 2) % 3], m = chordMidpoint[edgeKey(a, b)];
+          pending.push_back({a, m, c});
+          pending.push_back({m, b, c});
+        }
+        if (done.size() == 1) continue;
+        tris[t] = done[0];
+        isNew[t] = 1;
+        for (size_t k = 1; k < done.size(); ++k) emit(done[k], side[t], parent[t], true);
+      }
     }
   }
-  std::vector<std::vector<uint32_t>> loops;
-  std::unordered_map<uint32_t, char> visited;
-  for (const auto& [start, unused] : nextOnBorder) {
-    if (visited.count(start)) continue;
-    std::vector<uint32_t> loop;
-    uint32_t v = start;
-    bool closedLoop = false;
-    while (!visited.count(v)) {
-      visited[v] = 1;
-      loop.push_back(v);
+
+  // Loops, for the report: connected groups of border edges (a pinch joins two loops into one).
+  {
+    std::unordered_map<uint32_t, uint32_t> root;
+    std::function<uint32_t(uint32_t)> find = [&](uint32_t v) {
+      auto it = root.find(v);
+      if (it == root.end() || it->second == v) return v;
+      return it->second = find(it->second);
+    };
+    for (const auto& [a, b] : border) {
+      root.emplace(a, a);
+      root.emplace(b, b);
+      const uint32_t ra = find(a), rb = find(b);
+      if (ra != rb) root[ra] = rb;
+    }
+    for (const auto& [v, r] : root) {
+      report.borderLoops += find(v) == v;
       report.maxBorderDistance = std::max(report.maxBorderDistance, v < nv ? std::abs(dist[v]) : 0.0);
-      auto it = nextOnBorder.find(v);
-      if (it == nextOnBorder.end()) break;
-      v = it->second;
-      closedLoop = v == start;
     }
-    if (capped && !closedLoop) throw CutError("a border of the section does not close; the mesh may be damaged");
-    loops.push_back(std::move(loop));
   }
-  report.borderLoops = loops.size();
   const double t3 = nowMs();
 
   // === Cap the section: one triangulation, used by both sides with opposite orientations.
   std::vector<Tri> cap;
-  if (capped) cap = capSection(positions, loops, n);
+  if (capped) {
+    // One triangulation of the whole section first: nested loops (outer and inner table) are holes and
+    // islands of each other. If the loops cross, the input holds several solids that overlap (separate
+    // bones of one segmentation): cap each solid on its own, a cavity going with the solid around it.
+    try {
+      cap = capSection(positions, border, n);
+    } catch (const engine::GeometryError&) {
+      const std::vector<uint32_t> solid = solidOfComponent(mesh, inputComponents);
+      std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> bySolid;
+      for (size_t i = 0; i < border.size(); ++i) bySolid[solid[borderComponent[i]]].push_back(border[i]);
+      for (const auto& [id, edges] : bySolid) {
+        try {
+          const std::vector<Tri> part = capSection(positions, edges, n);
+          cap.insert(cap.end(), part.begin(), part.end());
+        } catch (const engine::GeometryError& e) {
+          throw CutError(std::string(e.what()) + "; move the plane by more than rho");
+        }
+      }
+    }
+  }
   report.capTriangles = cap.size();
   const double t4 = nowMs();
 
@@ -241,6 +337,7 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
     for (size_t t = 0; t < tris.size(); ++t)
       if (side[t] == s) add(tris[t], parent[t]);
     for (const Tri& c : cap) add(s > 0 ? Tri{c[0], c[2], c[1]} : c, kCapTriangle);
+    engine::splitNonManifoldVertices(sideMesh);  // a saddle touched by the plane: one copy per fan
     const engine::MeshAdjacency sideAdjacency(sideMesh);
     const engine::Components comps = engine::connectedComponents(sideMesh, sideAdjacency);
     std::vector<PlaneCutPiece> pieces(comps.count);
@@ -266,8 +363,11 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
       if (capped) {
         const engine::MeshAdjacency a(p.mesh);
         if (!a.isClosed() || !a.isManifold() || !a.isConsistentlyOriented())
-          throw CutError("the cut would leave a piece that is not a closed manifold solid (the plane grazes the "
-                         "surface); move it by more than rho");
+          throw CutError("the cut would leave a piece that is not a closed manifold solid (" +
+                         std::to_string(a.nBoundaryEdges()) + " border edges, " +
+                         std::to_string(a.nNonManifoldEdges()) + " non-manifold edges, " +
+                         std::to_string(a.nNonManifoldVertices()) + " non-manifold vertices, " +
+                         std::to_string(a.nInconsistentEdges()) + " inconsistent edges)");
       }
       p.volume = engine::signedVolume(p.mesh);
     }
@@ -281,7 +381,31 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   }
   const double t5 = nowMs();
 
-  // === Measures of what the cut created.
+  // === Measures of what the cut created. A new vertex within rho of an input vertex can only be near
+  // an input vertex that is itself within rho of the plane: look among those, on a grid of cell rho.
+  {
+    std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
+    auto cell = [&](const Vec3& p) {
+      return glm::i64vec3(std::floor(p.x / rho), std::floor(p.y / rho), std::floor(p.z / rho));
+    };
+    auto pack = [](const glm::i64vec3& c) {
+      return uint64_t(c.x & 0x1fffff) | uint64_t(c.y & 0x1fffff) << 21 | uint64_t(c.z & 0x1fffff) << 42;
+    };
+    for (uint32_t v = 0; v < nv; ++v)
+      if (label[v] == 0) grid[pack(cell(positions[v]))].push_back(v);
+    for (uint32_t v = nv; v < positions.size(); ++v) {
+      const glm::i64vec3 c = cell(positions[v]);
+      bool near = false;
+      for (int dx = -1; dx <= 1 && !near; ++dx)
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dz = -1; dz <= 1 && !near; ++dz) {
+            auto it = grid.find(pack(c + glm::i64vec3(dx, dy, dz)));
+            if (it == grid.end()) continue;
+            for (uint32_t u : it->second) near |= glm::length(positions[u] - positions[v]) < rho;
+          }
+      report.newVerticesNearInput += near;
+    }
+  }
   report.newTriangles = size_t(std::count(isNew.begin(), isNew.end(), char(1)));
   double shortest = 1e300, smallest = M_PI;
   auto measure = [&](const Tri& t, bool capTriangle) {

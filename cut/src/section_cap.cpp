@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <list>
+#include <unordered_map>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -66,29 +67,30 @@ void markNesting(Cdt& cdt) {
 }  // namespace
 
 std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
-                                    const std::vector<std::vector<uint32_t>>& loops, const engine::Vec3& normal) {
+                                    const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                                    const engine::Vec3& normal) {
   // An orthonormal basis (u, v) of the plane with u x v = normal.
   const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
   const engine::Vec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
   Cdt cdt;
-  size_t nPoints = 0;
+  std::unordered_map<uint32_t, Cdt::Vertex_handle> handles;
+  auto handle = [&](uint32_t id) {
+    auto it = handles.find(id);
+    if (it != handles.end()) return it->second;
+    const size_t before = cdt.number_of_vertices();
+    const engine::Vec3& p = positions[id];
+    Cdt::Vertex_handle h = cdt.insert(Kernel::Point_2(glm::dot(p, u), glm::dot(p, v)));
+    if (cdt.number_of_vertices() == before)
+      throw engine::GeometryError("two border vertices of the section project to the same point");
+    h->info() = id;
+    return handles[id] = h;
+  };
   try {
-    for (const auto& loop : loops) {
-      if (loop.size() < 3) throw engine::GeometryError("a border loop of the section has fewer than 3 vertices");
-      std::vector<Cdt::Vertex_handle> handles;
-      for (uint32_t id : loop) {
-        const engine::Vec3& p = positions[id];
-        Cdt::Vertex_handle h = cdt.insert(Kernel::Point_2(glm::dot(p, u), glm::dot(p, v)));
-        if (cdt.number_of_vertices() == nPoints)
-          throw engine::GeometryError("two border vertices of the section project to the same point");
-        nPoints = cdt.number_of_vertices();
-        h->info() = id;
-        handles.push_back(h);
-      }
-      for (size_t i = 0; i < handles.size(); ++i) cdt.insert_constraint(handles[i], handles[(i + 1) % handles.size()]);
-    }
-  } catch (const CGAL::Failure_exception&) {
-    throw engine::GeometryError("the section's border loops cross each other once projected on the plane");
+    for (const auto& [a, b] : border) cdt.insert_constraint(handle(a), handle(b));
+  } catch (const engine::GeometryError&) {
+    throw;
+  } catch (const std::exception&) {  // CGAL's Intersection_of_constraints_exception
+    throw engine::GeometryError("the section's border crosses itself once projected on the plane");
   }
   markNesting(cdt);
   std::vector<engine::Tri> cap;

@@ -259,6 +259,53 @@ size_t weldVertices(TriMesh& mesh, double tolerance) {
   return removed;
 }
 
+size_t splitNonManifoldVertices(TriMesh& mesh) {
+  const MeshAdjacency adjacency(mesh);
+  if (adjacency.nNonManifoldVertices() == 0) return 0;
+  const size_t nv = mesh.positions.size(), nh = mesh.triangles.size() * 3;
+  std::vector<uint32_t> offsets, outgoing;
+  bucketBy(nv, nh, [&](size_t h) { return fromVertex(mesh, h); }, offsets, outgoing);
+  size_t added = 0;
+  std::vector<uint32_t> local, group;
+  for (uint32_t v = 0; v < nv; ++v) {
+    local.clear();
+    for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) local.push_back(triangleOf(outgoing[k]));
+    if (local.size() < 2) continue;
+    // The same grouping as in MeshAdjacency: fans joined through manifold edges at v.
+    group.resize(local.size());
+    std::iota(group.begin(), group.end(), 0u);
+    auto root = [&](uint32_t x) {
+      while (group[x] != x) x = group[x];
+      return x;
+    };
+    for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k)
+      for (uint32_t h : {outgoing[k], prevHalfEdge(outgoing[k])}) {
+        const uint32_t o = adjacency.opposite(h);
+        if (o >= kNonManifold) continue;
+        const auto it = std::find(local.begin(), local.end(), triangleOf(o));
+        if (it == local.end()) continue;
+        const uint32_t a = root(k - offsets[v]), b = root(uint32_t(it - local.begin()));
+        if (a != b) group[std::max(a, b)] = std::min(a, b);
+      }
+    // Every fan but the one holding the first triangle moves to a new copy of v.
+    std::vector<std::pair<uint32_t, uint32_t>> copyOfRoot;
+    for (uint32_t i = 0; i < local.size(); ++i) {
+      const uint32_t r = root(i);
+      if (r == root(0)) continue;
+      auto it = std::find_if(copyOfRoot.begin(), copyOfRoot.end(), [&](auto& p) { return p.first == r; });
+      if (it == copyOfRoot.end()) {
+        copyOfRoot.emplace_back(r, uint32_t(mesh.positions.size()));
+        mesh.positions.push_back(mesh.positions[v]);
+        ++added;
+        it = copyOfRoot.end() - 1;
+      }
+      for (uint32_t& w : mesh.triangles[local[i]])
+        if (w == v) w = it->second;
+    }
+  }
+  return added;
+}
+
 OrientResult orientOutward(TriMesh& mesh) {
   OrientResult result;
   const MeshAdjacency adjacency(mesh);

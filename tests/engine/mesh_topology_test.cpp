@@ -200,3 +200,24 @@ TEST(MeshTopology, ACavityInsideASolidFacesInward) {
   EXPECT_EQ(orientOutward(m).flipped, 8u);
   EXPECT_NEAR(signedVolume(m), expected, 1e-12);
 }
+
+TEST(MeshTopology, SplittingANonManifoldVertexGivesEachFanItsOwnCopy) {
+  // The two tetrahedra tip to tip of TwoTetrahedraSharingAVertexMakeANonManifoldVertex.
+  TriMesh m = tetrahedron();
+  const TriMesh t = tetrahedron();
+  for (int i = 1; i < 4; ++i) m.positions.push_back(-t.positions[i]);
+  for (Tri tri : t.triangles) {
+    for (uint32_t& v : tri) v = v == 0 ? 0 : v + 3;
+    std::swap(tri[1], tri[2]);
+    m.triangles.push_back(tri);
+  }
+  ASSERT_EQ(MeshAdjacency(m).nNonManifoldVertices(), 1u);
+  const double volume = signedVolume(m);
+  EXPECT_EQ(splitNonManifoldVertices(m), 1u);  // why: two fans at vertex 0, one gets a copy
+  EXPECT_EQ(m.nVertices(), 8u);
+  const MeshAdjacency adj(m);
+  EXPECT_EQ(adj.nNonManifoldVertices(), 0u);
+  EXPECT_TRUE(adj.isClosed());
+  EXPECT_EQ(signedVolume(m), volume);  // the copy sits at the same position
+  EXPECT_EQ(splitNonManifoldVertices(m), 0u);
+}

@@ -13,8 +13,8 @@
 // open input is not.
 //
 // Promises, checked by the tests on every cut: every border vertex lies within rho of the plane; no new
-// vertex lies within rho of an input vertex, unless an input triangle is itself thinner than rho there
-// (counted in the report); a closed input gives closed, manifold, oriented pieces whose volumes add up
+// vertex lies within rho of an input vertex, unless the input has features finer than rho there
+// (counted in the report: newVerticesNearInput); a closed input gives closed, manifold, oriented pieces whose volumes add up
 // to the input's. A cut that cannot keep them is refused with a reason (CutError) and changes nothing.
 
 #include <cstdint>
@@ -63,7 +63,9 @@ struct PlaneCutReport {
   size_t capTriangles = 0;
   size_t borderLoops = 0;
   size_t piecesAbove = 0, piecesBelow = 0;
-  size_t inputSliversWithinRho = 0;  // new vertices within rho of an input vertex of a triangle thinner than rho
+  // New vertices within rho of an input vertex. Zero unless the input has features finer than rho
+  // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane).
+  size_t newVerticesNearInput = 0;
   double maxBorderDistance = 0;      // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;        // mm, over edges with a new vertex (0 when there is none)
   double smallestNewAngleDeg = 0;    // over the new triangles (split and cap)

@@ -12,10 +12,12 @@
 namespace cut {
 
 // Triangles over the given vertex ids, counter-clockwise seen from the side the normal points to.
-// loops: closed loops of vertex ids into positions (any orientation). normal: the plane's unit normal.
-// Throws engine::GeometryError when the projected loops touch or cross (the triangulation would need
-// a vertex of its own) or when two loop vertices project to the same point.
+// border: the section's border edges as pairs of vertex ids into positions (closed loops, any
+// orientation; loops may share a vertex where the plane touches a saddle). normal: the plane's unit
+// normal. Throws engine::GeometryError when the projected border crosses itself (the triangulation
+// would need a vertex of its own) or when two different vertices project to the same point.
 std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
-                                    const std::vector<std::vector<uint32_t>>& loops, const engine::Vec3& normal);
+                                    const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                                    const engine::Vec3& normal);
 
 }  // namespace cut

@@ -61,6 +61,11 @@ Components connectedComponents(const TriMesh& mesh, const MeshAdjacency& adjacen
 // then repeat a vertex, and drops vertices no triangle uses. Returns the number of vertices removed.
 size_t weldVertices(TriMesh& mesh, double tolerance = 0.0);
 
+// Gives each extra fan of a non-manifold vertex (triangles meeting only at that vertex, like two cones
+// tip to tip) its own copy of the vertex, at the same position. Returns the number of copies added.
+// Edges of three or more triangles are left alone.
+size_t splitNonManifoldVertices(TriMesh& mesh);
+
 // Flips triangles so that each edge-connected component is consistently oriented, then turns every
 // closed component outward: positive signed volume, except a component nested inside an odd number
 // of others (a cavity, such as an air pocket in bone), which faces inward. orientable is false,

@@ -1,0 +1,322 @@
+// The planar cut's promises on every cut: real meshes with random planes, and each degenerate case.
+#include "cut/plane_cut.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <glm/geometric.hpp>
+
+#include "engine/default_data.h"
+#include "engine/isosurface.h"
+#include "engine/mesh_io.h"
+#include "engine/mesh_measures.h"
+#include "engine/mesh_topology.h"
+#include "engine/phantom.h"
+#include "test_support.h"
+
+using namespace engine;
+using cut::Plane;
+using cut::PlaneCutParams;
+using cut::PlaneCutResult;
+
+namespace {
+
+struct NamedMesh {
+  std::string name;
+  TriMesh mesh;
+};
+
+std::vector<NamedMesh> realMeshes() {
+  std::vector<NamedMesh> meshes;
+  meshes.push_back({"skull (CT)", defaultSkullMesh()});
+  meshes.push_back({"phantom", skullPhantom({2.0})});
+  for (const std::string& path : test::closedMeshPaths()) meshes.push_back({test::meshName(path), readMesh(path)});
+  return meshes;
+}
+
+// Input vertices hashed on a grid of cell rho, to find new vertices closer than rho to one.
+class VertexGrid {
+ public:
+  VertexGrid(const std::vector<Vec3>& points, double cell) : points_(points), cell_(cell) {
+    for (uint32_t i = 0; i < points.size(); ++i) cells_[key(points[i])].push_back(i);
+  }
+  bool contains(const Vec3& p) const {
+    auto it = cells_.find(key(p));
+    if (it == cells_.end()) return false;
+    for (uint32_t i : it->second)
+      if (points_[i] == p) return true;
+    return false;
+  }
+  double nearest(const Vec3& p) const {
+    double best = 1e300;
+    const glm::i64vec3 c = cellOf(p);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = cells_.find(pack(c + glm::i64vec3(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (uint32_t i : it->second) best = std::min(best, glm::length(points_[i] - p));
+        }
+    return best;
+  }
+
+ private:
+  glm::i64vec3 cellOf(const Vec3& p) const {
+    return glm::i64vec3(std::floor(p.x / cell_), std::floor(p.y / cell_), std::floor(p.z / cell_));
+  }
+  static uint64_t pack(const glm::i64vec3& c) {
+    return uint64_t(c.x & 0x1fffff) | uint64_t(c.y & 0x1fffff) << 21 | uint64_t(c.z & 0x1fffff) << 42;
+  }
+  uint64_t key(const Vec3& p) const { return pack(cellOf(p)); }
+  const std::vector<Vec3>& points_;
+  double cell_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
+};
+
+// Every promise of DESIGN.md for one successful cut. Returns the number of new vertices within rho of
+// an input vertex (allowed only where the report counts an input sliver).
+void expectPromises(const TriMesh& input, const Plane& plane, double rho, const PlaneCutResult& r) {
+  const Vec3 n = glm::normalize(plane.normal);
+  const double offset = glm::dot(n, plane.point);
+  ASSERT_GE(r.report.piecesAbove, 1u);
+  ASSERT_GE(r.report.piecesBelow, 1u);
+  EXPECT_LE(r.report.maxBorderDistance, rho);
+  const VertexGrid grid(input.positions, rho);
+  size_t closeNew = 0;
+  double volume = 0, area = 0;
+  for (const cut::PlaneCutPiece& piece : r.pieces) {
+    const MeshAdjacency a(piece.mesh);
+    EXPECT_TRUE(a.isClosed());
+    EXPECT_TRUE(a.isManifold());
+    EXPECT_TRUE(a.isConsistentlyOriented());
+    EXPECT_EQ(piece.parentTriangle.size(), piece.mesh.nTriangles());
+    volume += signedVolume(piece.mesh);
+    area += surfaceArea(piece.mesh);
+    // Separated: every vertex of a piece is on its side, or within rho of the plane.
+    const double sign = piece.side == cut::Side::Above ? 1.0 : -1.0;
+    for (const Vec3& p : piece.mesh.positions) EXPECT_GE(sign * (glm::dot(n, p) - offset), -rho);
+    // The border (the cap's vertices) lies within rho of the plane.
+    for (size_t t = 0; t < piece.mesh.nTriangles(); ++t) {
+      if (piece.parentTriangle[t] != cut::kCapTriangle) continue;
+      for (uint32_t v : piece.mesh.triangles[t]) EXPECT_LE(std::abs(glm::dot(n, piece.mesh.positions[v]) - offset), rho);
+    }
+    for (const Vec3& p : piece.mesh.positions)
+      if (!grid.contains(p) && grid.nearest(p) < rho) ++closeNew;
+  }
+  // why: both sides are counted, so each new vertex is seen twice (or more, at a split saddle vertex).
+  EXPECT_EQ(closeNew > 0, r.report.newVerticesNearInput > 0);
+  EXPECT_LE(closeNew, 4 * r.report.newVerticesNearInput);
+  EXPECT_GE(closeNew, r.report.newVerticesNearInput);
+  const double v0 = signedVolume(input);
+  EXPECT_NEAR(volume, v0, 1e-9 * std::abs(v0));
+  EXPECT_NEAR(r.report.volumeAbove + r.report.volumeBelow, v0, 1e-9 * std::abs(v0));
+  EXPECT_NEAR(area, surfaceArea(input) + 2.0 * r.report.capArea, 1e-9 * area);
+}
+
+TriMesh box(Vec3 lo, Vec3 hi) {
+  TriMesh m;
+  for (int c = 0; c < 8; ++c) m.positions.push_back(Vec3(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z));
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+}  // namespace
+
+TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
+  size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0;
+  for (const NamedMesh& m : realMeshes()) {
+    SCOPED_TRACE(m.name);
+    const Aabb box = m.mesh.bounds();
+    const double diagonal = glm::length(box.size());
+    const double rho = m.name == "skull (CT)" || m.name == "phantom" ? 0.05 : 1e-3 * diagonal;
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(0.1, 0.9);
+    std::normal_distribution<double> g(0.0, 1.0);
+    size_t here = 0;
+    for (int i = 0; i < 50; ++i) {
+      const Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      SCOPED_TRACE(i);
+      // Does the plane reach past rho on both sides? Then the cut must work.
+      const Vec3 n = glm::normalize(plane.normal);
+      bool above = false, below = false;
+      for (const Vec3& p : m.mesh.positions) {
+        const double s = glm::dot(n, p - plane.point);
+        above |= s > rho, below |= s < -rho;
+      }
+      try {
+        const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {rho});
+        EXPECT_TRUE(above && below);
+        expectPromises(m.mesh, plane, rho, r);
+        ++cuts, ++here;
+        nearInput += r.report.newVerticesNearInput > 0;
+      } catch (const cut::CutError& e) {
+        ++refused;
+        if (above && below) {
+          // A grazing plane whose section folds within rho is refused, with a reason; it must stay rare.
+          ++refusedCutting;
+          EXPECT_NE(std::string(e.what()).find("move the plane"), std::string::npos) << e.what();
+          std::printf("  refused: %s\n", e.what());
+        }
+      }
+    }
+    std::printf("%-22s %7zu triangles  %2zu cuts\n", m.name.c_str(), m.mesh.nTriangles(), here);
+    ++meshes;
+  }
+  EXPECT_GE(meshes, 22u);  // why: at least 20 libcgal-demo meshes, the CT skull and the phantom
+  EXPECT_GT(cuts, 20u * 40u);
+  EXPECT_LT(refusedCutting, cuts / 20);  // why: under 5% of the planes that cut (grazing sections)
+  EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
+  std::printf("%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one\n",
+              cuts, refused, refusedCutting, nearInput);
+}
+
+TEST(PlaneCut, MissingPlaneIsAClearError) {
+  const TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  try {
+    cut::cutByPlane(m, {Vec3(0, 0, 5), Vec3(0, 0, 1)});
+    FAIL() << "no error";
+  } catch (const cut::CutError& e) {
+    EXPECT_NE(std::string(e.what()).find("misses"), std::string::npos) << e.what();
+  }
+  // A plane touching the top face (within rho) misses too: nothing is above it.
+  EXPECT_THROW(cut::cutByPlane(m, {Vec3(0, 0, 1.0 + 1e-3), Vec3(0, 0, 1)}, {0.01}), cut::CutError);
+}
+
+TEST(PlaneCut, BoxThroughTheMiddleGivesTwoBoxes) {
+  const TriMesh m = box(Vec3(0.0), Vec3(2.0, 1.0, 1.0));
+  const Plane plane{Vec3(0.5, 0, 0), Vec3(1, 0, 0)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {1e-6});
+  expectPromises(m, plane, 1e-6, r);
+  // why: the four edges along x are split once each, for both of their triangles.
+  EXPECT_EQ(r.report.splitEdges, 4u + 4u);  // plus the four face diagonals that cross x = 0.5
+  EXPECT_EQ(r.report.borderLoops, 1u);
+  EXPECT_NEAR(r.report.volumeBelow, 0.5, 1e-12);
+  EXPECT_NEAR(r.report.volumeAbove, 1.5, 1e-12);
+  EXPECT_NEAR(r.report.capArea, 1.0, 1e-12);
+}
+
+TEST(PlaneCut, PlaneThroughExistingVerticesSplitsNoEdge) {
+  // cube-meshed has a grid of vertices; a plane through a grid layer needs no new vertex there.
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/cube-meshed.off");
+  const Aabb b = m.bounds();
+  // Find a coordinate shared by many vertices: a layer of the grid, not the outer face.
+  std::map<double, int> layers;
+  for (const Vec3& p : m.positions) ++layers[p.x];
+  double x = 0;
+  int best = 0;
+  for (auto [value, count] : layers)
+    if (value > b.lo.x + 1e-9 && value < b.hi.x - 1e-9 && count > best) x = value, best = count;
+  ASSERT_GT(best, 10);
+  const Plane plane{Vec3(x, 0, 0), Vec3(1, 0, 0)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {1e-6});
+  expectPromises(m, plane, 1e-6, r);
+  EXPECT_EQ(r.report.splitEdges, 0u);  // why: every crossing goes through a vertex on the plane
+  EXPECT_EQ(r.report.straddlingTriangles, 0u);
+}
+
+TEST(PlaneCut, PlaneThroughAnEdge) {
+  // The plane x = y holds the box's vertical edges at (0,0) and (1,1).
+  const TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  const Plane plane{Vec3(0.0), Vec3(1, -1, 0)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {1e-9});
+  expectPromises(m, plane, 1e-9, r);
+  EXPECT_NEAR(r.report.volumeAbove, 0.5, 1e-12);
+  EXPECT_NEAR(r.report.capArea, std::sqrt(2.0), 1e-12);
+}
+
+TEST(PlaneCut, PlaneContainingAFace) {
+  // An L-shaped solid: a 2x1x1 base and a 1x1x1 column on it. The plane z = 1 holds the step's face.
+  Volume v;
+  v.nx = 4, v.ny = 3, v.nz = 4;
+  v.spacing = Vec3(1.0);
+  v.values.assign(v.nVoxels(), -1.0f);
+  for (int k = 1; k <= 2; ++k)
+    for (int i = 1; i <= (k == 1 ? 2 : 1); ++i) v.values[v.index(i, 1, k)] = 1.0f;
+  const TriMesh m = extractIsosurface(v, {0.0, 1});
+  // why: the marching-cubes step face lies half a voxel above the base's samples: z = 1.5.
+  const Plane plane{Vec3(0, 0, 1.5), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {1e-6});
+  expectPromises(m, plane, 1e-6, r);
+  EXPECT_EQ(r.report.piecesAbove, 1u);
+  EXPECT_EQ(r.report.piecesBelow, 1u);
+}
+
+TEST(PlaneCut, TangentPlaneEitherCutsCleanlyOrIsRefused) {
+  const TriMesh sphere = readMesh(test::cgalDataDir() + "/meshes/sphere966.off");
+  const Aabb b = sphere.bounds();
+  const double top = b.hi.z;
+  for (double below : {1e-9, 1e-6, 1e-4, 1e-2}) {
+    SCOPED_TRACE(below);
+    const Plane plane{Vec3(0, 0, top - below * b.size().z), Vec3(0, 0, 1)};
+    try {
+      const PlaneCutResult r = cut::cutByPlane(sphere, plane, {1e-7 * b.size().z});
+      expectPromises(sphere, plane, 1e-7 * b.size().z, r);
+    } catch (const cut::CutError& e) {
+      EXPECT_GT(std::string(e.what()).size(), 10u);  // refused, with a reason
+    }
+  }
+}
+
+TEST(PlaneCut, TinyAndHugeRho) {
+  const TriMesh skull = defaultSkullMesh();
+  const Vec3 c = skull.bounds().center();
+  const double median = edgeStats(skull).median;
+  for (double rho : {1e-9, 0.05, 5.0 * median}) {
+    SCOPED_TRACE(rho);
+    const Plane plane{c, Vec3(0.3, 0.2, 1.0)};
+    const PlaneCutResult r = cut::cutByPlane(skull, plane, {rho});
+    expectPromises(skull, plane, rho, r);
+  }
+}
+
+TEST(PlaneCut, VeryThinWall) {
+  // A 10 x 10 x 0.02 mm plate cut across: the section is a long, 0.02 mm thin rectangle.
+  const TriMesh plate = box(Vec3(0.0), Vec3(10.0, 10.0, 0.02));
+  const Plane plane{Vec3(5.0, 0, 0), Vec3(1, 0.1, 0)};
+  const PlaneCutResult r = cut::cutByPlane(plate, plane, {1e-4});
+  expectPromises(plate, plane, 1e-4, r);
+  EXPECT_NEAR(r.report.volumeAbove + r.report.volumeBelow, 2.0, 1e-12);
+}
+
+TEST(PlaneCut, OpenInputIsCutWithoutCaps) {
+  const TriMesh head = readMesh(test::cgalDataDir() + "/meshes/head.off");
+  const Plane plane{head.bounds().center(), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(head, plane, {1e-4});
+  EXPECT_FALSE(r.report.capped);
+  EXPECT_EQ(r.report.capTriangles, 0u);
+  EXPECT_LE(r.report.maxBorderDistance, 1e-4);
+  double area = 0;
+  for (const auto& p : r.pieces) area += surfaceArea(p.mesh);
+  EXPECT_NEAR(area, surfaceArea(head), 1e-9 * area);  // why: no cap, so the areas add up alone
+  // A closed mesh cut with open = true keeps its section open.
+  const TriMesh skull = defaultSkullMesh();
+  const PlaneCutResult s = cut::cutByPlane(skull, {skull.bounds().center(), Vec3(0, 0, 1)}, {0.05, true});
+  EXPECT_FALSE(s.report.capped);
+  EXPECT_FALSE(MeshAdjacency(s.pieces[0].mesh).isClosed());
+}
+
+TEST(PlaneCut, RefusesNonManifoldInputAndLeavesItUnchanged) {
+  TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  m.positions.push_back(Vec3(0.5, -1, 0.5));
+  m.triangles.push_back({0, 1, 8});  // a fin on the edge 0-1: an edge of three triangles
+  const TriMesh before = m;
+  EXPECT_THROW(cut::cutByPlane(m, {Vec3(0.5), Vec3(1, 0, 0)}), cut::CutError);
+  EXPECT_EQ(m, before);
+}
+
+TEST(PlaneCut, ASkullSectionHasSeveralLoopsAndPieces) {
+  // A horizontal plane low through the CT skull meets the face and the jaw: several loops.
+  const TriMesh skull = defaultSkullMesh();
+  const Aabb b = skull.bounds();
+  const Plane plane{b.lo + Vec3(0.5, 0.5, 0.3) * b.size(), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(skull, plane, {0.05});
+  expectPromises(skull, plane, 0.05, r);
+  std::printf("skull at 30%% height: %zu loops, %zu pieces above, %zu below\n", r.report.borderLoops,
+              r.report.piecesAbove, r.report.piecesBelow);
+  EXPECT_GT(r.report.borderLoops, 2u);
+}
