@@ -3,12 +3,10 @@
 // The only translation unit of engine_cgal_tests that includes CGAL's mesh headers.
 #include <gtest/gtest.h>
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
-#include <CGAL/Surface_mesh.h>
 
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
@@ -17,25 +15,15 @@
 #include "engine/mesh_topology.h"
 #include "engine/phantom.h"
 #include "engine/volume_io.h"
+#include "cgal_support.h"
 #include "test_support.h"
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using SurfaceMesh = test::CgalMesh;
 namespace PMP = CGAL::Polygon_mesh_processing;
 using namespace engine;
+using test::toCgal;
 
 namespace {
-
-SurfaceMesh toCgal(const TriMesh& m) {
-  SurfaceMesh sm;
-  std::vector<SurfaceMesh::Vertex_index> v;
-  for (const Vec3& p : m.positions) v.push_back(sm.add_vertex({p.x, p.y, p.z}));
-  for (const Tri& t : m.triangles) {
-    const auto f = sm.add_face(v[t[0]], v[t[1]], v[t[2]]);
-    EXPECT_NE(f, SurfaceMesh::null_face()) << "CGAL refused a face: the input is not a polygon mesh";
-  }
-  return sm;
-}
 
 size_t cgalBorderEdges(const SurfaceMesh& sm) {
   size_t n = 0;

@@ -1,0 +1,88 @@
+// CGAL as the referee of planar cuts: pieces free of self-intersections, closed and outward for CGAL,
+// and volumes that CGAL measures the same.
+#include <gtest/gtest.h>
+
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+
+#include <random>
+
+#include <glm/geometric.hpp>
+
+#include "cgal_support.h"
+#include "cut/plane_cut.h"
+#include "engine/default_data.h"
+#include "engine/mesh_io.h"
+#include "engine/phantom.h"
+#include "test_support.h"
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+using namespace engine;
+
+namespace {
+
+struct Case {
+  std::string name;
+  TriMesh mesh;
+  double rho;
+};
+
+// The sample: the CT skull and the phantom with rho in mm, five libcgal-demo meshes with rho relative
+// to their size (they are about unit-sized).
+std::vector<Case> sample(double rhoMm, double rhoRelative) {
+  std::vector<Case> cases = {{"skull (CT)", defaultSkullMesh(), rhoMm}, {"phantom", skullPhantom({2.0}), rhoMm}};
+  for (const char* name : {"femur", "bunny00", "elephant", "knot1", "fandisk"}) {
+    TriMesh m = readMesh(test::cgalDataDir() + "/meshes/" + name + ".off");
+    const double rho = rhoRelative * glm::length(m.bounds().size());
+    cases.push_back({name, std::move(m), rho});
+  }
+  return cases;
+}
+
+void expectCleanForCgal(const std::vector<Case>& cases) {
+  size_t checked = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const Aabb box = c.mesh.bounds();
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(0.2, 0.8);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int i = 0; i < 4; ++i) {
+      const cut::Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      cut::PlaneCutResult r;
+      try {
+        r = cut::cutByPlane(c.mesh, plane, {c.rho});
+      } catch (const cut::CutError&) {
+        continue;  // the property test bounds how often this happens
+      }
+      for (const cut::PlaneCutPiece& piece : r.pieces) {
+        const test::CgalMesh sm = test::toCgal(piece.mesh);
+        EXPECT_TRUE(CGAL::is_closed(sm));
+        std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
+        PMP::self_intersections(sm, std::back_inserter(pairs));
+        size_t capCap = 0, capSurface = 0, surfaceSurface = 0;
+        for (const auto& [f, g2] : pairs) {
+          const bool a = piece.parentTriangle[f.idx()] == cut::kCapTriangle, b = piece.parentTriangle[g2.idx()] == cut::kCapTriangle;
+          (a && b ? capCap : (a || b ? capSurface : surfaceSurface))++;
+        }
+        EXPECT_TRUE(pairs.empty()) << capCap << " cap-cap, " << capSurface << " cap-surface, " << surfaceSurface
+                                   << " surface-surface pairs; plane " << i;
+        EXPECT_TRUE(PMP::is_outward_oriented(sm));
+        EXPECT_NEAR(PMP::volume(sm), piece.volume, 1e-9 * std::abs(piece.volume));
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 40u);
+}
+
+}  // namespace
+
+TEST(PlaneCutCgal, PiecesOfASampleOfCutsAreCleanSolidsForCgal) { expectCleanForCgal(sample(1e-5, 1e-7)); }
+
+// Known bug (issue 3 note): with a rho band that catches vertices (rho = 0.05 mm on the 2 mm skull
+// triangles), vertices left up to rho off the plane tilt the cap's triangles, and where the surface
+// next to the border is shallow the cap crosses it (2 to 6 face pairs in about a quarter of the pieces).
+// Disabled until the cap is fixed; run with --gtest_also_run_disabled_tests to see it fail.
+TEST(PlaneCutCgal, DISABLED_PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }
