@@ -143,10 +143,45 @@ TEST_F(Cli, BadInputGivesOneLineAndNoFile) {
   }
 }
 
+TEST_F(Cli, CutPlaneWritesClosedSidesAndAReport) {
+  const std::string out = dir_ + "/cut";
+  const Result r = skullcut("cut-plane skull --point 120,130,120 --normal 0,0.2,1 --rho 0.05 -o " + out, dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream f(out + "/report.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["parameters"]["rho"], 0.05);
+  const auto& res = j["result"];
+  EXPECT_LE(res["max_border_distance"].get<double>(), 0.05);
+  EXPECT_LT(res["volume_relative_error"].get<double>(), 1e-9);
+  for (const char* phase : {"find", "split", "separate", "cap", "cut", "read", "write"})
+    EXPECT_TRUE(j["timings_ms"].contains(phase)) << phase;
+  // The written sides, read back by our own loader: closed, and their volumes add up to the input's.
+  double volume = 0;
+  for (const char* side : {"above", "below"}) {
+    const engine::MeshInfo info = engine::meshInfo(engine::readMesh(out + "/" + side + ".ply"));
+    EXPECT_TRUE(info.closed) << side;
+    EXPECT_TRUE(info.oriented) << side;
+    volume += info.volume;
+  }
+  EXPECT_NEAR(volume, res["volume_input"].get<double>(), 1e-9 * volume);  // why: binary PLY keeps doubles
+}
+
+TEST_F(Cli, CutPlaneThatMissesWritesNothing) {
+  const std::string out = dir_ + "/cut";
+  const Result r = skullcut("cut-plane skull --point 0,0,-500 --normal 0,0,1 -o " + out, dir_);
+  EXPECT_EQ(r.code, 1);
+  const auto errors = errorLines(r.err);
+  ASSERT_EQ(errors.size(), 1u) << r.err;
+  EXPECT_NE(errors[0].find("misses"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(skullcut("cut-plane skull --point 0,0 --normal 0,0,1 -o " + out, dir_).code, 2);
+  EXPECT_EQ(skullcut("cut-plane skull --point 0,0,0 --normal 0,0,1 --rho -1 -o " + out, dir_).code, 2);
+}
+
 TEST_F(Cli, HelpForEveryVerb) {
   const Result top = skullcut("--help", dir_);
   EXPECT_EQ(top.code, 0);
-  for (const char* verb : {"mesh", "info"}) {
+  for (const char* verb : {"mesh", "info", "cut-plane"}) {
     SCOPED_TRACE(verb);
     EXPECT_NE(top.out.find(std::string("  ") + verb + " "), std::string::npos);
     const Result r = skullcut(std::string(verb) + " --help", dir_);
