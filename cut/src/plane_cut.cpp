@@ -26,13 +26,7 @@ double nowMs() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-double angleAt(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 u = b - a, v = c - a;
-  return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
-}
-double minAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  return std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
-}
+using engine::triangleMinAngle;
 
 // Area of the part of triangle (p, with signed distances s) where s > 0: the paper's side rule for
 // elements that lie within rho of the plane.
@@ -174,8 +168,8 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
       emit({v0, p, q}, label[v0], t, true);
       // The quad p v1 v2 q: the Delaunay diagonal is the one with the larger smallest angle.
       const Vec3 &P = positions[p], &A = positions[v1], &B = positions[v2], &Q = positions[q];
-      const double viaPB = std::min(minAngle(P, A, B), minAngle(P, B, Q));
-      const double viaQA = std::min(minAngle(P, A, Q), minAngle(Q, A, B));
+      const double viaPB = std::min(triangleMinAngle(P, A, B), triangleMinAngle(P, B, Q));
+      const double viaQA = std::min(triangleMinAngle(P, A, Q), triangleMinAngle(Q, A, B));
       if (viaPB >= viaQA) {
         emit({p, v1, v2}, label[v1], t, true);
         emit({p, v2, q}, label[v1], t, true);
@@ -410,7 +404,7 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   double shortest = 1e300, smallest = M_PI;
   auto measure = [&](const Tri& t, bool capTriangle) {
     const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
-    smallest = std::min(smallest, minAngle(a, b, c));
+    smallest = std::min(smallest, triangleMinAngle(a, b, c));
     for (int i = 0; i < 3; ++i) {
       const uint32_t u = t[i], w = t[(i + 1) % 3];
       if (capTriangle || u >= nv || w >= nv) shortest = std::min(shortest, glm::length(positions[u] - positions[w]));

@@ -172,6 +172,31 @@ inline void appendUint(std::string& out, uint64_t v) {
 
 // === Binary helpers (files are little endian unless `big`)
 
+// ASCII lines "PREFIXx y z" for every vertex and "PREFIXa b c" (indices + base) for every triangle,
+// as OBJ, OFF and ASCII PLY write them.
+inline void appendVertexLines(std::string& out, const TriMesh& mesh, const char* prefix) {
+  for (const Vec3& p : mesh.positions) {
+    out += prefix;
+    appendDouble(out, p.x);
+    out += ' ';
+    appendDouble(out, p.y);
+    out += ' ';
+    appendDouble(out, p.z);
+    out += '\n';
+  }
+}
+inline void appendTriangleLines(std::string& out, const TriMesh& mesh, const char* prefix, uint64_t base) {
+  for (const Tri& t : mesh.triangles) {
+    out += prefix;
+    appendUint(out, t[0] + base);
+    out += ' ';
+    appendUint(out, t[1] + base);
+    out += ' ';
+    appendUint(out, t[2] + base);
+    out += '\n';
+  }
+}
+
 template <class T>
 inline T loadScalar(const char* p, bool big = false) {
   static_assert(std::is_trivially_copyable_v<T>);

@@ -67,24 +67,8 @@ std::string writeObj(const TriMesh& mesh) {
   std::string out;
   out.reserve(mesh.positions.size() * 64 + mesh.triangles.size() * 24 + 64);
   out += "# skullcut\n";
-  for (const Vec3& p : mesh.positions) {
-    out += "v ";
-    appendDouble(out, p.x);
-    out += ' ';
-    appendDouble(out, p.y);
-    out += ' ';
-    appendDouble(out, p.z);
-    out += '\n';
-  }
-  for (const Tri& t : mesh.triangles) {
-    out += "f ";
-    appendUint(out, uint64_t(t[0]) + 1);
-    out += ' ';
-    appendUint(out, uint64_t(t[1]) + 1);
-    out += ' ';
-    appendUint(out, uint64_t(t[2]) + 1);
-    out += '\n';
-  }
+  appendVertexLines(out, mesh, "v ");
+  appendTriangleLines(out, mesh, "f ", 1);
   return out;
 }
 

@@ -102,23 +102,8 @@ std::string writeOff(const TriMesh& mesh) {
   out += ' ';
   appendUint(out, mesh.triangles.size());
   out += " 0\n";
-  for (const Vec3& p : mesh.positions) {
-    appendDouble(out, p.x);
-    out += ' ';
-    appendDouble(out, p.y);
-    out += ' ';
-    appendDouble(out, p.z);
-    out += '\n';
-  }
-  for (const Tri& t : mesh.triangles) {
-    out += "3 ";
-    appendUint(out, t[0]);
-    out += ' ';
-    appendUint(out, t[1]);
-    out += ' ';
-    appendUint(out, t[2]);
-    out += '\n';
-  }
+  appendVertexLines(out, mesh, "");
+  appendTriangleLines(out, mesh, "3 ", 0);
   return out;
 }
 

@@ -306,23 +306,8 @@ std::string writePly(const TriMesh& mesh, bool ascii) {
                       : "\nproperty list uchar uint vertex_indices\nend_header\n";
   if (ascii) {
     out.reserve(out.size() + mesh.positions.size() * 64 + mesh.triangles.size() * 24);
-    for (const Vec3& p : mesh.positions) {
-      appendDouble(out, p.x);
-      out += ' ';
-      appendDouble(out, p.y);
-      out += ' ';
-      appendDouble(out, p.z);
-      out += '\n';
-    }
-    for (const Tri& t : mesh.triangles) {
-      out += "3 ";
-      appendUint(out, t[0]);
-      out += ' ';
-      appendUint(out, t[1]);
-      out += ' ';
-      appendUint(out, t[2]);
-      out += '\n';
-    }
+    appendVertexLines(out, mesh, "");
+    appendTriangleLines(out, mesh, "3 ", 0);
     return out;
   }
   out.reserve(out.size() + mesh.positions.size() * 24 + mesh.triangles.size() * 13);

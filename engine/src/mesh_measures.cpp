@@ -78,11 +78,15 @@ static EdgeStats edgeStatsWith(const TriMesh& mesh, const MeshAdjacency& adjacen
 
 EdgeStats edgeStats(const TriMesh& mesh) { return edgeStatsWith(mesh, MeshAdjacency(mesh)); }
 
+double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
+}
+
 double minAngleDeg(const TriMesh& mesh) {
   double best = 180.0;
   for (const Tri& t : mesh.triangles) {
     const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
-    best = std::min({best, angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
+    best = std::min(best, triangleMinAngle(a, b, c));
   }
   return mesh.triangles.empty() ? 0.0 : best * 180.0 / M_PI;
 }

@@ -25,6 +25,33 @@ void bucketBy(size_t nVertices, size_t nItems, const auto& keyOf, std::vector<ui
   for (size_t i = 0; i < nItems; ++i) items[fill[keyOf(i)]++] = uint32_t(i);
 }
 
+// Groups the triangles at vertex v into fans joined through manifold edges at v. local gets the
+// incident triangles (outgoing[offsets[v] .. offsets[v + 1]) in order), group[i] the root index of
+// local[i]'s fan. Returns the number of fans.
+template <class Opposite>
+size_t fansAtVertex(uint32_t v, const std::vector<uint32_t>& offsets, const std::vector<uint32_t>& outgoing,
+                    const Opposite& opposite, std::vector<uint32_t>& local, std::vector<uint32_t>& group) {
+  local.clear();
+  for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) local.push_back(triangleOf(outgoing[k]));
+  group.resize(local.size());
+  std::iota(group.begin(), group.end(), 0u);
+  size_t fans = local.size();
+  for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k)
+    for (uint32_t h : {outgoing[k], prevHalfEdge(outgoing[k])}) {  // the two edges of this triangle at v
+      const uint32_t o = opposite(h);
+      if (o >= kNonManifold) continue;
+      const auto it = std::find(local.begin(), local.end(), triangleOf(o));
+      if (it == local.end()) continue;
+      uint32_t a = k - offsets[v], b = uint32_t(it - local.begin());
+      while (group[a] != a) a = group[a];
+      while (group[b] != b) b = group[b];
+      if (a != b) group[std::max(a, b)] = std::min(a, b), --fans;
+    }
+  for (uint32_t i = 0; i < group.size(); ++i)  // flatten to roots
+    while (group[i] != group[group[i]]) group[i] = group[group[i]];
+  return fans;
+}
+
 struct UnionFind {
   std::vector<uint32_t> parent;
   explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
@@ -79,30 +106,11 @@ MeshAdjacency::MeshAdjacency(const TriMesh& mesh) {
   std::vector<uint32_t> vOffsets, outgoing;
   bucketBy(nv, nh, [&](size_t h) { return fromVertex(mesh, h); }, vOffsets, outgoing);
   std::vector<uint32_t> local, group;
-  for (size_t v = 0; v < nv; ++v) {
-    local.clear();
-    for (uint32_t k = vOffsets[v]; k < vOffsets[v + 1]; ++k) local.push_back(triangleOf(outgoing[k]));
-    if (local.size() < 2) continue;
-    group.resize(local.size());
-    std::iota(group.begin(), group.end(), 0u);
-    auto root = [&](uint32_t x) {
-      while (group[x] != x) x = group[x];
-      return x;
-    };
-    size_t groups = local.size();
-    for (uint32_t k = vOffsets[v]; k < vOffsets[v + 1]; ++k) {
-      const uint32_t hOut = outgoing[k];
-      for (uint32_t h : {hOut, prevHalfEdge(hOut)}) {  // the two edges of this triangle at v
-        const uint32_t o = opposite_[h];
-        if (o >= kNonManifold) continue;
-        const auto it = std::find(local.begin(), local.end(), triangleOf(o));
-        if (it == local.end()) continue;
-        const uint32_t a = root(k - vOffsets[v]), b = root(uint32_t(it - local.begin()));
-        if (a != b) group[std::max(a, b)] = std::min(a, b), --groups;
-      }
-    }
-    if (groups > 1) ++nNonManifoldVertices_;
-  }
+  for (uint32_t v = 0; v < nv; ++v)
+    if (vOffsets[v + 1] - vOffsets[v] > 1 &&
+        fansAtVertex(v, vOffsets, outgoing, [&](uint32_t h) { return opposite_[h]; }, local, group) > 1)
+      ++nNonManifoldVertices_;
+
 }
 
 VertexRings vertexRings(const TriMesh& mesh) {
@@ -268,30 +276,14 @@ size_t splitNonManifoldVertices(TriMesh& mesh) {
   size_t added = 0;
   std::vector<uint32_t> local, group;
   for (uint32_t v = 0; v < nv; ++v) {
-    local.clear();
-    for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) local.push_back(triangleOf(outgoing[k]));
-    if (local.size() < 2) continue;
-    // The same grouping as in MeshAdjacency: fans joined through manifold edges at v.
-    group.resize(local.size());
-    std::iota(group.begin(), group.end(), 0u);
-    auto root = [&](uint32_t x) {
-      while (group[x] != x) x = group[x];
-      return x;
-    };
-    for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k)
-      for (uint32_t h : {outgoing[k], prevHalfEdge(outgoing[k])}) {
-        const uint32_t o = adjacency.opposite(h);
-        if (o >= kNonManifold) continue;
-        const auto it = std::find(local.begin(), local.end(), triangleOf(o));
-        if (it == local.end()) continue;
-        const uint32_t a = root(k - offsets[v]), b = root(uint32_t(it - local.begin()));
-        if (a != b) group[std::max(a, b)] = std::min(a, b);
-      }
+    if (offsets[v + 1] - offsets[v] < 2 ||
+        fansAtVertex(v, offsets, outgoing, [&](uint32_t h) { return adjacency.opposite(h); }, local, group) < 2)
+      continue;
     // Every fan but the one holding the first triangle moves to a new copy of v.
     std::vector<std::pair<uint32_t, uint32_t>> copyOfRoot;
     for (uint32_t i = 0; i < local.size(); ++i) {
-      const uint32_t r = root(i);
-      if (r == root(0)) continue;
+      const uint32_t r = group[i];
+      if (r == group[0]) continue;
       auto it = std::find_if(copyOfRoot.begin(), copyOfRoot.end(), [&](auto& p) { return p.first == r; });
       if (it == copyOfRoot.end()) {
         copyOfRoot.emplace_back(r, uint32_t(mesh.positions.size()));

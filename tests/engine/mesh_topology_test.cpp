@@ -18,6 +18,19 @@ TriMesh tetrahedron() {
   return m;
 }
 
+// A second tetrahedron mirrored through vertex 0: two closed solids sharing only that vertex.
+TriMesh twoTetrahedraTipToTip() {
+  TriMesh m = tetrahedron();
+  const TriMesh t = tetrahedron();
+  for (int i = 1; i < 4; ++i) m.positions.push_back(-t.positions[i]);
+  for (Tri tri : t.triangles) {
+    for (uint32_t& v : tri) v = v == 0 ? 0 : v + 3;
+    std::swap(tri[1], tri[2]);  // mirroring turns the triangles inside out; turn them back
+    m.triangles.push_back(tri);
+  }
+  return m;
+}
+
 }  // namespace
 
 TEST(MeshTopology, TetrahedronIsClosedOrientedOneComponent) {
@@ -94,15 +107,7 @@ TEST(MeshTopology, EdgeOfThreeTrianglesIsNonManifold) {
 }
 
 TEST(MeshTopology, TwoTetrahedraSharingAVertexMakeANonManifoldVertex) {
-  TriMesh m = tetrahedron();
-  const TriMesh t = tetrahedron();
-  // A second tetrahedron mirrored through vertex 0, sharing only that vertex.
-  for (int i = 1; i < 4; ++i) m.positions.push_back(-t.positions[i]);
-  for (Tri tri : t.triangles) {
-    for (uint32_t& v : tri) v = v == 0 ? 0 : v + 3;
-    std::swap(tri[1], tri[2]);  // mirroring turns the triangles inside out; turn them back
-    m.triangles.push_back(tri);
-  }
+  TriMesh m = twoTetrahedraTipToTip();
   const MeshAdjacency adj(m);
   EXPECT_EQ(adj.nNonManifoldEdges(), 0u);
   EXPECT_EQ(adj.nNonManifoldVertices(), 1u);
@@ -202,15 +207,7 @@ TEST(MeshTopology, ACavityInsideASolidFacesInward) {
 }
 
 TEST(MeshTopology, SplittingANonManifoldVertexGivesEachFanItsOwnCopy) {
-  // The two tetrahedra tip to tip of TwoTetrahedraSharingAVertexMakeANonManifoldVertex.
-  TriMesh m = tetrahedron();
-  const TriMesh t = tetrahedron();
-  for (int i = 1; i < 4; ++i) m.positions.push_back(-t.positions[i]);
-  for (Tri tri : t.triangles) {
-    for (uint32_t& v : tri) v = v == 0 ? 0 : v + 3;
-    std::swap(tri[1], tri[2]);
-    m.triangles.push_back(tri);
-  }
+  TriMesh m = twoTetrahedraTipToTip();
   ASSERT_EQ(MeshAdjacency(m).nNonManifoldVertices(), 1u);
   const double volume = signedVolume(m);
   EXPECT_EQ(splitNonManifoldVertices(m), 1u);  // why: two fans at vertex 0, one gets a copy
