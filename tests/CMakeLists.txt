@@ -7,6 +7,9 @@ set(SKULLCUT_TEST_DEFINITIONS
   SKULLCUT_BINARY_DIR="${CMAKE_BINARY_DIR}"
   SKULLCUT_CGAL_DATA_TARBALL_FOR_TESTS="${SKULLCUT_CGAL_DATA_TARBALL}")
 
+set(SKULLCUT_TEST_SUPPORT ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/support/test_shapes.cpp)
+
 if(SKULLCUT_BUILD_TESTS)
   include(GoogleTest)
   # One executable per module; tests that need CGAL (as an independent referee) live in *_cgal_test.cpp
@@ -30,7 +33,7 @@ if(SKULLCUT_BUILD_TESTS)
       if(kind STREQUAL "cgal")
         set(target ${module}_cgal_tests)
       endif()
-      add_executable(${target} ${${kind}_tests} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+      add_executable(${target} ${${kind}_tests} ${SKULLCUT_TEST_SUPPORT})
       target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
       target_link_libraries(${target} PRIVATE skullcut::engine skullcut::json GTest::gtest_main skullcut_warnings)
       if(TARGET skullcut::${module})
@@ -54,7 +57,7 @@ if(SKULLCUT_BUILD_BENCHMARKS)
   file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
   foreach(b ${bench_sources})
     get_filename_component(name ${b} NAME_WE)
-    add_executable(${name} ${b} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+    add_executable(${name} ${b} ${SKULLCUT_TEST_SUPPORT})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
     target_link_libraries(${name} PRIVATE skullcut::engine skullcut::cut skullcut::json benchmark::benchmark
                           skullcut_warnings)

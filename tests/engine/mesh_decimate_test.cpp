@@ -24,67 +24,18 @@
 #include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
 #include "engine/volume_io.h"
+#include "test_shapes.h"
 #include "test_support.h"
+
+using test::addRadialNoise;
+using test::icosphere;
+using test::torus;
 
 namespace {
 
 using engine::Tri;
 using engine::TriMesh;
 using engine::Vec3;
-
-// An icosahedron split `levels` times, on a sphere of `radius` mm: 20 * 4^levels triangles, outward.
-TriMesh icosphere(int levels, double radius) {
-  const double g = (1.0 + std::sqrt(5.0)) / 2.0;
-  TriMesh m;
-  m.positions = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
-                 {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
-  m.triangles = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-                 {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-                 {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      const auto key = std::minmax(a, b);
-      auto [it, inserted] = mid.try_emplace(key, uint32_t(m.positions.size()));
-      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
-      return it->second;
-    };
-    std::vector<Tri> next;
-    for (const Tri& t : m.triangles) {
-      const uint32_t ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-      next.insert(next.end(), {Tri{t[0], ab, ca}, Tri{t[1], bc, ab}, Tri{t[2], ca, bc}, Tri{ab, bc, ca}});
-    }
-    m.triangles = std::move(next);
-  }
-  for (Vec3& p : m.positions) p = radius * glm::normalize(p);
-  return m;
-}
-
-// A torus of major radius R and minor radius r (mm), nu x nv quads split in two: genus 1, outward.
-TriMesh torus(double R, double r, uint32_t nu, uint32_t nv) {
-  TriMesh m;
-  for (uint32_t i = 0; i < nu; ++i)
-    for (uint32_t j = 0; j < nv; ++j) {
-      const double u = 2 * std::numbers::pi * i / nu, v = 2 * std::numbers::pi * j / nv;
-      m.positions.push_back(
-          {(R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v)});
-    }
-  auto id = [&](uint32_t i, uint32_t j) { return (i % nu) * nv + j % nv; };
-  for (uint32_t i = 0; i < nu; ++i)
-    for (uint32_t j = 0; j < nv; ++j) {
-      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-    }
-  engine::orientOutward(m);
-  return m;
-}
-
-// Moves every vertex along its direction from the origin by a seeded normal deviate of sigma mm.
-void addRadialNoise(TriMesh& m, double sigma, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, sigma);
-  for (Vec3& p : m.positions) p += noise(rng) * glm::normalize(p);
-}
 
 size_t nUnusedVertices(const TriMesh& m) {
   std::vector<char> used(m.nVertices(), 0);
