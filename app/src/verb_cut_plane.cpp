@@ -42,6 +42,7 @@ nlohmann::ordered_json reportJson(const cut::PlaneCutResult& r) {
   j["shortest_new_edge"] = p.shortestNewEdge;
   j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
   j["new_vertices_near_input"] = p.newVerticesNearInput;
+  j["released_vertices"] = p.releasedVertices;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;
   j["volume_below"] = p.volumeBelow;

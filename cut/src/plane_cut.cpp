@@ -5,11 +5,14 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <optional>
+#include <unordered_set>
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
 #include <glm/vector_relational.hpp>
 
+#include "cap_check.h"
 #include "cut/section_cap.h"
 #include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
@@ -72,28 +75,19 @@ std::vector<uint32_t> solidOfComponent(const TriMesh& mesh, const engine::Compon
 
 }  // namespace
 
-PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
-  const double t0 = nowMs();
-  if (!(params.rho > 0.0) || !std::isfinite(params.rho)) throw CutError("rho must be a positive number of mm");
-  const double normalLength = glm::length(plane.normal);
-  if (!(normalLength > 0.0) || !std::isfinite(normalLength) || !std::isfinite(glm::dot(plane.point, plane.point)))
-    throw CutError("the plane needs a finite point and a non-zero normal");
-  if (mesh.empty()) throw CutError("the mesh is empty");
-  const Vec3 n = plane.normal / normalLength;
-  const double offset = glm::dot(n, plane.point), rho = params.rho;
+namespace {
 
-  const engine::MeshAdjacency adjacency(mesh);
-  if (adjacency.nNonManifoldEdges() > 0)
-    throw CutError("the mesh has " + std::to_string(adjacency.nNonManifoldEdges()) +
-                   " non-manifold edges; repair it first (skullcut repair)");
-  if (!adjacency.isConsistentlyOriented())
-    throw CutError("the mesh is not consistently oriented; repair it first (skullcut repair)");
-  const bool capped = adjacency.isClosed() && !params.open;
-
+// One attempt at the cut. Vertices in released are not snapped to the plane even within rho. When the
+// cap would cross the surface next to it, returns nothing and fills retry with the vertices to release.
+std::optional<PlaneCutResult> attempt(const TriMesh& mesh, const Vec3& n, double offset, double rho, bool capped,
+                                      const engine::MeshAdjacency& adjacency,
+                                      const std::unordered_set<uint32_t>& released, std::vector<uint32_t>& retry,
+                                      double t0) {
   PlaneCutResult result;
   PlaneCutReport& report = result.report;
   report.rho = rho;
   report.capped = capped;
+  report.releasedVertices = released.size();
 
   // === Find: label every vertex above (+1), below (-1) or on the plane (0).
   const uint32_t nv = uint32_t(mesh.nVertices());
@@ -103,6 +97,7 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   for (uint32_t v = 0; v < nv; ++v) {
     dist[v] = glm::dot(n, mesh.positions[v]) - offset;
     label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
+    if (label[v] == 0 && dist[v] != 0.0 && released.count(v)) label[v] = dist[v] > 0 ? 1 : -1;
     nAbove += label[v] > 0;
     nBelow += label[v] < 0;
   }
@@ -309,6 +304,27 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
       }
     }
   }
+  if (!cap.empty()) {
+    // A vertex left up to rho off the plane tilts the cap's triangles at it, or dips a surface triangle
+    // through the cap; where the surface next to the border is shallow, cap and surface can cross.
+    // Release the vertices within rho of both triangles from the band and cut again.
+    std::vector<Tri> nearBorder;
+    for (const Tri& t : tris)
+      if (onBorder(t[0]) || onBorder(t[1]) || onBorder(t[2])) nearBorder.push_back(t);
+    const auto crossing = detail::crossingCapTriangles(positions, nearBorder, cap);
+    for (const auto& [c, t] : crossing)
+      for (const Tri* tri : {&cap[c], &nearBorder[t]})
+        for (uint32_t v : *tri)
+          if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released.count(v)) retry.push_back(v);
+    if (!crossing.empty()) {
+      if (retry.empty()) {
+        const Vec3& p = positions[cap[crossing[0].first][0]];
+        throw CutError("the cap would cross the surface near (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                       ", " + std::to_string(p.z) + "); move the plane by more than rho");
+      }
+      return std::nullopt;
+    }
+  }
   report.capTriangles = cap.size();
   const double t4 = nowMs();
 
@@ -386,7 +402,7 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
       return uint64_t(c.x & 0x1fffff) | uint64_t(c.y & 0x1fffff) << 21 | uint64_t(c.z & 0x1fffff) << 42;
     };
     for (uint32_t v = 0; v < nv; ++v)
-      if (label[v] == 0) grid[pack(cell(positions[v]))].push_back(v);
+      if (std::abs(dist[v]) <= rho) grid[pack(cell(positions[v]))].push_back(v);
     for (uint32_t v = nv; v < positions.size(); ++v) {
       const glm::i64vec3 c = cell(positions[v]);
       bool near = false;
@@ -423,6 +439,37 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   report.timingsMs = {{"find", t1 - t0}, {"split", t2 - t1}, {"separate", (t3 - t2) + (t5 - t4)},
                       {"cap", t4 - t3}, {"cut", t5 - t0}};
   return result;
+}
+
+}  // namespace
+
+PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
+  const double t0 = nowMs();
+  if (!(params.rho > 0.0) || !std::isfinite(params.rho)) throw CutError("rho must be a positive number of mm");
+  const double normalLength = glm::length(plane.normal);
+  if (!(normalLength > 0.0) || !std::isfinite(normalLength) || !std::isfinite(glm::dot(plane.point, plane.point)))
+    throw CutError("the plane needs a finite point and a non-zero normal");
+  if (mesh.empty()) throw CutError("the mesh is empty");
+  const Vec3 n = plane.normal / normalLength;
+  const double offset = glm::dot(n, plane.point), rho = params.rho;
+
+  const engine::MeshAdjacency adjacency(mesh);
+  if (adjacency.nNonManifoldEdges() > 0)
+    throw CutError("the mesh has " + std::to_string(adjacency.nNonManifoldEdges()) +
+                   " non-manifold edges; repair it first (skullcut repair)");
+  if (!adjacency.isConsistentlyOriented())
+    throw CutError("the mesh is not consistently oriented; repair it first (skullcut repair)");
+  const bool capped = adjacency.isClosed() && !params.open;
+
+  // A few attempts at most: each releases the vertices whose tilt made the cap cross the surface.
+  std::unordered_set<uint32_t> released;
+  for (int round = 0; round < 4; ++round) {
+    std::vector<uint32_t> retry;
+    if (std::optional<PlaneCutResult> r = attempt(mesh, n, offset, rho, capped, adjacency, released, retry, t0))
+      return std::move(*r);
+    released.insert(retry.begin(), retry.end());
+  }
+  throw CutError("the cap keeps crossing the surface next to it (the plane grazes it); move the plane by more than rho");
 }
 
 TriMesh mergePieces(const PlaneCutResult& result, Side side) {

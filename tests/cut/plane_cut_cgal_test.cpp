@@ -81,8 +81,8 @@ void expectCleanForCgal(const std::vector<Case>& cases) {
 
 TEST(PlaneCutCgal, PiecesOfASampleOfCutsAreCleanSolidsForCgal) { expectCleanForCgal(sample(1e-5, 1e-7)); }
 
-// Known bug (issue 3 note): with a rho band that catches vertices (rho = 0.05 mm on the 2 mm skull
-// triangles), vertices left up to rho off the plane tilt the cap's triangles, and where the surface
-// next to the border is shallow the cap crosses it (2 to 6 face pairs in about a quarter of the pieces).
-// Disabled until the cap is fixed; run with --gtest_also_run_disabled_tests to see it fail.
-TEST(PlaneCutCgal, DISABLED_PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }
+// Regression: with a rho band that catches vertices (rho = 0.05 mm on the 2 mm skull triangles),
+// vertices left up to rho off the plane tilted the cap's triangles, and where the surface next to the
+// border is shallow the cap crossed it (2 to 6 face pairs in about a quarter of the pieces). Such
+// vertices are now released from the band (report.releasedVertices) and the cut is made again.
+TEST(PlaneCutCgal, PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }

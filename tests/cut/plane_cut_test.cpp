@@ -128,7 +128,7 @@ TriMesh box(Vec3 lo, Vec3 hi) {
 }  // namespace
 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
-  size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0;
+  size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -153,7 +153,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         EXPECT_TRUE(above && below);
         expectPromises(m.mesh, plane, rho, r);
         ++cuts, ++here;
-        nearInput += r.report.newVerticesNearInput > 0;
+        // Without released vertices, new vertices near input ones come only from input features finer
+        // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
+        nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
+        released += r.report.releasedVertices > 0;
       } catch (const cut::CutError& e) {
         ++refused;
         if (above && below) {
@@ -171,8 +174,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_GT(cuts, 20u * 40u);
   EXPECT_LT(refusedCutting, cuts / 20);  // why: under 5% of the planes that cut (grazing sections)
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
-  std::printf("%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one\n",
-              cuts, refused, refusedCutting, nearInput);
+  EXPECT_LT(released, cuts / 2);
+  std::printf("%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
+              "%zu with vertices released from the band\n",
+              cuts, refused, refusedCutting, nearInput, released);
 }
 
 TEST(PlaneCut, MissingPlaneIsAClearError) {
@@ -266,11 +271,20 @@ TEST(PlaneCut, TinyAndHugeRho) {
   const TriMesh skull = defaultSkullMesh();
   const Vec3 c = skull.bounds().center();
   const double median = edgeStats(skull).median;
-  for (double rho : {1e-9, 0.05, 5.0 * median}) {
+  const Plane plane{c, Vec3(0.3, 0.2, 1.0)};
+  for (double rho : {1e-9, 0.05}) {
     SCOPED_TRACE(rho);
-    const Plane plane{c, Vec3(0.3, 0.2, 1.0)};
-    const PlaneCutResult r = cut::cutByPlane(skull, plane, {rho});
-    expectPromises(skull, plane, rho, r);
+    expectPromises(skull, plane, rho, cut::cutByPlane(skull, plane, {rho}));
+  }
+  // rho larger than the triangles: the band holds whole triangles and the section may fold inside it.
+  // Either every promise holds or the cut is refused with a reason; never a silent bad result.
+  for (double rho : {2.0 * median, 5.0 * median}) {
+    SCOPED_TRACE(rho);
+    try {
+      expectPromises(skull, plane, rho, cut::cutByPlane(skull, plane, {rho}));
+    } catch (const cut::CutError& e) {
+      EXPECT_NE(std::string(e.what()).find("move the plane"), std::string::npos) << e.what();
+    }
   }
 }
 

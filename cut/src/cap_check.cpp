@@ -1,0 +1,71 @@
+// Exact tests between cap and surface triangles: CGAL's 3D kernel, kept in this one translation unit.
+#include "cap_check.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <unordered_map>
+
+namespace cut::detail {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+K::Point_3 point(const engine::Vec3& p) { return {p.x, p.y, p.z}; }
+
+bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const engine::Tri& b) {
+  int shared = 0, ia = -1, ib = -1;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (a[i] == b[j]) ++shared, ia = i, ib = j;
+  const K::Triangle_3 ta(point(pos[a[0]]), point(pos[a[1]]), point(pos[a[2]]));
+  const K::Triangle_3 tb(point(pos[b[0]]), point(pos[b[1]]), point(pos[b[2]]));
+  if (ta.is_degenerate() || tb.is_degenerate()) return false;
+  if (shared == 1) {
+    // Opposite edges against the other triangle.
+    const K::Segment_3 ea(point(pos[a[(ia + 1) % 3]]), point(pos[a[(ia + 2) % 3]]));
+    const K::Segment_3 eb(point(pos[b[(ib + 1) % 3]]), point(pos[b[(ib + 2) % 3]]));
+    return CGAL::do_intersect(ea, tb) || CGAL::do_intersect(eb, ta);
+  }
+  if (shared == 2) {
+    // Crossing only when coplanar with both third corners on the same side of the shared edge.
+    int oa = 0, ob = 0;
+    for (int i = 0; i < 3; ++i) {
+      if (std::find(b.begin(), b.end(), a[i]) == b.end()) oa = i;
+      if (std::find(a.begin(), a.end(), b[i]) == a.end()) ob = i;
+    }
+    const K::Point_3 &p = ta.vertex((oa + 1) % 3), &q = ta.vertex((oa + 2) % 3);
+    if (CGAL::orientation(p, q, ta.vertex(oa), tb.vertex(ob)) != CGAL::COPLANAR) return false;
+    return CGAL::coplanar_orientation(p, q, ta.vertex(oa), tb.vertex(ob)) == CGAL::POSITIVE;
+  }
+  return shared == 3;  // a duplicated face
+}
+
+}  // namespace
+
+std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
+                                           const std::vector<engine::Tri>& surface,
+                                           const std::vector<engine::Tri>& cap) {
+  std::unordered_map<uint32_t, std::vector<uint32_t>> surfaceAt;
+  for (uint32_t t = 0; t < surface.size(); ++t)
+    for (uint32_t v : surface[t]) surfaceAt[v].push_back(t);
+  std::vector<std::pair<uint32_t, uint32_t>> crossing;
+  std::vector<uint32_t> seen;
+  for (uint32_t c = 0; c < cap.size(); ++c) {
+    seen.clear();
+    for (uint32_t v : cap[c]) {
+      auto it = surfaceAt.find(v);
+      if (it == surfaceAt.end()) continue;
+      for (uint32_t t : it->second) {
+        if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
+        seen.push_back(t);
+        if (cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);
+      }
+    }
+  }
+  return crossing;
+}
+
+}  // namespace cut::detail

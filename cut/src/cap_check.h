@@ -1,0 +1,19 @@
+#pragma once
+// Private to cut/: does a cap triangle cross a surface triangle it touches? With exact predicates
+// (CGAL), for the pairs that share a vertex or an edge, the way CGAL's self-intersection test treats
+// neighbours: pairs sharing one vertex cross when an opposite edge of one meets the other triangle;
+// pairs sharing an edge cross when they are coplanar and fold onto each other.
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/mesh.h"
+
+namespace cut::detail {
+
+// The pairs (index into cap, index into surface) of triangles that share a vertex and cross.
+std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
+                                           const std::vector<engine::Tri>& surface,
+                                           const std::vector<engine::Tri>& cap);
+
+}  // namespace cut::detail
