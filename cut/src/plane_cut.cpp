@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <numeric>
 #include <map>
 #include <optional>
 #include <unordered_set>
@@ -79,10 +80,12 @@ namespace {
 
 // One attempt at the cut. Vertices in released are not snapped to the plane even within rho. When the
 // cap would cross the surface next to it, returns nothing and fills retry with the vertices to release.
-std::optional<PlaneCutResult> attempt(const TriMesh& mesh, const Vec3& n, double offset, double rho, bool capped,
-                                      const engine::MeshAdjacency& adjacency,
+std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, double offset, double rho, bool capped,
                                       const std::unordered_set<uint32_t>& released, std::vector<uint32_t>& retry,
                                       double t0) {
+  const TriMesh& mesh = target.mesh();
+  const engine::MeshAdjacency& adjacency = target.adjacency();
+  const engine::Components& inputComponents = target.components();
   PlaneCutResult result;
   PlaneCutReport& report = result.report;
   report.rho = rho;
@@ -123,20 +126,21 @@ std::optional<PlaneCutResult> attempt(const TriMesh& mesh, const Vec3& n, double
   std::vector<int8_t> side;       // +1 above, -1 below
   std::vector<uint32_t> parent;
   std::vector<char> isNew;        // split sub-triangle
-  tris.reserve(nt + 64);
-  side.reserve(nt + 64);
-  parent.reserve(nt + 64);
-  isNew.reserve(nt + 64);
   auto emit = [&](const Tri& t, int8_t s, uint32_t from, bool created) {
     tris.push_back(t);
     side.push_back(s);
     parent.push_back(from);
     isNew.push_back(created);
   };
+  // Far triangles (all three corners beyond rho on one side) stay in the input's arrays; only the
+  // near ones (a corner within rho, or corners on both sides) become local elements.
+  std::vector<uint8_t> isNear(nt, 0);
   for (uint32_t t = 0; t < nt; ++t) {
     const Tri& tri = mesh.triangles[t];
     const int8_t l[3] = {label[tri[0]], label[tri[1]], label[tri[2]]};
     const bool hasAbove = l[0] > 0 || l[1] > 0 || l[2] > 0, hasBelow = l[0] < 0 || l[1] < 0 || l[2] < 0;
+    if (l[0] != 0 && l[0] == l[1] && l[1] == l[2]) continue;  // far
+    isNear[t] = 1;
     if (!(hasAbove && hasBelow)) {
       int8_t s = hasAbove ? 1 : -1;
       if (!hasAbove && !hasBelow) {  // within rho of the plane: the side with more of its area
@@ -208,7 +212,6 @@ std::optional<PlaneCutResult> attempt(const TriMesh& mesh, const Vec3& n, double
   // it is left.
   std::vector<std::pair<uint32_t, uint32_t>> border;
   std::vector<uint32_t> borderComponent;  // the input component each border edge belongs to
-  const engine::Components inputComponents = engine::connectedComponents(mesh, adjacency);
   std::unordered_map<uint32_t, int> balance;  // out - in
   for (const auto& [key, e] : bandEdges) {
     if (e.above != 1 || e.below != 1) continue;
@@ -328,66 +331,134 @@ std::optional<PlaneCutResult> attempt(const TriMesh& mesh, const Vec3& n, double
   report.capTriangles = cap.size();
   const double t4 = nowMs();
 
-  // === Pieces: each side's triangles (with its cap), split into edge-connected components.
-  for (int8_t s : {int8_t(1), int8_t(-1)}) {
-    std::vector<uint32_t> local(positions.size(), 0xffffffffu);
-    TriMesh sideMesh;
-    std::vector<uint32_t> sideParent;
-    auto add = [&](Tri t, uint32_t from) {
-      for (uint32_t& v : t) {
-        if (local[v] == 0xffffffffu) {
-          local[v] = uint32_t(sideMesh.positions.size());
-          sideMesh.positions.push_back(positions[v]);
-        }
-        v = local[v];
-      }
-      sideMesh.triangles.push_back(t);
-      sideParent.push_back(from);
-    };
-    for (size_t t = 0; t < tris.size(); ++t)
-      if (side[t] == s) add(tris[t], parent[t]);
-    for (const Tri& c : cap) add(s > 0 ? Tri{c[0], c[2], c[1]} : c, kCapTriangle);
-    engine::splitNonManifoldVertices(sideMesh);  // a saddle touched by the plane: one copy per fan
-    const engine::MeshAdjacency sideAdjacency(sideMesh);
-    const engine::Components comps = engine::connectedComponents(sideMesh, sideAdjacency);
-    std::vector<PlaneCutPiece> pieces(comps.count);
-    std::vector<std::vector<uint32_t>> pieceLocal(comps.count);
-    for (PlaneCutPiece& p : pieces) p.side = s > 0 ? Side::Above : Side::Below;
-    for (uint32_t t = 0; t < sideMesh.nTriangles(); ++t) {
-      const uint32_t c = comps.ofTriangle[t];
-      PlaneCutPiece& piece = pieces[c];
-      std::vector<uint32_t>& map = pieceLocal[c];
-      if (map.empty()) map.assign(sideMesh.nVertices(), 0xffffffffu);
-      Tri tri = sideMesh.triangles[t];
-      for (uint32_t& v : tri) {
-        if (map[v] == 0xffffffffu) {
-          map[v] = uint32_t(piece.mesh.positions.size());
-          piece.mesh.positions.push_back(sideMesh.positions[v]);
-        }
-        v = map[v];
-      }
-      piece.mesh.triangles.push_back(tri);
-      piece.parentTriangle.push_back(sideParent[t]);
+  // === Pieces: elements are the far triangles (by input index), the local elements and the cap
+  // triangles once per side; a union-find joins those that share an edge on the same side.
+  const uint32_t nLocal = uint32_t(tris.size()), nCap = uint32_t(cap.size());
+  const uint32_t localBase = uint32_t(nt), capBase = localBase + nLocal;  // cap above, then cap below
+  std::vector<uint32_t> root(capBase + 2 * nCap);
+  std::iota(root.begin(), root.end(), 0u);
+  auto find = [&](uint32_t x) {
+    while (root[x] != x) x = root[x] = root[root[x]];
+    return x;
+  };
+  auto unite = [&](uint32_t a, uint32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) root[std::max(a, b)] = std::min(a, b);
+  };
+  auto sideOfFar = [&](uint32_t t) { return label[mesh.triangles[t][0]]; };
+  for (uint32_t t = 0; t < nt; ++t) {
+    if (isNear[t]) continue;
+    for (uint32_t i = 0; i < 3; ++i) {
+      const uint32_t o = adjacency.opposite(3 * t + i);
+      if (o < engine::kNonManifold && !isNear[engine::triangleOf(o)] && engine::triangleOf(o) > t)
+        unite(t, engine::triangleOf(o));
     }
-    for (PlaneCutPiece& p : pieces) {
-      if (capped) {
-        const engine::MeshAdjacency a(p.mesh);
-        if (!a.isClosed() || !a.isManifold() || !a.isConsistentlyOriented())
-          throw CutError("the cut would leave a piece that is not a closed manifold solid (" +
-                         std::to_string(a.nBoundaryEdges()) + " border edges, " +
-                         std::to_string(a.nNonManifoldEdges()) + " non-manifold edges, " +
-                         std::to_string(a.nNonManifoldVertices()) + " non-manifold vertices, " +
-                         std::to_string(a.nInconsistentEdges()) + " inconsistent edges)");
+  }
+  // Edge uses of the local elements, the cap copies and the far triangles next to them: they join
+  // elements, and checking that each such edge has two uses of opposite direction per side shows the
+  // pieces are closed and oriented (the far region inherits that from the closed input).
+  struct Use {
+    uint32_t element;
+    int8_t side;
+    bool forward;  // runs the edge from its smaller vertex to its larger
+  };
+  std::unordered_map<uint64_t, std::vector<Use>> uses;
+  auto addUses = [&](const Tri& t, uint32_t element, int8_t s) {
+    for (int i = 0; i < 3; ++i) uses[edgeKey(t[i], t[(i + 1) % 3])].push_back({element, s, t[i] < t[(i + 1) % 3]});
+  };
+  for (uint32_t e = 0; e < nLocal; ++e) addUses(tris[e], localBase + e, side[e]);
+  for (uint32_t c = 0; c < nCap; ++c) {
+    addUses({cap[c][0], cap[c][2], cap[c][1]}, capBase + c, 1);  // the above side's cap faces -n
+    addUses(cap[c], capBase + nCap + c, -1);
+  }
+  for (uint32_t t = 0; t < nt; ++t) {
+    if (!isNear[t]) continue;
+    for (uint32_t i = 0; i < 3; ++i) {
+      const uint32_t o = adjacency.opposite(3 * t + i);
+      if (o >= engine::kNonManifold || isNear[engine::triangleOf(o)]) continue;
+      const uint32_t f = engine::triangleOf(o), a = mesh.triangles[t][i], b = mesh.triangles[t][(i + 1) % 3];
+      uses[edgeKey(a, b)].push_back({f, sideOfFar(f), b < a});  // f runs the shared edge b -> a
+    }
+  }
+  // A saddle touched by the plane: the border passes a vertex twice, and that vertex gets one copy
+  // per fan in its pieces (below).
+  bool saddle = false;
+  {
+    std::unordered_map<uint32_t, int> outDegree;
+    for (const auto& [a, b] : border) saddle |= ++outDegree[a] > 1;
+  }
+  for (const auto& [key, list] : uses) {
+    for (size_t i = 0; i < list.size(); ++i)
+      for (size_t j = i + 1; j < list.size(); ++j)
+        if (list[i].side == list[j].side) unite(list[i].element, list[j].element);
+    if (!capped) continue;
+    for (int8_t s : {int8_t(1), int8_t(-1)}) {
+      int count = 0, forward = 0;
+      for (const Use& u : list)
+        if (u.side == s) ++count, forward += u.forward;
+      if (count != 0 && (count != 2 || forward != 1)) {
+        throw CutError("the cut would leave a piece that is not a closed, oriented solid near (" +
+                       std::to_string(positions[key >> 32].x) + ", " + std::to_string(positions[key >> 32].y) + ", " +
+                       std::to_string(positions[key >> 32].z) + "); move the plane by more than rho");
       }
-      p.volume = engine::signedVolume(p.mesh);
     }
-    std::sort(pieces.begin(), pieces.end(),
-              [](const PlaneCutPiece& a, const PlaneCutPiece& b) { return a.mesh.nTriangles() > b.mesh.nTriangles(); });
-    (s > 0 ? report.piecesAbove : report.piecesBelow) = pieces.size();
-    for (PlaneCutPiece& p : pieces) {
-      (s > 0 ? report.volumeAbove : report.volumeBelow) += p.volume;
-      result.pieces.push_back(std::move(p));
+  }
+  // Gather the pieces: one output mesh per root, vertices renumbered per piece.
+  std::unordered_map<uint32_t, uint32_t> pieceOfRoot;
+  std::vector<PlaneCutPiece> pieces;
+  auto pieceFor = [&](uint32_t element, int8_t s) -> PlaneCutPiece& {
+    auto [it, inserted] = pieceOfRoot.emplace(find(element), uint32_t(pieces.size()));
+    if (inserted) {
+      pieces.emplace_back();
+      pieces.back().side = s > 0 ? Side::Above : Side::Below;
     }
+    return pieces[it->second];
+  };
+  std::vector<uint32_t> stamp(positions.size(), 0xffffffffu), localId(positions.size());
+  auto add = [&](PlaneCutPiece& piece, uint32_t pieceIndex, Tri t, uint32_t from) {
+    for (uint32_t& v : t) {
+      if (stamp[v] != pieceIndex) {
+        stamp[v] = pieceIndex;
+        localId[v] = uint32_t(piece.mesh.positions.size());
+        piece.mesh.positions.push_back(positions[v]);
+      }
+      v = localId[v];
+    }
+    piece.mesh.triangles.push_back(t);
+    piece.parentTriangle.push_back(from);
+  };
+  // Pieces are filled one after the other, so a vertex stamp per piece is enough: bucket first.
+  std::vector<std::vector<std::pair<Tri, uint32_t>>> content;
+  auto put = [&](uint32_t element, int8_t s, const Tri& t, uint32_t from) {
+    PlaneCutPiece& piece = pieceFor(element, s);
+    const size_t index = size_t(&piece - pieces.data());
+    if (content.size() <= index) content.resize(index + 1);
+    content[index].emplace_back(t, from);
+  };
+  for (uint32_t t = 0; t < nt; ++t)
+    if (!isNear[t]) put(t, sideOfFar(t), mesh.triangles[t], t);
+  for (uint32_t e = 0; e < nLocal; ++e) put(localBase + e, side[e], tris[e], parent[e]);
+  for (uint32_t c = 0; c < nCap; ++c) {
+    put(capBase + c, 1, {cap[c][0], cap[c][2], cap[c][1]}, kCapTriangle);
+    put(capBase + nCap + c, -1, cap[c], kCapTriangle);
+  }
+  for (uint32_t i = 0; i < pieces.size(); ++i) {
+    pieces[i].mesh.triangles.reserve(content[i].size());
+    pieces[i].parentTriangle.reserve(content[i].size());
+    for (const auto& [t, from] : content[i]) add(pieces[i], i, t, from);
+    content[i] = {};
+    if (saddle) engine::splitNonManifoldVertices(pieces[i].mesh);  // one copy of a saddle vertex per fan
+    pieces[i].volume = engine::signedVolume(pieces[i].mesh);
+  }
+  std::stable_sort(pieces.begin(), pieces.end(), [](const PlaneCutPiece& a, const PlaneCutPiece& b) {
+    if (a.side != b.side) return a.side == Side::Above;
+    return a.mesh.nTriangles() > b.mesh.nTriangles();
+  });
+  for (PlaneCutPiece& p : pieces) {
+    const bool above = p.side == Side::Above;
+    ++(above ? report.piecesAbove : report.piecesBelow);
+    (above ? report.volumeAbove : report.volumeBelow) += p.volume;
+    result.pieces.push_back(std::move(p));
   }
   const double t5 = nowMs();
 
@@ -443,8 +514,17 @@ std::optional<PlaneCutResult> attempt(const TriMesh& mesh, const Vec3& n, double
 
 }  // namespace
 
+CutTarget::CutTarget(const TriMesh& mesh)
+    : mesh_(&mesh), adjacency_(mesh), components_(engine::connectedComponents(mesh, adjacency_)) {}
+
 PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
+  return cutByPlane(CutTarget(mesh), plane, params);
+}
+
+PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params) {
   const double t0 = nowMs();
+  const TriMesh& mesh = target.mesh();
+  const engine::MeshAdjacency& adjacency = target.adjacency();
   if (!(params.rho > 0.0) || !std::isfinite(params.rho)) throw CutError("rho must be a positive number of mm");
   const double normalLength = glm::length(plane.normal);
   if (!(normalLength > 0.0) || !std::isfinite(normalLength) || !std::isfinite(glm::dot(plane.point, plane.point)))
@@ -452,8 +532,6 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   if (mesh.empty()) throw CutError("the mesh is empty");
   const Vec3 n = plane.normal / normalLength;
   const double offset = glm::dot(n, plane.point), rho = params.rho;
-
-  const engine::MeshAdjacency adjacency(mesh);
   if (adjacency.nNonManifoldEdges() > 0)
     throw CutError("the mesh has " + std::to_string(adjacency.nNonManifoldEdges()) +
                    " non-manifold edges; repair it first (skullcut repair)");
@@ -465,7 +543,7 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   std::unordered_set<uint32_t> released;
   for (int round = 0; round < 4; ++round) {
     std::vector<uint32_t> retry;
-    if (std::optional<PlaneCutResult> r = attempt(mesh, n, offset, rho, capped, adjacency, released, retry, t0))
+    if (std::optional<PlaneCutResult> r = attempt(target, n, offset, rho, capped, released, retry, t0))
       return std::move(*r);
     released.insert(retry.begin(), retry.end());
   }

@@ -203,12 +203,15 @@ struct Case {
   }
 };
 
-void runOurs(benchmark::State& state, Case* c, int rhoIndex) {
+// prepared: the fragment's CutTarget (adjacency, components) is built once, outside the timing, as
+// the app does when a fragment is created; otherwise each cut is one-shot from the bare mesh.
+void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
   c->prepare();
   const cut::PlaneCutParams& params = c->params[rhoIndex];
   std::optional<cut::PlaneCutResult> result;
+  const std::optional<cut::CutTarget> target = prepared ? std::optional<cut::CutTarget>(c->mesh->mesh) : std::nullopt;
   for (auto _ : state) {
-    result = cut::cutByPlane(c->mesh->mesh, c->plane, params);
+    result = prepared ? cut::cutByPlane(*target, c->plane, params) : cut::cutByPlane(c->mesh->mesh, c->plane, params);
     benchmark::DoNotOptimize(result->pieces.data());
     state.PauseTiming();
     result.reset();
@@ -266,7 +269,10 @@ int main(int argc, char** argv) {
   for (auto& c : cases) {
     const bool large = c->mesh->name != "femur-x16";
     Case* p = c.get();
-    benchmark::RegisterBenchmark(("PlaneCut/ours/" + p->label()).c_str(), runOurs, p, 0)
+    benchmark::RegisterBenchmark(("PlaneCut/ours/" + p->label()).c_str(), runOurs, p, 0, false)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(("PlaneCut/ours-prepared/" + p->label()).c_str(), runOurs, p, 0, true)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
     // CGAL's clip takes seconds at 1M triangles: a fixed count keeps the whole run to a few minutes.
@@ -278,7 +284,7 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime()
         ->Iterations(1);
-    benchmark::RegisterBenchmark(("PlaneCut/ours-rho1e-4/" + p->label()).c_str(), runOurs, p, 1)
+    benchmark::RegisterBenchmark(("PlaneCut/ours-rho1e-4/" + p->label()).c_str(), runOurs, p, 1, false)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }

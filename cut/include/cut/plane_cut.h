@@ -24,6 +24,7 @@
 
 #include "engine/error.h"
 #include "engine/mesh.h"
+#include "engine/mesh_topology.h"
 
 namespace cut {
 
@@ -82,8 +83,28 @@ struct PlaneCutResult {
   PlaneCutReport report;
 };
 
+// A mesh prepared for cutting: its adjacency and connected components, built once in O(#T) and
+// reused by every cut of the same fragment (the app builds it when a fragment is created). Holds a
+// reference: the mesh must outlive it unchanged.
+class CutTarget {
+ public:
+  explicit CutTarget(const engine::TriMesh& mesh);
+  const engine::TriMesh& mesh() const { return *mesh_; }
+  const engine::MeshAdjacency& adjacency() const { return adjacency_; }
+  const engine::Components& components() const { return components_; }
+
+ private:
+  const engine::TriMesh* mesh_;
+  engine::MeshAdjacency adjacency_;
+  engine::Components components_;
+};
+
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
 // plane misses the mesh or the cut cannot keep its promises; the input is never modified.
+// Cost: O(#T) with small constants (a label per vertex, a union-find over the far triangles), plus
+// work in proportion to the section.
+PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params = {});
+// One-shot: prepares the target (adjacency, components) and cuts.
 PlaneCutResult cutByPlane(const engine::TriMesh& mesh, const Plane& plane, const PlaneCutParams& params = {});
 
 // The pieces of one side merged into one mesh (as `skullcut cut-plane` writes above and below).
