@@ -81,8 +81,8 @@ namespace {
 // One attempt at the cut. Vertices in released are not snapped to the plane even within rho. When the
 // cap would cross the surface next to it, returns nothing and fills retry with the vertices to release.
 std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, double offset, double rho, bool capped,
-                                      const std::unordered_set<uint32_t>& released, std::vector<uint32_t>& retry,
-                                      double t0) {
+                                      const std::unordered_set<uint32_t>& released, bool releaseAll,
+                                      std::vector<uint32_t>& retry, double t0) {
   const TriMesh& mesh = target.mesh();
   const engine::MeshAdjacency& adjacency = target.adjacency();
   const engine::Components& inputComponents = target.components();
@@ -100,9 +100,12 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   for (uint32_t v = 0; v < nv; ++v) {
     dist[v] = glm::dot(n, mesh.positions[v]) - offset;
     label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
-    if (label[v] == 0 && dist[v] != 0.0 && released.count(v)) label[v] = dist[v] > 0 ? 1 : -1;
-    nAbove += label[v] > 0;
-    nBelow += label[v] < 0;
+    if (label[v] == 0 && dist[v] != 0.0 && (releaseAll || released.count(v))) {
+      label[v] = dist[v] > 0 ? 1 : -1;
+      report.releasedVertices += releaseAll;
+    }
+    nAbove += dist[v] > rho;  // beyond rho, whatever was released
+    nBelow += dist[v] < -rho;
   }
   if (nAbove == 0 || nBelow == 0)
     throw CutError(std::string("the plane misses the mesh: every vertex is ") + (nAbove ? "above" : "below") +
@@ -540,12 +543,32 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   const bool capped = adjacency.isClosed() && !params.open;
 
   // A few attempts at most: each releases the vertices whose tilt made the cap cross the surface.
+  // Should the section still fold within rho (its border crossing itself once projected, or the cap
+  // still crossing the surface), the last attempt releases every vertex off the plane: the border then
+  // runs through points on the plane only and cannot fold, at the price of new vertices near input
+  // ones, which the report counts.
   std::unordered_set<uint32_t> released;
-  for (int round = 0; round < 4; ++round) {
-    std::vector<uint32_t> retry;
-    if (std::optional<PlaneCutResult> r = attempt(target, n, offset, rho, capped, released, retry, t0))
+  try {
+    for (int round = 0; round < 4; ++round) {
+      std::vector<uint32_t> retry;
+      if (std::optional<PlaneCutResult> r = attempt(target, n, offset, rho, capped, released, false, retry, t0))
+        return std::move(*r);
+      released.insert(retry.begin(), retry.end());
+    }
+  } catch (const CutError&) {
+    // fall through to the last attempt; a plane that misses fails the same way there
+  }
+  std::vector<uint32_t> retry;
+  try {
+    if (std::optional<PlaneCutResult> r = attempt(target, n, offset, rho, capped, released, true, retry, t0))
       return std::move(*r);
-    released.insert(retry.begin(), retry.end());
+  } catch (const CutError& e) {
+    // With every vertex off the plane released, the border is the exact section: if it still crosses
+    // itself, the surface does.
+    if (std::string(e.what()).find("crosses itself") != std::string::npos)
+      throw CutError("the section crosses itself: the surface intersects itself at the plane; repair the mesh "
+                     "first (skullcut repair) or move the plane");
+    throw;
   }
   throw CutError("the cap keeps crossing the surface next to it (the plane grazes it); move the plane by more than rho");
 }

@@ -39,6 +39,7 @@
 #include "cut/plane_cut.h"
 #include "engine/isosurface.h"
 #include "engine/mesh_io.h"
+#include "engine/mesh_subdivide.h"
 #include "engine/mesh_topology.h"
 #include "engine/volume_io.h"
 #include "test_support.h"
@@ -56,34 +57,9 @@ using engine::Vec3;
   std::abort();
 }
 
-// One level of 1-to-4 subdivision: a new vertex at each edge midpoint, shared by the edge's two
-// triangles, so a closed mesh stays closed and every triangle keeps its orientation.
-TriMesh subdivide(const TriMesh& in) {
-  TriMesh out;
-  out.positions = in.positions;
-  out.triangles.reserve(4 * in.nTriangles());
-  std::unordered_map<uint64_t, uint32_t> midpoint;
-  midpoint.reserve(2 * in.nTriangles());
-  auto mid = [&](uint32_t a, uint32_t b) {
-    const uint64_t key = (uint64_t(std::min(a, b)) << 32) | std::max(a, b);
-    auto [it, inserted] = midpoint.try_emplace(key, uint32_t(out.positions.size()));
-    if (inserted) out.positions.push_back(0.5 * (in.positions[a] + in.positions[b]));
-    return it->second;
-  };
-  for (const engine::Tri& t : in.triangles) {
-    const uint32_t ab = mid(t[0], t[1]), bc = mid(t[1], t[2]), ca = mid(t[2], t[0]);
-    out.triangles.push_back({t[0], ab, ca});
-    out.triangles.push_back({ab, t[1], bc});
-    out.triangles.push_back({ca, bc, t[2]});
-    out.triangles.push_back({ab, bc, ca});
-  }
-  return out;
-}
-
 TriMesh subdividedMesh(const std::string& name, int levels) {
   TriMesh m = engine::readMesh(test::cgalDataDir() + "/meshes/" + name + ".off");
-  for (int i = 0; i < levels; ++i) m = subdivide(m);
-  return m;
+  return engine::subdivideMidpoint(m, levels);
 }
 
 TriMesh ctSkull() {

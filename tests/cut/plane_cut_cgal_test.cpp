@@ -86,3 +86,13 @@ TEST(PlaneCutCgal, PiecesOfASampleOfCutsAreCleanSolidsForCgal) { expectCleanForC
 // border is shallow the cap crossed it (2 to 6 face pairs in about a quarter of the pieces). Such
 // vertices are now released from the band (report.releasedVertices) and the cut is made again.
 TEST(PlaneCutCgal, PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }
+
+// why: the random-plane property test lets these four meshes refuse some planes because "the surface
+// intersects itself at the plane"; CGAL confirms that they do self-intersect.
+TEST(PlaneCutCgal, MeshesWhoseSectionsCrossDoSelfIntersect) {
+  for (const char* name : {"cow", "man", "elk", "diplodocus"}) {
+    SCOPED_TRACE(name);
+    const test::CgalMesh sm = test::toCgal(readMesh(test::cgalDataDir() + "/meshes/" + name + ".off"));
+    EXPECT_TRUE(PMP::does_self_intersect(sm));
+  }
+}

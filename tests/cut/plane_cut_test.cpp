@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -160,10 +161,13 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
       } catch (const cut::CutError& e) {
         ++refused;
         if (above && below) {
-          // A grazing plane whose section folds within rho is refused, with a reason; it must stay rare.
+          // Only where the input intersects itself at the plane (CGAL confirms these four do, in
+          // plane_cut_cgal_test.cpp) may a plane that cuts be refused, and then with a reason.
+          static const std::set<std::string> selfIntersecting = {"cow", "man", "elk", "diplodocus"};
+          EXPECT_TRUE(selfIntersecting.count(m.name)) << "refused a plane that cuts: " << e.what();
           ++refusedCutting;
           EXPECT_NE(std::string(e.what()).find("move the plane"), std::string::npos) << e.what();
-          std::printf("  refused: %s\n", e.what());
+          std::printf("  refused (%s): %s\n", m.name.c_str(), e.what());
         }
       }
     }
@@ -172,7 +176,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   }
   EXPECT_GE(meshes, 22u);  // why: at least 20 libcgal-demo meshes, the CT skull and the phantom
   EXPECT_GT(cuts, 20u * 40u);
-  EXPECT_LT(refusedCutting, cuts / 20);  // why: under 5% of the planes that cut (grazing sections)
+  EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 2);
   std::printf("%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 
+#include "engine/mesh_subdivide.h"
 #include "engine/mesh_topology.h"
 
 namespace test {
@@ -20,22 +21,7 @@ engine::TriMesh icosphere(int levels, double radius) {
   m.triangles = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
                  {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
                  {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  for (int l = 0; l < levels; ++l) {
-    std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-    auto midpoint = [&](uint32_t a, uint32_t b) {
-      const auto key = std::minmax(a, b);
-      auto [it, inserted] = mid.try_emplace(key, uint32_t(m.positions.size()));
-      if (inserted) m.positions.push_back(0.5 * (m.positions[a] + m.positions[b]));
-      return it->second;
-    };
-    std::vector<engine::Tri> next;
-    for (const engine::Tri& t : m.triangles) {
-      const uint32_t ab = midpoint(t[0], t[1]), bc = midpoint(t[1], t[2]), ca = midpoint(t[2], t[0]);
-      next.insert(next.end(), {engine::Tri{t[0], ab, ca}, engine::Tri{t[1], bc, ab}, engine::Tri{t[2], ca, bc},
-                               engine::Tri{ab, bc, ca}});
-    }
-    m.triangles = std::move(next);
-  }
+  m = engine::subdivideMidpoint(m, levels);
   for (engine::Vec3& p : m.positions) p = radius * glm::normalize(p);
   return m;
 }
