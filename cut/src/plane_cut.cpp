@@ -80,7 +80,9 @@ namespace {
 
 // One attempt at the cut. Vertices in released are not snapped to the plane even within rho. When the
 // cap would cross the surface next to it, returns nothing and fills retry with the vertices to release.
-std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, double offset, double rho, bool capped,
+std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, double rho, bool capped,
+                                      const std::vector<double>& dist, const std::vector<uint8_t>& isNear,
+                                      const std::vector<uint32_t>& nearTriangles,
                                       const std::unordered_set<uint32_t>& released, bool releaseAll,
                                       std::vector<uint32_t>& retry, double t0) {
   const TriMesh& mesh = target.mesh();
@@ -94,11 +96,9 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
 
   // === Find: label every vertex above (+1), below (-1) or on the plane (0).
   const uint32_t nv = uint32_t(mesh.nVertices());
-  std::vector<double> dist(nv);
   std::vector<int8_t> label(nv);
   size_t nAbove = 0, nBelow = 0;
   for (uint32_t v = 0; v < nv; ++v) {
-    dist[v] = glm::dot(n, mesh.positions[v]) - offset;
     label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
     if (label[v] == 0 && dist[v] != 0.0 && (releaseAll || released.count(v))) {
       label[v] = dist[v] > 0 ? 1 : -1;
@@ -137,13 +137,10 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   };
   // Far triangles (all three corners beyond rho on one side) stay in the input's arrays; only the
   // near ones (a corner within rho, or corners on both sides) become local elements.
-  std::vector<uint8_t> isNear(nt, 0);
-  for (uint32_t t = 0; t < nt; ++t) {
+  for (uint32_t t : nearTriangles) {
     const Tri& tri = mesh.triangles[t];
     const int8_t l[3] = {label[tri[0]], label[tri[1]], label[tri[2]]};
     const bool hasAbove = l[0] > 0 || l[1] > 0 || l[2] > 0, hasBelow = l[0] < 0 || l[1] < 0 || l[2] < 0;
-    if (l[0] != 0 && l[0] == l[1] && l[1] == l[2]) continue;  // far
-    isNear[t] = 1;
     if (!(hasAbove && hasBelow)) {
       int8_t s = hasAbove ? 1 : -1;
       if (!hasAbove && !hasBelow) {  // within rho of the plane: the side with more of its area
@@ -542,6 +539,23 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     throw CutError("the mesh is not consistently oriented; repair it first (skullcut repair)");
   const bool capped = adjacency.isClosed() && !params.open;
 
+  // Distances and the near triangles (a corner within rho, or corners on both sides), once for every
+  // attempt; far triangles stay in the input's arrays.
+  std::vector<double> dist(mesh.nVertices());
+  for (size_t v = 0; v < dist.size(); ++v) dist[v] = glm::dot(n, mesh.positions[v]) - offset;
+  std::vector<uint8_t> isNear(mesh.nTriangles(), 0);
+  std::vector<uint32_t> nearTriangles;
+  for (uint32_t t = 0; t < mesh.nTriangles(); ++t) {
+    const Tri& tri = mesh.triangles[t];
+    const double a = dist[tri[0]], b = dist[tri[1]], c = dist[tri[2]];
+    if ((a > rho && b > rho && c > rho) || (a < -rho && b < -rho && c < -rho)) continue;
+    isNear[t] = 1;
+    nearTriangles.push_back(t);
+  }
+  auto run = [&](const std::unordered_set<uint32_t>& released, bool releaseAll, std::vector<uint32_t>& retry) {
+    return attempt(target, n, rho, capped, dist, isNear, nearTriangles, released, releaseAll, retry, t0);
+  };
+
   // A few attempts at most: each releases the vertices whose tilt made the cap cross the surface.
   // Should the section still fold within rho (its border crossing itself once projected, or the cap
   // still crossing the surface), the last attempt releases every vertex off the plane: the border then
@@ -551,7 +565,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   try {
     for (int round = 0; round < 4; ++round) {
       std::vector<uint32_t> retry;
-      if (std::optional<PlaneCutResult> r = attempt(target, n, offset, rho, capped, released, false, retry, t0))
+      if (std::optional<PlaneCutResult> r = run(released, false, retry))
         return std::move(*r);
       released.insert(retry.begin(), retry.end());
     }
@@ -560,7 +574,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   }
   std::vector<uint32_t> retry;
   try {
-    if (std::optional<PlaneCutResult> r = attempt(target, n, offset, rho, capped, released, true, retry, t0))
+    if (std::optional<PlaneCutResult> r = run(released, true, retry))
       return std::move(*r);
   } catch (const CutError& e) {
     // With every vertex off the plane released, the border is the exact section: if it still crosses

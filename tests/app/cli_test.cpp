@@ -178,10 +178,31 @@ TEST_F(Cli, CutPlaneThatMissesWritesNothing) {
   EXPECT_EQ(skullcut("cut-plane skull --point 0,0,0 --normal 0,0,1 --rho -1 -o " + out, dir_).code, 2);
 }
 
+TEST_F(Cli, BenchGivesFiguresAsJson) {
+  const Result ct = skullcut("bench ct --repetitions 1 --json", dir_);
+  ASSERT_EQ(ct.code, 0) << ct.err;
+  const auto j = nlohmann::json::parse(ct.out);
+  ASSERT_EQ(j["cases"].size(), 2u);
+  for (const auto& c : j["cases"]) {
+    EXPECT_GT(c["triangles"].get<size_t>(), 100000u);
+    EXPECT_GT(c["isosurface_ms"].get<double>(), 0.0);
+  }
+  const Result plane = skullcut("bench plane --repetitions 1 --json", dir_);
+  ASSERT_EQ(plane.code, 0) << plane.err;
+  const auto p = nlohmann::json::parse(plane.out);
+  ASSERT_EQ(p["cases"].size(), 4u);  // two meshes, two planes
+  for (const auto& c : p["cases"]) {
+    EXPECT_GE(c["pieces"].get<size_t>(), 2u);
+    EXPECT_GT(c["cgal_triangles"].get<size_t>(), 0u);
+    EXPECT_GT(c["cgal_clip_one_side_ms"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(skullcut("bench frobnicate", dir_).code, 2);
+}
+
 TEST_F(Cli, HelpForEveryVerb) {
   const Result top = skullcut("--help", dir_);
   EXPECT_EQ(top.code, 0);
-  for (const char* verb : {"mesh", "info", "cut-plane"}) {
+  for (const char* verb : {"mesh", "info", "cut-plane", "bench"}) {
     SCOPED_TRACE(verb);
     EXPECT_NE(top.out.find(std::string("  ") + verb + " "), std::string::npos);
     const Result r = skullcut(std::string(verb) + " --help", dir_);

@@ -1,0 +1,137 @@
+// skullcut bench [plane|ct] [--json] [--repetitions N]: the benchmarks, figures as JSON.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "cut/plane_cut.h"
+#include "cut/reference_clip.h"
+#include "engine/default_data.h"
+#include "engine/isosurface.h"
+#include "engine/mesh_io.h"
+#include "engine/mesh_subdivide.h"
+#include "engine/volume_io.h"
+
+namespace app {
+namespace {
+
+const char* kUsage =
+    "usage: skullcut bench [plane|ct] [--json] [--repetitions N]\n"
+    "  plane  the planar cut against CGAL's clip (clip_volume), in this process, on the same meshes and\n"
+    "         planes: libcgal-demo's femur subdivided to 125k triangles and the CT skull meshed on a 330^3\n"
+    "         grid (1M); a plane through the middle and one taking off a small piece. Ours gives both\n"
+    "         closed sides, one-shot and with the fragment prepared (adjacency kept); CGAL gives one.\n"
+    "  ct     marching cubes of the CT upsampled to 256^3 and 512^3, on 2 threads\n"
+    "  Figures are medians of N runs (default 5; CGAL's clip runs at most 3 times at 1M triangles).\n"
+    "  --json  one JSON object on stdout instead of the table\n";
+
+double medianMs(int repetitions, const std::function<void()>& run) {
+  std::vector<double> ms;
+  for (int i = 0; i < repetitions; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+  return ms[ms.size() / 2];
+}
+
+engine::Volume ctAt(int n) { return engine::resampleTrilinear(engine::loadVolumeInput("skull-ct"), n, n, n); }
+
+nlohmann::ordered_json benchPlane(int repetitions) {
+  struct Named {
+    std::string name;
+    engine::TriMesh mesh;
+  };
+  std::vector<Named> meshes;
+  const std::string femur = engine::readTarGzMember(SKULLCUT_CGAL_DATA_TARBALL_PATH, "data/meshes/femur.off");
+  meshes.push_back({"femur-x16", engine::subdivideMidpoint(engine::readMeshFromMemory(femur, engine::MeshFormat::Off,
+                                                                                      "femur.off"), 2)});
+  meshes.push_back({"ct-skull-330", engine::extractIsosurface(ctAt(330), {engine::kDefaultSkullIso, 2})});
+  nlohmann::ordered_json cases = nlohmann::ordered_json::array();
+  for (const Named& m : meshes) {
+    const engine::Aabb box = m.mesh.bounds();
+    const engine::Vec3 size = box.size();
+    const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
+    engine::Vec3 normal(0.0);
+    normal[axis] = 1.0, normal[(axis + 1) % 3] = 0.1, normal[(axis + 2) % 3] = 0.05;
+    const double rho = 1e-4 * glm::length(size);
+    const cut::CutTarget target(m.mesh);
+    for (const char* kind : {"middle", "small-piece"}) {
+      engine::Vec3 point = box.center();
+      if (std::string(kind) == "small-piece") point[axis] = box.hi[axis] - 0.05 * size[axis];
+      const cut::Plane plane{point, normal};
+      cut::PlaneCutResult result;
+      const double oneShot = medianMs(repetitions, [&] { result = cut::cutByPlane(m.mesh, plane, {rho}); });
+      const double prepared = medianMs(repetitions, [&] { result = cut::cutByPlane(target, plane, {rho}); });
+      engine::TriMesh clipped;
+      const int cgalRuns = m.mesh.nTriangles() > 500000 ? std::min(repetitions, 3) : repetitions;
+      const double cgal = medianMs(cgalRuns, [&] { clipped = cut::clipWithCgal(m.mesh, plane); });
+      cases.push_back({{"mesh", m.name},
+                       {"triangles", m.mesh.nTriangles()},
+                       {"plane", kind},
+                       {"rho", rho},
+                       {"pieces", result.pieces.size()},
+                       {"ours_both_sides_ms", oneShot},
+                       {"ours_prepared_both_sides_ms", prepared},
+                       {"cgal_clip_one_side_ms", cgal},
+                       {"cgal_over_ours", cgal / oneShot},
+                       {"cgal_over_ours_prepared", cgal / prepared},
+                       {"volume_below_ours", result.report.volumeBelow},
+                       {"cgal_triangles", clipped.nTriangles()}});
+      progress("bench", m.name + " " + kind + ": ours " + std::to_string(oneShot) + " ms (prepared " +
+                            std::to_string(prepared) + " ms), CGAL " + std::to_string(cgal) + " ms");
+    }
+  }
+  return {{"bench", "plane"}, {"repetitions", repetitions}, {"cases", cases}};
+}
+
+nlohmann::ordered_json benchCt(int repetitions) {
+  nlohmann::ordered_json cases = nlohmann::ordered_json::array();
+  for (int n : {256, 512}) {
+    const engine::Volume v = ctAt(n);
+    size_t triangles = 0;
+    const double ms = medianMs(repetitions, [&] {
+      triangles = engine::extractIsosurface(v, {engine::kDefaultSkullIso, 2}).nTriangles();
+    });
+    cases.push_back({{"grid", n}, {"threads", 2}, {"triangles", triangles}, {"isosurface_ms", ms}});
+    progress("bench", std::to_string(n) + "^3: " + std::to_string(ms) + " ms, " + std::to_string(triangles) +
+                          " triangles");
+  }
+  return {{"bench", "ct"}, {"repetitions", repetitions}, {"cases", cases}};
+}
+
+int run(const std::vector<std::string>& argv) {
+  const Args args("bench", argv, {"--repetitions"}, {"--json"});
+  const int repetitions = args.integer("--repetitions", 5);
+  if (repetitions < 1 || repetitions > 100) throw UsageError("bench: --repetitions wants 1 to 100");
+  const std::vector<std::string>& which = args.positionals();
+  const std::vector<std::string> all = {"plane", "ct"};
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const std::string& name : which.empty() ? all : which) {
+    if (name == "plane") {
+      out.push_back(benchPlane(repetitions));
+    } else if (name == "ct") {
+      out.push_back(benchCt(repetitions));
+    } else {
+      throw UsageError("bench: unknown benchmark '" + name + "' (plane, ct; contour, haptics and render come later)");
+    }
+  }
+  if (args.flag("--json")) {
+    std::printf("%s\n", (out.size() == 1 ? out[0] : out).dump(2).c_str());
+  } else {
+    for (const auto& b : out)
+      for (const auto& c : b["cases"]) std::printf("%s %s\n", b["bench"].get<std::string>().c_str(), c.dump().c_str());
+  }
+  return 0;
+}
+
+const RegisterVerb kRegister({"bench", "the benchmarks (plane cut against CGAL, isosurface), as JSON", kUsage, run});
+
+}  // namespace
+}  // namespace app
