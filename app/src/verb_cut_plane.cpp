@@ -43,6 +43,7 @@ nlohmann::ordered_json reportJson(const cut::PlaneCutResult& r) {
   j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
   j["new_vertices_near_input"] = p.newVerticesNearInput;
   j["released_vertices"] = p.releasedVertices;
+  j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;
   j["volume_below"] = p.volumeBelow;

@@ -84,7 +84,8 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
                                       const std::vector<double>& dist, const std::vector<uint8_t>& isNear,
                                       const std::vector<uint32_t>& nearTriangles,
                                       const std::unordered_set<uint32_t>& released, bool releaseAll,
-                                      std::vector<uint32_t>& retry, double t0) {
+                                      std::vector<uint32_t>& retry, double t0, size_t attemptNumber) {
+  const double tAttempt = nowMs();
   const TriMesh& mesh = target.mesh();
   const engine::MeshAdjacency& adjacency = target.adjacency();
   const engine::Components& inputComponents = target.components();
@@ -507,8 +508,9 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
   report.inputVolume = engine::signedVolume(mesh);
   report.inputArea = engine::surfaceArea(mesh);
-  report.timingsMs = {{"find", t1 - t0}, {"split", t2 - t1}, {"separate", (t3 - t2) + (t5 - t4)},
-                      {"cap", t4 - t3}, {"cut", t5 - t0}};
+  report.attempts = attemptNumber;
+  report.timingsMs = {{"find", t1 - tAttempt}, {"split", t2 - t1}, {"separate", (t3 - t2) + (t5 - t4)},
+                      {"cap", t4 - t3}, {"retries", tAttempt - t0}, {"cut", t5 - t0}};
   return result;
 }
 
@@ -552,8 +554,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     isNear[t] = 1;
     nearTriangles.push_back(t);
   }
+  size_t attempts = 0;
   auto run = [&](const std::unordered_set<uint32_t>& released, bool releaseAll, std::vector<uint32_t>& retry) {
-    return attempt(target, n, rho, capped, dist, isNear, nearTriangles, released, releaseAll, retry, t0);
+    return attempt(target, n, rho, capped, dist, isNear, nearTriangles, released, releaseAll, retry, t0, ++attempts);
   };
 
   // A few attempts at most: each releases the vertices whose tilt made the cap cross the surface.

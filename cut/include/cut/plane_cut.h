@@ -12,10 +12,13 @@
 // takes the side where more of its area is (the paper's rule). Closed input is capped (section_cap.h),
 // open input is not.
 //
-// Promises, checked by the tests on every cut: every border vertex lies within rho of the plane; no new
-// vertex lies within rho of an input vertex, unless the input has features finer than rho there
-// (counted in the report: newVerticesNearInput); a closed input gives closed, manifold, oriented pieces whose volumes add up
-// to the input's. A cut that cannot keep them is refused with a reason (CutError) and changes nothing.
+// Promises, checked by the tests on every cut: every border vertex lies within rho of the plane; a
+// closed input gives closed, manifold, oriented pieces whose volumes add up to the input's, and the
+// cap does not cross the surface next to it (checked exactly; a vertex whose offset from the plane
+// would make it cross is released from the band and the cut made again); no new vertex lies within
+// rho of an input vertex, except where the input has features finer than rho or a vertex was released
+// (both counted in the report). A cut that cannot keep them is refused with a reason (CutError) and
+// changes nothing; on valid input that happens only where the surface intersects itself.
 
 #include <cstdint>
 #include <map>
@@ -75,7 +78,9 @@ struct PlaneCutReport {
   double smallestNewAngleDeg = 0;    // over the new triangles (split and cap)
   double inputVolume = 0, volumeAbove = 0, volumeBelow = 0;  // mm^3
   double inputArea = 0, capArea = 0;                         // mm^2
-  std::map<std::string, double> timingsMs;  // find, split, separate, cap, cut (the whole call)
+  size_t attempts = 1;                       // cuts made: more than one when vertices were released
+  // find, split, separate, cap of the last attempt; retries (the attempts before it); cut (the call)
+  std::map<std::string, double> timingsMs;
 };
 
 struct PlaneCutResult {
