@@ -56,18 +56,6 @@ TriMesh ctSkull(int n) {
   return engine::extractIsosurface(n == ct.nx ? ct : engine::resampleTrilinear(ct, n, n, n), {.iso = 2.9});
 }
 
-// The listed meshes that this libcgal-demo copy holds; a missing one is named, not silently passed over.
-std::vector<std::string> existing(const std::vector<std::string>& paths) {
-  std::vector<std::string> found;
-  for (const std::string& path : paths) {
-    if (std::filesystem::exists(path))
-      found.push_back(path);
-    else
-      std::printf("  MISSING %s (listed in test_support.cpp)\n", path.c_str());
-  }
-  return found;
-}
-
 // Closest distance from p to triangle (a, b, c), after Ericson, "Real-Time Collision Detection", 5.1.5.
 double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
@@ -102,8 +90,6 @@ double maxVertexDistance(const TriMesh& out, const TriMesh& in) {
   return worst;
 }
 
-std::string baseName(const std::string& path) { return path.substr(path.find_last_of('/') + 1); }
-
 // What decimating a closed, manifold, oriented mesh must keep. Volume within volumeTolerance (relative).
 void expectClosedInvariantsKept(const TriMesh& before, const TriMesh& after, double volumeTolerance) {
   const engine::MeshAdjacency adj(after);
@@ -125,8 +111,8 @@ void expectClosedInvariantsKept(const TriMesh& before, const TriMesh& after, dou
 // finely meshed surfaces; below 5000 triangles a quarter is too coarse to hold the shape (the 12-triangle cube loses
 // 88%, the thin bones 4%), so those are exempt from the volume and count checks, not from the topology ones.
 TEST(DecimateTest, ClosedRealMeshesStayClosedManifoldOrientedAtQuarter) {
-  for (const std::string& path : existing(test::closedMeshPaths())) {
-    SCOPED_TRACE(baseName(path));
+  for (const std::string& path : test::closedMeshPaths()) {
+    SCOPED_TRACE(test::meshName(path));
     const TriMesh before = engine::readMesh(path);
     TriMesh after = before;
     engine::DecimateParams p;
@@ -136,7 +122,7 @@ TEST(DecimateTest, ClosedRealMeshesStayClosedManifoldOrientedAtQuarter) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const double v0 = engine::signedVolume(before), v1 = engine::signedVolume(after);
     std::printf("  %-26s %7zu -> %7zu triangles (target %7zu), volume %+.3f%%, max quadric error %.4g, %.1f ms\n",
-                baseName(path).c_str(), r.trianglesBefore, r.trianglesAfter, p.targetTriangles, 100.0 * (v1 - v0) / v0,
+                test::meshName(path).c_str(), r.trianglesBefore, r.trianglesAfter, p.targetTriangles, 100.0 * (v1 - v0) / v0,
                 r.maxQuadricError, ms);
     EXPECT_EQ(r.trianglesBefore, before.nTriangles());
     EXPECT_EQ(r.trianglesAfter, after.nTriangles());
@@ -198,8 +184,8 @@ TEST(DecimateTest, ErrorBoundIsRespected) {
 // Open meshes: border vertices never move and no border edge is collapsed, so the border keeps its edge count and
 // its positions exactly; the interior stays manifold.
 TEST(DecimateTest, OpenMeshesKeepTheirBorder) {
-  for (const std::string& path : existing(test::openMeshPaths())) {
-    SCOPED_TRACE(baseName(path));
+  for (const std::string& path : test::openMeshPaths()) {
+    SCOPED_TRACE(test::meshName(path));
     const TriMesh before = engine::readMesh(path);
     const engine::MeshAdjacency adj0(before);
     if (adj0.nNonManifoldEdges() > 0) {
@@ -212,7 +198,7 @@ TEST(DecimateTest, OpenMeshesKeepTheirBorder) {
       for (uint32_t v : loop) border0.insert({before.positions[v].x, before.positions[v].y, before.positions[v].z});
     TriMesh after = before;
     const engine::DecimateResult r = engine::decimate(after, {.targetTriangles = before.nTriangles() / 4});
-    std::printf("  %-26s %7zu -> %7zu triangles, %zu border edges\n", baseName(path).c_str(), r.trianglesBefore,
+    std::printf("  %-26s %7zu -> %7zu triangles, %zu border edges\n", test::meshName(path).c_str(), r.trianglesBefore,
                 r.trianglesAfter, adj0.nBoundaryEdges());
     const engine::MeshAdjacency adj1(after);
     EXPECT_LE(r.trianglesAfter, r.trianglesBefore);  // boeing.off has no interior vertex: nothing may collapse

@@ -45,20 +45,6 @@ std::pair<double, double> radiusStats(const TriMesh& m) {
   return {mean, std::sqrt(std::max(sumSq / n - mean * mean, 0.0))};
 }
 
-// The listed meshes that this libcgal-demo copy holds; a missing one is named, not silently passed over.
-std::vector<std::string> existing(const std::vector<std::string>& paths) {
-  std::vector<std::string> found;
-  for (const std::string& path : paths) {
-    if (std::filesystem::exists(path))
-      found.push_back(path);
-    else
-      std::printf("  MISSING %s (listed in test_support.cpp)\n", path.c_str());
-  }
-  return found;
-}
-
-std::string baseName(const std::string& path) { return path.substr(path.find_last_of('/') + 1); }
-
 }  // namespace
 
 // The claim of the header: the defaults change the volume of a closed, finely meshed surface by well under 1%.
@@ -68,21 +54,21 @@ std::string baseName(const std::string& path) { return path.substr(path.find_las
 // edges round, a frequency just under the pass band where lambda|mu gains slightly (+1.4%, +3.4%), and turbine's
 // blades are sharp CAD edges a few triangles wide (-4.2%). The CT skull test below is the one the claim is about.
 TEST(TaubinTest, ClosedRealMeshesKeepVolumeAndTopology) {
-  for (const std::string& path : existing(test::closedMeshPaths())) {
-    SCOPED_TRACE(baseName(path));
+  for (const std::string& path : test::closedMeshPaths()) {
+    SCOPED_TRACE(test::meshName(path));
     const TriMesh before = engine::readMesh(path);
     TriMesh after = before;
     engine::smoothTaubin(after);
     const double v0 = engine::signedVolume(before), v1 = engine::signedVolume(after);
-    std::printf("  %-26s %7zu triangles, volume %+.3f%%\n", baseName(path).c_str(), before.nTriangles(),
+    std::printf("  %-26s %7zu triangles, volume %+.3f%%\n", test::meshName(path).c_str(), before.nTriangles(),
                 100.0 * (v1 - v0) / v0);
     EXPECT_EQ(after.triangles, before.triangles);
     EXPECT_EQ(after.nVertices(), before.nVertices());
     const engine::MeshAdjacency adj(after);
     EXPECT_TRUE(adj.isClosed());
     EXPECT_TRUE(adj.isConsistentlyOriented());
-    const std::string name = baseName(path);
-    const bool gainsOrLoses = name == "knot1.off" || name == "knot2.off" || name == "turbine.off";
+    const std::string name = test::meshName(path);
+    const bool gainsOrLoses = name == "knot1" || name == "knot2" || name == "turbine";
     if (before.nTriangles() >= 5000) {
       EXPECT_NEAR(v1, v0, (gainsOrLoses ? 0.05 : 0.01) * std::abs(v0));
     }
@@ -130,8 +116,8 @@ TEST(TaubinTest, NoisyTorusKeepsVolume) {
 
 // Border vertices stay exactly where they were (holes neither shrink nor open), interior ones move.
 TEST(TaubinTest, OpenMeshesKeepTheirBorderFixed) {
-  for (const std::string& path : existing(test::openMeshPaths())) {
-    SCOPED_TRACE(baseName(path));
+  for (const std::string& path : test::openMeshPaths()) {
+    SCOPED_TRACE(test::meshName(path));
     const TriMesh before = engine::readMesh(path);
     TriMesh after = before;
     engine::smoothTaubin(after);
