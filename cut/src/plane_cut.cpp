@@ -82,7 +82,7 @@ namespace {
 // cap would cross the surface next to it, returns nothing and fills retry with the vertices to release.
 std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, double rho, bool capped,
                                       const std::vector<double>& dist, const std::vector<uint8_t>& isNear,
-                                      const std::vector<uint32_t>& nearTriangles,
+                                      const std::vector<uint32_t>& nearTriangles, std::vector<Vec3>& positions,
                                       const std::unordered_set<uint32_t>& released, bool releaseAll,
                                       std::vector<uint32_t>& retry, double t0, size_t attemptNumber) {
   const double tAttempt = nowMs();
@@ -114,7 +114,7 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   const double t1 = nowMs();
 
   // === Split: each edge from above to below once, each straddling triangle into two or three.
-  std::vector<Vec3> positions = mesh.positions;
+  positions.resize(nv);  // the input's positions; an earlier attempt may have appended to them
   std::unordered_map<uint64_t, uint32_t> splitVertex;
   auto splitPoint = [&](uint32_t a, uint32_t b) {
     auto [it, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
@@ -555,8 +555,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     nearTriangles.push_back(t);
   }
   size_t attempts = 0;
+  std::vector<Vec3> positions = mesh.positions;  // copied once; each attempt appends its new vertices
   auto run = [&](const std::unordered_set<uint32_t>& released, bool releaseAll, std::vector<uint32_t>& retry) {
-    return attempt(target, n, rho, capped, dist, isNear, nearTriangles, released, releaseAll, retry, t0, ++attempts);
+    return attempt(target, n, rho, capped, dist, isNear, nearTriangles, positions, released, releaseAll, retry, t0,
+                   ++attempts);
   };
 
   // A few attempts at most: each releases the vertices whose tilt made the cap cross the surface.
