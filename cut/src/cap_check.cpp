@@ -5,7 +5,8 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
-#include <unordered_map>
+
+#include <glm/geometric.hpp>
 
 namespace cut::detail {
 
@@ -24,6 +25,16 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
   const K::Triangle_3 tb(point(pos[b[0]]), point(pos[b[1]]), point(pos[b[2]]));
   if (ta.is_degenerate() || tb.is_degenerate()) return false;
   if (shared == 1) {
+    // A quick float test first: an opposite edge whose ends lie well on one side of the other
+    // triangle's plane cannot meet it; only the rest go to the exact test.
+    auto clearOf = [&](const engine::Tri& edgeOf, int corner, const engine::Tri& planeOf) {
+      const engine::Vec3 &p0 = pos[planeOf[0]], &p1 = pos[planeOf[1]], &p2 = pos[planeOf[2]];
+      const engine::Vec3 nrm = glm::cross(p1 - p0, p2 - p0);
+      const double scale = glm::length(nrm) * (glm::length(p1 - p0) + glm::length(p2 - p0)) * 1e-9;
+      const double d1 = glm::dot(nrm, pos[edgeOf[(corner + 1) % 3]] - p0), d2 = glm::dot(nrm, pos[edgeOf[(corner + 2) % 3]] - p0);
+      return (d1 > scale && d2 > scale) || (d1 < -scale && d2 < -scale);
+    };
+    if (clearOf(b, ib, a) && clearOf(a, ia, b)) return false;
     // Opposite edges against the other triangle.
     const K::Segment_3 ea(point(pos[a[(ia + 1) % 3]]), point(pos[a[(ia + 2) % 3]]));
     const K::Segment_3 eb(point(pos[b[(ib + 1) % 3]]), point(pos[b[(ib + 2) % 3]]));
@@ -48,17 +59,20 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
 std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
                                            const std::vector<engine::Tri>& surface,
                                            const std::vector<engine::Tri>& cap) {
-  std::unordered_map<uint32_t, std::vector<uint32_t>> surfaceAt;
+  // (vertex, surface triangle) pairs sorted by vertex: the triangles at a vertex, without a map.
+  std::vector<std::pair<uint32_t, uint32_t>> at;
+  at.reserve(3 * surface.size());
   for (uint32_t t = 0; t < surface.size(); ++t)
-    for (uint32_t v : surface[t]) surfaceAt[v].push_back(t);
+    for (uint32_t v : surface[t]) at.emplace_back(v, t);
+  std::sort(at.begin(), at.end());
   std::vector<std::pair<uint32_t, uint32_t>> crossing;
   std::vector<uint32_t> seen;
   for (uint32_t c = 0; c < cap.size(); ++c) {
     seen.clear();
     for (uint32_t v : cap[c]) {
-      auto it = surfaceAt.find(v);
-      if (it == surfaceAt.end()) continue;
-      for (uint32_t t : it->second) {
+      auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(v, 0u));
+      for (; it != at.end() && it->first == v; ++it) {
+        const uint32_t t = it->second;
         if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
         seen.push_back(t);
         if (cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);

@@ -363,9 +363,10 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
     int8_t side;
     bool forward;  // runs the edge from its smaller vertex to its larger
   };
-  std::unordered_map<uint64_t, std::vector<Use>> uses;
+  std::vector<std::pair<uint64_t, Use>> uses;  // sorted by edge below: no allocation per edge
+  uses.reserve(3 * (nLocal + 2 * nCap) + 64);
   auto addUses = [&](const Tri& t, uint32_t element, int8_t s) {
-    for (int i = 0; i < 3; ++i) uses[edgeKey(t[i], t[(i + 1) % 3])].push_back({element, s, t[i] < t[(i + 1) % 3]});
+    for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(t[i], t[(i + 1) % 3]), {element, s, t[i] < t[(i + 1) % 3]}});
   };
   for (uint32_t e = 0; e < nLocal; ++e) addUses(tris[e], localBase + e, side[e]);
   for (uint32_t c = 0; c < nCap; ++c) {
@@ -378,7 +379,7 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
       const uint32_t o = adjacency.opposite(3 * t + i);
       if (o >= engine::kNonManifold || isNear[engine::triangleOf(o)]) continue;
       const uint32_t f = engine::triangleOf(o), a = mesh.triangles[t][i], b = mesh.triangles[t][(i + 1) % 3];
-      uses[edgeKey(a, b)].push_back({f, sideOfFar(f), b < a});  // f runs the shared edge b -> a
+      uses.push_back({edgeKey(a, b), {f, sideOfFar(f), b < a}});  // f runs the shared edge b -> a
     }
   }
   // A saddle touched by the plane: the border passes a vertex twice, and that vertex gets one copy
@@ -388,15 +389,21 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
     std::unordered_map<uint32_t, int> outDegree;
     for (const auto& [a, b] : border) saddle |= ++outDegree[a] > 1;
   }
-  for (const auto& [key, list] : uses) {
-    for (size_t i = 0; i < list.size(); ++i)
-      for (size_t j = i + 1; j < list.size(); ++j)
-        if (list[i].side == list[j].side) unite(list[i].element, list[j].element);
+  std::sort(uses.begin(), uses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (size_t begin = 0; begin < uses.size();) {
+    const uint64_t key = uses[begin].first;
+    size_t end = begin;
+    while (end < uses.size() && uses[end].first == key) ++end;
+    for (size_t i = begin; i < end; ++i)
+      for (size_t j = i + 1; j < end; ++j)
+        if (uses[i].second.side == uses[j].second.side) unite(uses[i].second.element, uses[j].second.element);
+    const size_t first = begin;
+    begin = end;
     if (!capped) continue;
     for (int8_t s : {int8_t(1), int8_t(-1)}) {
       int count = 0, forward = 0;
-      for (const Use& u : list)
-        if (u.side == s) ++count, forward += u.forward;
+      for (size_t i = first; i < end; ++i)
+        if (uses[i].second.side == s) ++count, forward += uses[i].second.forward;
       if (count != 0 && (count != 2 || forward != 1)) {
         throw CutError("the cut would leave a piece that is not a closed, oriented solid near (" +
                        std::to_string(positions[key >> 32].x) + ", " + std::to_string(positions[key >> 32].y) + ", " +
@@ -405,15 +412,16 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
     }
   }
   // Gather the pieces: one output mesh per root, vertices renumbered per piece.
-  std::unordered_map<uint32_t, uint32_t> pieceOfRoot;
+  std::vector<uint32_t> pieceOfRoot(root.size(), 0xffffffffu);
   std::vector<PlaneCutPiece> pieces;
-  auto pieceFor = [&](uint32_t element, int8_t s) -> PlaneCutPiece& {
-    auto [it, inserted] = pieceOfRoot.emplace(find(element), uint32_t(pieces.size()));
-    if (inserted) {
+  auto pieceFor = [&](uint32_t element, int8_t s) -> uint32_t {
+    uint32_t& piece = pieceOfRoot[find(element)];
+    if (piece == 0xffffffffu) {
+      piece = uint32_t(pieces.size());
       pieces.emplace_back();
       pieces.back().side = s > 0 ? Side::Above : Side::Below;
     }
-    return pieces[it->second];
+    return piece;
   };
   std::vector<uint32_t> stamp(positions.size(), 0xffffffffu), localId(positions.size());
   auto add = [&](PlaneCutPiece& piece, uint32_t pieceIndex, Tri t, uint32_t from) {
@@ -431,8 +439,7 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   // Pieces are filled one after the other, so a vertex stamp per piece is enough: bucket first.
   std::vector<std::vector<std::pair<Tri, uint32_t>>> content;
   auto put = [&](uint32_t element, int8_t s, const Tri& t, uint32_t from) {
-    PlaneCutPiece& piece = pieceFor(element, s);
-    const size_t index = size_t(&piece - pieces.data());
+    const uint32_t index = pieceFor(element, s);
     if (content.size() <= index) content.resize(index + 1);
     content[index].emplace_back(t, from);
   };
@@ -506,8 +513,8 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   }
   report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
   report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
-  report.inputVolume = engine::signedVolume(mesh);
-  report.inputArea = engine::surfaceArea(mesh);
+  report.inputVolume = target.volume();
+  report.inputArea = target.area();
   report.attempts = attemptNumber;
   report.timingsMs = {{"find", t1 - tAttempt}, {"split", t2 - t1}, {"separate", (t3 - t2) + (t5 - t4)},
                       {"cap", t4 - t3}, {"retries", tAttempt - t0}, {"cut", t5 - t0}};
@@ -517,7 +524,11 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
 }  // namespace
 
 CutTarget::CutTarget(const TriMesh& mesh)
-    : mesh_(&mesh), adjacency_(mesh), components_(engine::connectedComponents(mesh, adjacency_)) {}
+    : mesh_(&mesh),
+      adjacency_(mesh),
+      components_(engine::connectedComponents(mesh, adjacency_)),
+      volume_(engine::signedVolume(mesh)),
+      area_(engine::surfaceArea(mesh)) {}
 
 PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
   return cutByPlane(CutTarget(mesh), plane, params);

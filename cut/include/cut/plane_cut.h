@@ -88,7 +88,7 @@ struct PlaneCutResult {
   PlaneCutReport report;
 };
 
-// A mesh prepared for cutting: its adjacency and connected components, built once in O(#T) and
+// A mesh prepared for cutting: its adjacency, connected components, volume and area, built once in O(#T) and
 // reused by every cut of the same fragment (the app builds it when a fragment is created). Holds a
 // reference: the mesh must outlive it unchanged.
 class CutTarget {
@@ -97,11 +97,14 @@ class CutTarget {
   const engine::TriMesh& mesh() const { return *mesh_; }
   const engine::MeshAdjacency& adjacency() const { return adjacency_; }
   const engine::Components& components() const { return components_; }
+  double volume() const { return volume_; }  // mm^3
+  double area() const { return area_; }      // mm^2
 
  private:
   const engine::TriMesh* mesh_;
   engine::MeshAdjacency adjacency_;
   engine::Components components_;
+  double volume_, area_;
 };
 
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
