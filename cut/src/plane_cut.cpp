@@ -531,7 +531,13 @@ CutTarget::CutTarget(const TriMesh& mesh)
       area_(engine::surfaceArea(mesh)) {}
 
 PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
-  return cutByPlane(CutTarget(mesh), plane, params);
+  const double t0 = nowMs();
+  const CutTarget target(mesh);
+  const double prepare = nowMs() - t0;
+  PlaneCutResult result = cutByPlane(target, plane, params);
+  result.report.timingsMs["prepare"] = prepare;  // part of this call's "cut"
+  result.report.timingsMs["cut"] += prepare;
+  return result;
 }
 
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params) {

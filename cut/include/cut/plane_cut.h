@@ -79,7 +79,8 @@ struct PlaneCutReport {
   double inputVolume = 0, volumeAbove = 0, volumeBelow = 0;  // mm^3
   double inputArea = 0, capArea = 0;                         // mm^2
   size_t attempts = 1;                       // cuts made: more than one when vertices were released
-  // find, split, separate, cap of the last attempt; retries (the attempts before it); cut (the call)
+  // find, split, separate, cap of the last attempt; retries (the attempts before it); prepare (the
+  // CutTarget, one-shot calls only); cut (the whole call)
   std::map<std::string, double> timingsMs;
 };
 
