@@ -105,7 +105,8 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
       label[v] = dist[v] > 0 ? 1 : -1;
       report.releasedVertices += releaseAll;
     }
-    nAbove += dist[v] > rho;  // beyond rho, whatever was released
+    if (!target.isReferenced(v)) continue;  // vertices no triangle uses do not make a side
+    nAbove += dist[v] > rho;                // beyond rho, whatever was released
     nBelow += dist[v] < -rho;
   }
   if (nAbove == 0 || nBelow == 0)
@@ -369,9 +370,15 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
     for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(t[i], t[(i + 1) % 3]), {element, s, t[i] < t[(i + 1) % 3]}});
   };
   for (uint32_t e = 0; e < nLocal; ++e) addUses(tris[e], localBase + e, side[e]);
+  // The cap faces out of each part: the above part's cap faces -n, the below part's +n (capSection gives
+  // +n), or the other way round when the whole input is inside out (negative volume).
+  const bool insideOut = target.volume() < 0;
+  auto capFor = [&](uint32_t c, int8_t s) {
+    return (s > 0) != insideOut ? Tri{cap[c][0], cap[c][2], cap[c][1]} : cap[c];
+  };
   for (uint32_t c = 0; c < nCap; ++c) {
-    addUses({cap[c][0], cap[c][2], cap[c][1]}, capBase + c, 1);  // the above side's cap faces -n
-    addUses(cap[c], capBase + nCap + c, -1);
+    addUses(capFor(c, 1), capBase + c, 1);
+    addUses(capFor(c, -1), capBase + nCap + c, -1);
   }
   for (uint32_t t = 0; t < nt; ++t) {
     if (!isNear[t]) continue;
@@ -447,8 +454,8 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
     if (!isNear[t]) put(t, sideOfFar(t), mesh.triangles[t], t);
   for (uint32_t e = 0; e < nLocal; ++e) put(localBase + e, side[e], tris[e], parent[e]);
   for (uint32_t c = 0; c < nCap; ++c) {
-    put(capBase + c, 1, {cap[c][0], cap[c][2], cap[c][1]}, kCapTriangle);
-    put(capBase + nCap + c, -1, cap[c], kCapTriangle);
+    put(capBase + c, 1, capFor(c, 1), kCapTriangle);
+    put(capBase + nCap + c, -1, capFor(c, -1), kCapTriangle);
   }
   for (uint32_t i = 0; i < pieces.size(); ++i) {
     pieces[i].mesh.triangles.reserve(content[i].size());
@@ -528,7 +535,11 @@ CutTarget::CutTarget(const TriMesh& mesh)
       adjacency_(mesh),
       components_(engine::connectedComponents(mesh, adjacency_)),
       volume_(engine::signedVolume(mesh)),
-      area_(engine::surfaceArea(mesh)) {}
+      area_(engine::surfaceArea(mesh)),
+      referenced_(mesh.nVertices(), 0) {
+  for (const Tri& t : mesh.triangles)
+    for (uint32_t v : t) referenced_[v] = 1;
+}
 
 PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
   const double t0 = nowMs();

@@ -69,6 +69,7 @@ void markNesting(Cdt& cdt) {
 std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
                                     const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                     const engine::Vec3& normal) {
+  if (border.empty()) return {};  // e.g. a plane between two components, touching neither
   // An orthonormal basis (u, v) of the plane with u x v = normal.
   const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
   const engine::Vec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);

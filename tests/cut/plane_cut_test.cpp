@@ -318,6 +318,35 @@ TEST(PlaneCut, OpenInputIsCutWithoutCaps) {
   EXPECT_FALSE(MeshAdjacency(s.pieces[0].mesh).isClosed());
 }
 
+TEST(PlaneCut, PlaneBetweenTwoComponentsSeparatesThemWithoutCaps) {
+  // Regression: a plane that separates two components but touches no triangle crashed the capping
+  // (an empty section); and vertices that no triangle uses made a missing plane look like a cut.
+  TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  const TriMesh other = box(Vec3(2.0, 0.0, 0.0), Vec3(3.0, 1.0, 1.0));
+  for (const Tri& t : other.triangles) m.triangles.push_back({t[0] + 8, t[1] + 8, t[2] + 8});
+  m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
+  const PlaneCutResult r = cut::cutByPlane(m, {Vec3(1.5, 0, 0), Vec3(1, 0, 0)}, {1e-3});
+  EXPECT_EQ(r.report.piecesAbove, 1u);
+  EXPECT_EQ(r.report.piecesBelow, 1u);
+  EXPECT_EQ(r.report.capTriangles, 0u);
+  EXPECT_NEAR(r.report.volumeAbove, 1.0, 1e-12);
+  TriMesh stray = box(Vec3(0.0), Vec3(1.0));
+  stray.positions.push_back(Vec3(5.0, 0, 0));  // used by no triangle
+  EXPECT_THROW(cut::cutByPlane(stray, {Vec3(2.0, 0, 0), Vec3(1, 0, 0)}, {1e-3}), cut::CutError);
+}
+
+TEST(PlaneCut, InsideOutInputIsCutWithItsOwnOrientation) {
+  // Regression: libcgal-demo's tetrahedron.off is closed and consistent but faces inward (volume
+  // -1/6); the cap was stitched facing the wrong way and the cut refused. Its pieces now keep the
+  // input's orientation, and their volumes add up to its negative volume.
+  const TriMesh tet = readMesh(test::cgalDataDir() + "/meshes/tetrahedron.off");
+  ASSERT_LT(signedVolume(tet), 0.0);
+  const Plane plane{Vec3(0.1), Vec3(1, 1, 0.3)};
+  const PlaneCutResult r = cut::cutByPlane(tet, plane, {1e-3});
+  expectPromises(tet, plane, 1e-3, r);
+  for (const auto& piece : r.pieces) EXPECT_LT(piece.volume, 0.0);
+}
+
 TEST(PlaneCut, RefusesNonManifoldInputAndLeavesItUnchanged) {
   TriMesh m = box(Vec3(0.0), Vec3(1.0));
   m.positions.push_back(Vec3(0.5, -1, 0.5));

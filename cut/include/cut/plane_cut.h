@@ -100,12 +100,14 @@ class CutTarget {
   const engine::Components& components() const { return components_; }
   double volume() const { return volume_; }  // mm^3
   double area() const { return area_; }      // mm^2
+  bool isReferenced(uint32_t v) const { return referenced_[v] != 0; }  // used by a triangle
 
  private:
   const engine::TriMesh* mesh_;
   engine::MeshAdjacency adjacency_;
   engine::Components components_;
   double volume_, area_;
+  std::vector<uint8_t> referenced_;
 };
 
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
