@@ -2,13 +2,13 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "cut/plane_cut.h"
 #include "engine/default_data.h"
+#include "engine/file_write.h"
 #include "engine/mesh_io.h"
 #include "engine/mesh_topology.h"
 
@@ -121,12 +121,7 @@ int run(const std::vector<std::string>& argv) {
   timings["read"] = readMs;
   timings["write"] = clock.ms();
   report["timings_ms"] = timings;
-  {
-    std::ofstream out(dir + "/report.json.partial");
-    out << report.dump(2) << "\n";
-    if (!out) throw engine::IoError(dir + "/report.json", "cannot write");
-  }
-  fs::rename(dir + "/report.json.partial", dir + "/report.json");
+  engine::writeFileAtomically(dir + "/report.json", report.dump(2) + "\n");
   progress("cut-plane", "wrote " + outputs[0].first + ", " + outputs[1].first + ", " + dir + "/report.json");
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "engine/error.h"
+#include "engine/file_write.h"
 #include "engine/isosurface.h"
 #include "engine/mesh_io.h"
 #include "engine/phantom.h"
@@ -27,17 +28,6 @@ constexpr const char* kMesherVersion = "mc1";
 std::string tarballPath() {
   const char* env = std::getenv("SKULLCUT_CGAL_DATA");
   return env && *env ? env : SKULLCUT_CGAL_DATA_TARBALL;
-}
-
-// Writes bytes to path atomically (temporary file in the same folder, then rename).
-void writeFileAtomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    if (!out) throw IoError(path, "cannot write the cache file");
-  }
-  fs::rename(tmp, path);
 }
 
 }  // namespace
@@ -98,7 +88,7 @@ std::string defaultSkullCtPath() {
   const std::string archive = tarballPath();
   if (!fs::exists(archive))
     throw IoError(archive, "missing: the default skull comes from libcgal-demo (apt-get install libcgal-demo)");
-  writeFileAtomic(cached.string(), readTarGzMember(archive, kSkullMember));
+  writeFileAtomically(cached.string(), readTarGzMember(archive, kSkullMember));
   return cached.string();
 }
 

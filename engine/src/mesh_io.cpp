@@ -1,5 +1,7 @@
 #include "engine/mesh_io.h"
 
+#include "engine/file_write.h"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -79,37 +81,6 @@ class FileBytes {
   size_t size_ = 0;
   std::string copy_;
 };
-
-// Writes bytes to a temporary file beside `path`, then renames it onto `path`.
-void writeAtomically(const std::string& path, const std::string& bytes) {
-  std::filesystem::path target(path);
-  std::string tmpl = path + ".tmp-XXXXXX";
-  int fd = ::mkstemp(tmpl.data());
-  if (fd < 0) io::fail(path, std::string("cannot create a temporary file: ") + std::strerror(errno));
-  auto abandon = [&](const std::string& problem) {
-    ::close(fd);
-    ::unlink(tmpl.c_str());
-    io::fail(path, problem);
-  };
-  ::fchmod(fd, 0644);
-  size_t done = 0;
-  while (done < bytes.size()) {
-    ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) abandon(std::string("write failed: ") + std::strerror(errno));
-    done += size_t(n);
-  }
-  if (::close(fd) != 0) {
-    int e = errno;
-    ::unlink(tmpl.c_str());
-    io::fail(path, std::string("write failed: ") + std::strerror(e));
-  }
-  if (::rename(tmpl.c_str(), path.c_str()) != 0) {
-    int e = errno;
-    ::unlink(tmpl.c_str());
-    io::fail(path, std::string("cannot rename the temporary file into place: ") + std::strerror(e));
-  }
-}
 
 }  // namespace
 
@@ -215,7 +186,7 @@ std::string writeMeshToMemory(const TriMesh& mesh, MeshFormat format, const std:
 void writeMesh(const TriMesh& mesh, const std::string& path) { writeMesh(mesh, path, meshFormatFromPath(path)); }
 
 void writeMesh(const TriMesh& mesh, const std::string& path, MeshFormat format) {
-  writeAtomically(path, writeMeshToMemory(mesh, format, path));
+  writeFileAtomically(path, writeMeshToMemory(mesh, format, path));
 }
 
 // === Shared helpers

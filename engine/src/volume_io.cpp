@@ -1,5 +1,7 @@
 #include "engine/volume_io.h"
 
+#include "engine/file_write.h"
+
 #include <zlib.h>
 
 #include <algorithm>
@@ -356,27 +358,6 @@ std::string resolveDataFile(const std::string& name, const std::optional<fs::pat
   if (p.empty()) throw IoError(name, "data file name is empty");
   if (p.is_relative()) p = *headerDir / p;
   return p.string();
-}
-
-void writeFileAtomically(const std::string& path, const std::string& bytes) {
-  std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IoError(path, "cannot open for writing");
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw IoError(path, "cannot write file");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw IoError(path, "cannot rename the written file into place");
-  }
 }
 
 // === INR
