@@ -13,7 +13,8 @@ set(SKULLCUT_FUZZ_SANITIZERS address,undefined)
 set(SKULLCUT_FUZZ_COMMON_FLAGS -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 
 file(GLOB SKULLCUT_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/engine/src/mesh_io*.cpp)
-add_library(skullcut_io_fuzz STATIC ${SKULLCUT_FUZZ_IO_SOURCES} ${PROJECT_SOURCE_DIR}/engine/src/mesh.cpp)
+add_library(skullcut_io_fuzz STATIC ${SKULLCUT_FUZZ_IO_SOURCES} ${PROJECT_SOURCE_DIR}/engine/src/mesh.cpp
+            ${PROJECT_SOURCE_DIR}/engine/src/file_write.cpp)
 target_include_directories(skullcut_io_fuzz PUBLIC ${PROJECT_SOURCE_DIR}/engine/include)
 target_link_libraries(skullcut_io_fuzz PUBLIC skullcut::glm PRIVATE skullcut_warnings skullcut::tinygltf skullcut::json)
 target_compile_options(skullcut_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,${SKULLCUT_FUZZ_SANITIZERS}
@@ -30,7 +31,8 @@ endforeach()
 # The CT volume readers' target (volume_fuzz.cpp, written with engine/src/volume_io.cpp): the same arrangement, an
 # instrumented copy of the volume reader sources. Added only while those files exist.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/volume_fuzz.cpp AND EXISTS ${PROJECT_SOURCE_DIR}/engine/src/volume_io.cpp)
-  set(SKULLCUT_FUZZ_VOLUME_SOURCES ${PROJECT_SOURCE_DIR}/engine/src/volume_io.cpp)
+  set(SKULLCUT_FUZZ_VOLUME_SOURCES ${PROJECT_SOURCE_DIR}/engine/src/volume_io.cpp
+      ${PROJECT_SOURCE_DIR}/engine/src/file_write.cpp)
   foreach(extra volume.cpp dicom_io.cpp)  # readVolume() dispatches to the DICOM series reader (GDCM)
     if(EXISTS ${PROJECT_SOURCE_DIR}/engine/src/${extra})
       list(APPEND SKULLCUT_FUZZ_VOLUME_SOURCES ${PROJECT_SOURCE_DIR}/engine/src/${extra})
