@@ -18,6 +18,7 @@
 #include "engine/mesh_topology.h"
 #include "engine/phantom.h"
 #include "test_support.h"
+#include "test_shapes.h"
 
 using namespace engine;
 using cut::Plane;
@@ -118,14 +119,6 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   EXPECT_NEAR(area, surfaceArea(input) + 2.0 * r.report.capArea, 1e-9 * area);
 }
 
-TriMesh box(Vec3 lo, Vec3 hi) {
-  TriMesh m;
-  for (int c = 0; c < 8; ++c) m.positions.push_back(Vec3(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z));
-  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  return m;
-}
-
 }  // namespace
 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
@@ -185,7 +178,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
 }
 
 TEST(PlaneCut, MissingPlaneIsAClearError) {
-  const TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  const TriMesh m = test::box(Vec3(0.0), Vec3(1.0));
   try {
     cut::cutByPlane(m, {Vec3(0, 0, 5), Vec3(0, 0, 1)});
     FAIL() << "no error";
@@ -197,7 +190,7 @@ TEST(PlaneCut, MissingPlaneIsAClearError) {
 }
 
 TEST(PlaneCut, BoxThroughTheMiddleGivesTwoBoxes) {
-  const TriMesh m = box(Vec3(0.0), Vec3(2.0, 1.0, 1.0));
+  const TriMesh m = test::box(Vec3(0.0), Vec3(2.0, 1.0, 1.0));
   const Plane plane{Vec3(0.5, 0, 0), Vec3(1, 0, 0)};
   const PlaneCutResult r = cut::cutByPlane(m, plane, {1e-6});
   expectPromises(m, plane, 1e-6, r);
@@ -230,7 +223,7 @@ TEST(PlaneCut, PlaneThroughExistingVerticesSplitsNoEdge) {
 
 TEST(PlaneCut, PlaneThroughAnEdge) {
   // The plane x = y holds the box's vertical edges at (0,0) and (1,1).
-  const TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  const TriMesh m = test::box(Vec3(0.0), Vec3(1.0));
   const Plane plane{Vec3(0.0), Vec3(1, -1, 0)};
   const PlaneCutResult r = cut::cutByPlane(m, plane, {1e-9});
   expectPromises(m, plane, 1e-9, r);
@@ -294,7 +287,7 @@ TEST(PlaneCut, TinyAndHugeRho) {
 
 TEST(PlaneCut, VeryThinWall) {
   // A 10 x 10 x 0.02 mm plate cut across: the section is a long, 0.02 mm thin rectangle.
-  const TriMesh plate = box(Vec3(0.0), Vec3(10.0, 10.0, 0.02));
+  const TriMesh plate = test::box(Vec3(0.0), Vec3(10.0, 10.0, 0.02));
   const Plane plane{Vec3(5.0, 0, 0), Vec3(1, 0.1, 0)};
   const PlaneCutResult r = cut::cutByPlane(plate, plane, {1e-4});
   expectPromises(plate, plane, 1e-4, r);
@@ -321,8 +314,8 @@ TEST(PlaneCut, OpenInputIsCutWithoutCaps) {
 TEST(PlaneCut, PlaneBetweenTwoComponentsSeparatesThemWithoutCaps) {
   // Regression: a plane that separates two components but touches no triangle crashed the capping
   // (an empty section); and vertices that no triangle uses made a missing plane look like a cut.
-  TriMesh m = box(Vec3(0.0), Vec3(1.0));
-  const TriMesh other = box(Vec3(2.0, 0.0, 0.0), Vec3(3.0, 1.0, 1.0));
+  TriMesh m = test::box(Vec3(0.0), Vec3(1.0));
+  const TriMesh other = test::box(Vec3(2.0, 0.0, 0.0), Vec3(3.0, 1.0, 1.0));
   for (const Tri& t : other.triangles) m.triangles.push_back({t[0] + 8, t[1] + 8, t[2] + 8});
   m.positions.insert(m.positions.end(), other.positions.begin(), other.positions.end());
   const PlaneCutResult r = cut::cutByPlane(m, {Vec3(1.5, 0, 0), Vec3(1, 0, 0)}, {1e-3});
@@ -330,7 +323,7 @@ TEST(PlaneCut, PlaneBetweenTwoComponentsSeparatesThemWithoutCaps) {
   EXPECT_EQ(r.report.piecesBelow, 1u);
   EXPECT_EQ(r.report.capTriangles, 0u);
   EXPECT_NEAR(r.report.volumeAbove, 1.0, 1e-12);
-  TriMesh stray = box(Vec3(0.0), Vec3(1.0));
+  TriMesh stray = test::box(Vec3(0.0), Vec3(1.0));
   stray.positions.push_back(Vec3(5.0, 0, 0));  // used by no triangle
   EXPECT_THROW(cut::cutByPlane(stray, {Vec3(2.0, 0, 0), Vec3(1, 0, 0)}, {1e-3}), cut::CutError);
 }
@@ -348,7 +341,7 @@ TEST(PlaneCut, InsideOutInputIsCutWithItsOwnOrientation) {
 }
 
 TEST(PlaneCut, RefusesNonManifoldInputAndLeavesItUnchanged) {
-  TriMesh m = box(Vec3(0.0), Vec3(1.0));
+  TriMesh m = test::box(Vec3(0.0), Vec3(1.0));
   m.positions.push_back(Vec3(0.5, -1, 0.5));
   m.triangles.push_back({0, 1, 8});  // a fin on the edge 0-1: an edge of three triangles
   const TriMesh before = m;

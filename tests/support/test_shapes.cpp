@@ -13,6 +13,15 @@
 namespace test {
 
 // An icosahedron split `levels` times, on a sphere of `radius` mm: 20 * 4^levels triangles, outward.
+engine::TriMesh box(engine::Vec3 lo, engine::Vec3 hi) {
+  engine::TriMesh m;
+  for (int c = 0; c < 8; ++c)
+    m.positions.push_back(engine::Vec3(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z));
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
 engine::TriMesh icosphere(int levels, double radius) {
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
   engine::TriMesh m;

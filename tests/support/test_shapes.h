@@ -5,6 +5,8 @@
 
 namespace test {
 
+// The axis-aligned box from lo to hi (mm): 8 vertices, 12 outward triangles.
+engine::TriMesh box(engine::Vec3 lo, engine::Vec3 hi);
 // An icosahedron split `levels` times, on a sphere of `radius` mm: 20 * 4^levels triangles, outward.
 engine::TriMesh icosphere(int levels, double radius);
 // A torus of major radius R and minor radius r (mm), nu x nv quads split in two: genus 1, outward.

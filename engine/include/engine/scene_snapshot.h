@@ -1,0 +1,87 @@
+#pragma once
+// SceneSnapshot: an immutable picture of the scene's geometry and poses, published by the app after
+// every finished operation and read without locks on the hot paths of the renderer and the 1 kHz
+// servo loop (DESIGN.md, data flow). Geometry is shared between snapshots: a move makes a new
+// snapshot that points at the same FragmentGeometry; only a cut makes new geometry.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "engine/aabb_tree.h"
+#include "engine/mesh.h"
+#include "engine/pose.h"
+
+namespace engine {
+
+// A fragment's mesh in its own (local) frame with its tree, built once and never changed.
+// Neither copyable nor movable: the tree refers to the mesh it holds.
+class FragmentGeometry {
+ public:
+  // Builds the tree (about 0.2 s for 1M triangles). The mesh is taken by value.
+  static std::shared_ptr<const FragmentGeometry> make(TriMesh mesh);
+
+  const TriMesh& mesh() const { return mesh_; }
+  const AabbTree& tree() const { return tree_; }
+  Aabb bounds() const { return tree_.bounds(); }
+  double volume() const { return volume_; }  // mm^3, signed (positive for an outward closed mesh)
+  double area() const { return area_; }      // mm^2
+
+  FragmentGeometry(const FragmentGeometry&) = delete;
+  FragmentGeometry& operator=(const FragmentGeometry&) = delete;
+
+ private:
+  struct Private {};
+
+ public:
+  FragmentGeometry(Private, TriMesh mesh);
+
+ private:
+  TriMesh mesh_;
+  AabbTree tree_;
+  double volume_ = 0.0;
+  double area_ = 0.0;
+};
+
+using FragmentId = uint64_t;
+
+// One bone fragment as the scene holds it at one moment.
+struct FragmentState {
+  FragmentId id = 0;
+  std::string name;                                  // "skull", "skull.above", ...
+  std::string origin;                                // where it came from: a file, or "cut 2 of 7"
+  std::shared_ptr<const FragmentGeometry> geometry;  // never null in a published snapshot
+  Pose pose;                                         // local to world
+  glm::vec3 colour{0.89f, 0.85f, 0.79f};             // linear RGB in [0, 1], bone by default
+  bool visible = true;
+};
+
+struct SceneSnapshot {
+  uint64_t version = 0;  // grows by one with every published change
+  std::vector<FragmentState> fragments;
+
+  const FragmentState* find(FragmentId id) const;
+  const FragmentState* findByName(const std::string& name) const;
+  Aabb worldBounds(bool visibleOnly = true) const;  // of the posed meshes' boxes' corners
+};
+
+// Where the app publishes snapshots and the render and servo threads pick them up. publish() and
+// acquire() are safe from any thread; version() is one lock-free atomic load, so the servo loop can
+// poll it every period and call acquire() (no allocation) only when it changed.
+class SnapshotChannel {
+ public:
+  SnapshotChannel();
+  void publish(std::shared_ptr<const SceneSnapshot> snapshot);
+  std::shared_ptr<const SceneSnapshot> acquire() const;
+  uint64_t version() const { return version_.load(std::memory_order_acquire); }
+
+ private:
+  std::atomic<std::shared_ptr<const SceneSnapshot>> current_;
+  std::atomic<uint64_t> version_{0};
+};
+
+}  // namespace engine
