@@ -48,6 +48,7 @@ struct Verb {
   std::string summary;  // one line for `skullcut --help`
   std::string usage;    // the full text for `skullcut VERB --help`
   std::function<int(const std::vector<std::string>&)> run;
+  std::function<std::string()> usageFn = nullptr;  // when set, builds the usage text at --help time
 };
 
 // Verbs register themselves from their own source files.

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   if (std::find(args.begin(), args.end(), "--help") != args.end() ||
       std::find(args.begin(), args.end(), "-h") != args.end()) {
-    std::printf("%s", it->usage.c_str());
+    std::printf("%s", (it->usageFn ? it->usageFn() : it->usage).c_str());
     return 0;
   }
   try {

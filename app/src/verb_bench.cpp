@@ -1,4 +1,5 @@
-// skullcut bench [plane|ct] [--json] [--repetitions N]: the benchmarks, figures as JSON.
+// skullcut bench [SUITE...] [--json] [--repetitions N]: the benchmarks, figures as JSON. The suites
+// plane and ct live here; others register from their own bench_*.cpp (bench.h).
 
 #include <algorithm>
 #include <chrono>
@@ -8,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bench.h"
 #include "cli.h"
 #include "cut/plane_cut.h"
 #include "cut/reference_clip.h"
@@ -19,27 +21,6 @@
 
 namespace app {
 namespace {
-
-const char* kUsage =
-    "usage: skullcut bench [plane|ct] [--json] [--repetitions N]\n"
-    "  plane  the planar cut against CGAL's clip (clip_volume), in this process, on the same meshes and\n"
-    "         planes: libcgal-demo's femur subdivided to 125k triangles and the CT skull meshed on a 330^3\n"
-    "         grid (1M); a plane through the middle and one taking off a small piece. Ours gives both\n"
-    "         closed sides, one-shot and with the fragment prepared (adjacency kept); CGAL gives one.\n"
-    "  ct     marching cubes of the CT upsampled to 256^3 and 512^3, on 2 threads\n"
-    "  Figures are medians of N runs (default 5; CGAL's clip runs at most 3 times at 1M triangles).\n"
-    "  --json  one JSON object on stdout instead of the table\n";
-
-double medianMs(int repetitions, const std::function<void()>& run) {
-  std::vector<double> ms;
-  for (int i = 0; i < repetitions; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    run();
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
-  return ms[ms.size() / 2];
-}
 
 engine::Volume ctAt(int n) { return engine::resampleTrilinear(engine::loadVolumeInput("skull-ct"), n, n, n); }
 
@@ -106,32 +87,80 @@ nlohmann::ordered_json benchCt(int repetitions) {
   return {{"bench", "ct"}, {"repetitions", repetitions}, {"cases", cases}};
 }
 
+const RegisterBenchSuite kPlane({"plane",
+                                 "the planar cut against CGAL's clip (clip_volume), in this process, on the same meshes\n"
+                                 "         and planes: libcgal-demo's femur subdivided to 125k triangles and the CT skull\n"
+                                 "         meshed on a 330^3 grid (1M); a plane through the middle and one taking off a\n"
+                                 "         small piece. Ours gives both closed sides, one-shot and with the fragment\n"
+                                 "         prepared (adjacency kept); CGAL gives one (at most 3 runs at 1M triangles).",
+                                 benchPlane});
+const RegisterBenchSuite kCt({"ct", "marching cubes of the CT upsampled to 256^3 and 512^3, on 2 threads", benchCt});
+
+std::vector<BenchSuite> sortedSuites() {
+  std::vector<BenchSuite> suites = benchSuites();
+  std::sort(suites.begin(), suites.end(), [](const BenchSuite& a, const BenchSuite& b) { return a.name < b.name; });
+  return suites;
+}
+
+std::string usage() {
+  std::string text = "usage: skullcut bench [SUITE...] [--json] [--repetitions N]\n";
+  for (const BenchSuite& s : sortedSuites()) text += "  " + s.name + std::string(s.name.size() < 7 ? 7 - s.name.size() : 1, ' ') + s.summary + "\n";
+  text += "  With no suite, all of them run. Figures are medians of N runs (default 5).\n"
+          "  --json  one JSON object on stdout (an array of them for several suites) instead of the table\n";
+  return text;
+}
+
 int run(const std::vector<std::string>& argv) {
   const Args args("bench", argv, {"--repetitions"}, {"--json"});
   const int repetitions = args.integer("--repetitions", 5);
   if (repetitions < 1 || repetitions > 100) throw UsageError("bench: --repetitions wants 1 to 100");
-  const std::vector<std::string>& which = args.positionals();
-  const std::vector<std::string> all = {"plane", "ct"};
-  nlohmann::ordered_json out = nlohmann::ordered_json::array();
-  for (const std::string& name : which.empty() ? all : which) {
-    if (name == "plane") {
-      out.push_back(benchPlane(repetitions));
-    } else if (name == "ct") {
-      out.push_back(benchCt(repetitions));
-    } else {
-      throw UsageError("bench: unknown benchmark '" + name + "' (plane, ct; contour, haptics and render come later)");
+  const std::vector<BenchSuite> suites = sortedSuites();
+  std::vector<const BenchSuite*> chosen;
+  for (const std::string& name : args.positionals()) {
+    const auto it = std::find_if(suites.begin(), suites.end(), [&](const BenchSuite& s) { return s.name == name; });
+    if (it == suites.end()) {
+      std::string known;
+      for (const BenchSuite& s : suites) known += (known.empty() ? "" : ", ") + s.name;
+      throw UsageError("bench: unknown benchmark '" + name + "' (" + known + ")");
     }
+    chosen.push_back(&*it);
   }
+  if (chosen.empty())
+    for (const BenchSuite& s : suites) chosen.push_back(&s);
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const BenchSuite* s : chosen) out.push_back(s->run(repetitions));
   if (args.flag("--json")) {
     std::printf("%s\n", (out.size() == 1 ? out[0] : out).dump(2).c_str());
   } else {
-    for (const auto& b : out)
+    for (const auto& b : out) {
+      if (!b.contains("cases")) {
+        std::printf("%s %s\n", b["bench"].get<std::string>().c_str(), b.dump().c_str());
+        continue;
+      }
       for (const auto& c : b["cases"]) std::printf("%s %s\n", b["bench"].get<std::string>().c_str(), c.dump().c_str());
+    }
   }
   return 0;
 }
 
-const RegisterVerb kRegister({"bench", "the benchmarks (plane cut against CGAL, isosurface), as JSON", kUsage, run});
+const RegisterVerb kRegister({"bench", "the benchmarks (plane, contour, haptics, ct, render), as JSON", "", run, usage});
 
 }  // namespace
+
+std::vector<BenchSuite>& benchSuites() {
+  static std::vector<BenchSuite> suites;
+  return suites;
+}
+
+double medianMs(int repetitions, const std::function<void()>& run) {
+  std::vector<double> ms;
+  for (int i = 0; i < repetitions; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    run();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+  return ms[ms.size() / 2];
+}
+
 }  // namespace app
