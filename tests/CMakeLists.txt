@@ -59,7 +59,7 @@ if(SKULLCUT_BUILD_BENCHMARKS)
     get_filename_component(name ${b} NAME_WE)
     add_executable(${name} ${b} ${SKULLCUT_TEST_SUPPORT})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-    target_link_libraries(${name} PRIVATE skullcut::engine skullcut::cut skullcut::json benchmark::benchmark
+    target_link_libraries(${name} PRIVATE skullcut::engine skullcut::cut skullcut::haptic skullcut::json benchmark::benchmark
                           skullcut_warnings)
     if(name MATCHES "_cgal_bench$")
       target_link_libraries(${name} PRIVATE skullcut::cgal)
