@@ -58,15 +58,28 @@ struct FragmentState {
   Pose pose;                                         // local to world
   glm::vec3 colour{0.89f, 0.85f, 0.79f};             // linear RGB in [0, 1], bone by default
   bool visible = true;
+  bool operator==(const FragmentState&) const = default;  // geometry compared by identity
+};
+
+// A drawn mark that belongs to the plan: a traced blade contour, a planned cut line, a measurement.
+struct Annotation {
+  std::string name;
+  std::vector<Vec3> points;  // mm, world frame
+  bool closed = false;
+  glm::vec3 colour{0.1f, 0.45f, 0.95f};
+  bool operator==(const Annotation&) const = default;
 };
 
 struct SceneSnapshot {
-  uint64_t version = 0;  // grows by one with every published change
+  uint64_t version = 0;  // grows by one with every published change (undo included)
   std::vector<FragmentState> fragments;
+  std::vector<Annotation> annotations;
 
   const FragmentState* find(FragmentId id) const;
   const FragmentState* findByName(const std::string& name) const;
   Aabb worldBounds(bool visibleOnly = true) const;  // of the posed meshes' boxes' corners
+  // Same fragments and annotations (geometry by identity), whatever the versions.
+  bool sameContent(const SceneSnapshot& o) const { return fragments == o.fragments && annotations == o.annotations; }
 };
 
 // Where the app publishes snapshots and the render and servo threads pick them up. publish() and
