@@ -1,0 +1,35 @@
+#pragma once
+// Cuts of scene fragments as single undoable steps (issue 3, item 6): what the app's plane tool, the
+// `plan` verb and the haptic plane tool call. The plane is given in world coordinates and taken into
+// the fragment's frame; the pieces keep the fragment's pose. On any failure (CutError, a plane that
+// misses) the scene is exactly as before: nothing is committed until every piece is made.
+
+#include <vector>
+
+#include "cut/plane_cut.h"
+#include "engine/scene.h"
+
+namespace cut {
+
+enum class PieceGrouping {
+  Separate,  // every connected piece becomes its own fragment ("skull.above", "skull.below.2", ...)
+  BySide,    // the pieces of each side are merged: at most two fragments, "above" and "below"
+};
+
+struct SceneCutResult {
+  std::vector<engine::FragmentId> fragments;  // the new fragments, above first
+  PlaneCutReport report;
+};
+
+// Throws CutError (plane misses, input not manifold, ...) or GeometryError (unknown id); then the scene
+// and its history are unchanged.
+SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, const Plane& worldPlane,
+                                  const PlaneCutParams& params = {}, PieceGrouping grouping = PieceGrouping::Separate);
+
+// The plane in a fragment's own frame, given the plane in the world and the fragment's pose.
+Plane planeInLocalFrame(const Plane& worldPlane, const engine::Pose& pose);
+
+// A name not used by any fragment of snapshot: base, or base.2, base.3, ...
+std::string uniqueFragmentName(const engine::SceneSnapshot& snapshot, const std::string& base);
+
+}  // namespace cut

@@ -1,0 +1,70 @@
+#include "cut/scene_cut.h"
+
+#include <glm/gtc/quaternion.hpp>
+
+namespace cut {
+
+Plane planeInLocalFrame(const Plane& worldPlane, const engine::Pose& pose) {
+  const engine::Pose inv = pose.inverse();
+  return Plane{inv.apply(worldPlane.point), inv.applyVector(worldPlane.normal)};
+}
+
+std::string uniqueFragmentName(const engine::SceneSnapshot& snapshot, const std::string& base) {
+  if (!snapshot.findByName(base)) return base;
+  for (int i = 2;; ++i) {
+    const std::string name = base + "." + std::to_string(i);
+    if (!snapshot.findByName(name)) return name;
+  }
+}
+
+SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, const Plane& worldPlane,
+                                  const PlaneCutParams& params, PieceGrouping grouping) {
+  const engine::FragmentState& fragment = scene.fragment(id);
+  const PlaneCutResult result = cutByPlane(fragment.geometry->mesh(), planeInLocalFrame(worldPlane, fragment.pose), params);
+
+  struct Made {
+    std::string name;
+    engine::TriMesh mesh;
+  };
+  std::vector<Made> made;
+  if (grouping == PieceGrouping::BySide) {
+    for (Side side : {Side::Above, Side::Below}) {
+      engine::TriMesh merged = mergePieces(result, side);
+      if (!merged.empty()) made.push_back({side == Side::Above ? "above" : "below", std::move(merged)});
+    }
+  } else {
+    size_t nAbove = 0, nBelow = 0;
+    for (const PlaneCutPiece& p : result.pieces) (p.side == Side::Above ? nAbove : nBelow) += 1;
+    size_t iAbove = 0, iBelow = 0;
+    for (const PlaneCutPiece& p : result.pieces) {
+      const bool above = p.side == Side::Above;
+      const size_t n = above ? nAbove : nBelow;
+      const size_t i = ++(above ? iAbove : iBelow);
+      std::string name = above ? "above" : "below";
+      if (n > 1) name += "." + std::to_string(i);
+      made.push_back({std::move(name), p.mesh});
+    }
+  }
+
+  // Names are made unique against the scene without the cut fragment, and against each other.
+  engine::SceneSnapshot names = scene.current();
+  std::erase_if(names.fragments, [&](const engine::FragmentState& f) { return f.id == id; });
+  std::vector<engine::NewFragment> pieces;
+  const std::string origin = "plane cut of " + fragment.name;
+  for (Made& m : made) {
+    engine::NewFragment f;
+    f.name = uniqueFragmentName(names, fragment.name + "." + m.name);
+    names.fragments.push_back(engine::FragmentState{0, f.name});
+    f.origin = origin;
+    f.geometry = engine::FragmentGeometry::make(std::move(m.mesh));
+    f.pose = fragment.pose;
+    pieces.push_back(std::move(f));
+  }
+  const std::string label = "cut " + fragment.name + " by plane";
+  SceneCutResult out;
+  out.report = result.report;
+  out.fragments = scene.replace(id, std::move(pieces), label);
+  return out;
+}
+
+}  // namespace cut
