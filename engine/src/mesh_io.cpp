@@ -164,6 +164,15 @@ TriMesh readMesh(const std::string& path) {
   return readBytes(file.bytes(), format, path, baseDir, true);
 }
 
+namespace io {
+std::vector<GltfPart> readGltfPartsFromFile(const std::string& path, std::string* assetExtrasJson) {
+  const FileBytes file(path);
+  if (file.bytes().empty()) fail(path, "empty file");
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  return readGltfParts(file.bytes(), path, parent.empty() ? std::string(".") : parent.string(), assetExtrasJson);
+}
+}  // namespace io
+
 TriMesh readMeshFromMemory(std::string_view bytes, MeshFormat format, const std::string& name) {
   return readBytes(bytes, format, name, "", false);
 }

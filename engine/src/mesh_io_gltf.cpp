@@ -9,6 +9,8 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <sys/stat.h>
 
 #include <cmath>
@@ -255,10 +257,9 @@ class Collector {
   TriMesh mesh_;
 };
 
-}  // namespace
-
-TriMesh readGltf(std::string_view bytes, const std::string& name, bool expectBinary, const std::string& baseDir,
-                 bool allowFiles) {
+// The checked container and tinygltf's parse of it.
+tinygltf::Model parseModel(std::string_view bytes, const std::string& name, bool expectBinary,
+                           const std::string& baseDir, bool allowFiles) {
   if (bytes.size() >= std::numeric_limits<uint32_t>::max()) fail(name, "glTF files of 4 GiB or more are not supported");
   const bool binary = bytes.substr(0, 4) == "glTF";
   if (expectBinary && !binary) fail(name, "not a GLB file (no 'glTF' magic)");
@@ -312,10 +313,13 @@ TriMesh readGltf(std::string_view bytes, const std::string& name, bool expectBin
     fail(name, std::string("malformed glTF: ") + oneLine(e.what()));
   }
   if (!ok) fail(name, "malformed glTF: " + oneLine(err.empty() ? "unknown error" : err));
+  return model;
+}
 
-  // Instancing may repeat a mesh; bound what a file of this size may expand to.
-  const size_t budget = std::min<size_t>(std::numeric_limits<uint32_t>::max(), 16 * bytes.size() + (size_t(1) << 20));
-  Collector collect(model, name, budget);
+// Calls visit(node, worldMatrix) for every node of the default scene (or scene 0), parents first, after
+// checking that the hierarchy is a forest of bounded depth. Returns false when the file has no scene.
+template <class Visit>
+bool walkScene(const tinygltf::Model& model, const std::string& name, const Visit& visit) {
   int sceneIndex = model.defaultScene;
   if (sceneIndex < 0 && !model.scenes.empty()) sceneIndex = 0;
   if (sceneIndex >= 0) {
@@ -339,102 +343,294 @@ TriMesh readGltf(std::string_view bytes, const std::string& name, bool expectBin
       visited[size_t(item.node)] = 1;
       const tinygltf::Node& node = model.nodes[size_t(item.node)];
       const glm::dmat4 world = item.parent * localMatrix(node, name);
-      if (node.mesh >= 0) collect.addMesh(node.mesh, world);
+      visit(node, world);
       for (int c : node.children) stack.push_back({c, world, item.depth + 1});
     }
-  } else {
-    for (size_t i = 0; i < model.meshes.size(); ++i) collect.addMesh(int(i), glm::dmat4(1.0));
+    return true;
   }
+  return false;
+}
+
+}  // namespace
+
+TriMesh readGltf(std::string_view bytes, const std::string& name, bool expectBinary, const std::string& baseDir,
+                 bool allowFiles) {
+  const tinygltf::Model model = parseModel(bytes, name, expectBinary, baseDir, allowFiles);
+  // Instancing may repeat a mesh; bound what a file of this size may expand to.
+  const size_t budget = std::min<size_t>(std::numeric_limits<uint32_t>::max(), 16 * bytes.size() + (size_t(1) << 20));
+  Collector collect(model, name, budget);
+  const bool hasScene = walkScene(model, name, [&](const tinygltf::Node& node, const glm::dmat4& world) {
+    if (node.mesh >= 0) collect.addMesh(node.mesh, world);
+  });
+  if (!hasScene)
+    for (size_t i = 0; i < model.meshes.size(); ++i) collect.addMesh(int(i), glm::dmat4(1.0));
   return collect.take();
 }
 
-std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name) {
-  requireFloatRange(mesh, name);
+namespace {
+
+tinygltf::Value toValue(const nlohmann::json& j) {
+  if (j.is_boolean()) return tinygltf::Value(j.get<bool>());
+  if (j.is_number_integer() && j.get<int64_t>() >= std::numeric_limits<int>::min() &&
+      j.get<int64_t>() <= std::numeric_limits<int>::max())
+    return tinygltf::Value(int(j.get<int64_t>()));
+  if (j.is_number()) return tinygltf::Value(j.get<double>());
+  if (j.is_string()) return tinygltf::Value(j.get<std::string>());
+  if (j.is_array()) {
+    tinygltf::Value::Array a;
+    for (const auto& e : j) a.push_back(toValue(e));
+    return tinygltf::Value(std::move(a));
+  }
+  if (j.is_object()) {
+    tinygltf::Value::Object o;
+    for (auto it = j.begin(); it != j.end(); ++it) o[it.key()] = toValue(it.value());
+    return tinygltf::Value(std::move(o));
+  }
+  return tinygltf::Value();
+}
+
+nlohmann::json toJson(const tinygltf::Value& v) {
+  if (v.IsBool()) return v.Get<bool>();
+  if (v.IsInt()) return v.Get<int>();
+  if (v.IsReal()) return v.Get<double>();
+  if (v.IsString()) return v.Get<std::string>();
+  if (v.IsArray()) {
+    nlohmann::json a = nlohmann::json::array();
+    for (size_t i = 0; i < v.ArrayLen(); ++i) a.push_back(toJson(v.Get(int(i))));
+    return a;
+  }
+  if (v.IsObject()) {
+    nlohmann::json o = nlohmann::json::object();
+    for (const std::string& k : v.Keys()) o[k] = toJson(v.Get(k));
+    return o;
+  }
+  return nullptr;
+}
+
+tinygltf::Value extrasOf(const std::string& json, const std::string& name) {
+  if (json.empty()) return tinygltf::Value();
+  try {
+    return toValue(nlohmann::json::parse(json));
+  } catch (const nlohmann::json::exception& e) {
+    fail(name, std::string("extras are not JSON: ") + e.what());
+  }
+}
+
+// Vertices split where faces meet at more than creaseDeg, each corner with the area-weighted normal of
+// the faces around its vertex within the crease angle of its own face (flat caps stay flat).
+struct Shaded {
+  std::vector<glm::vec3> positions, normals;
+  std::vector<uint32_t> indices;
+};
+
+Shaded shade(const TriMesh& mesh, double creaseDeg) {
+  const size_t nt = mesh.nTriangles();
+  std::vector<Vec3> faceNormal(nt);  // length is twice the area
+  for (size_t t = 0; t < nt; ++t) {
+    const Tri& f = mesh.triangles[t];
+    const Vec3 n = glm::cross(mesh.positions[f[1]] - mesh.positions[f[0]], mesh.positions[f[2]] - mesh.positions[f[0]]);
+    faceNormal[t] = (std::isfinite(n.x) && std::isfinite(n.y) && std::isfinite(n.z)) ? n : Vec3(0.0);
+  }
+  // Triangles around each vertex (CSR).
+  std::vector<uint32_t> start(mesh.nVertices() + 1, 0), around(nt * 3);
+  for (const Tri& f : mesh.triangles)
+    for (uint32_t v : f) ++start[v + 1];
+  for (size_t v = 0; v < mesh.nVertices(); ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (size_t t = 0; t < nt; ++t)
+    for (uint32_t v : mesh.triangles[t]) around[fill[v]++] = uint32_t(t);
+
+  const double cosCrease = std::cos(creaseDeg * 3.14159265358979323846 / 180.0);
+  Shaded out;
+  out.indices.resize(nt * 3);
+  // Corners of one vertex with the same normal share one output vertex.
+  std::vector<std::pair<uint32_t, glm::vec3>> made;  // (output index, normal) for the current vertex
+  std::vector<uint32_t> cornerOut(nt * 3);
+  for (size_t v = 0; v < mesh.nVertices(); ++v) {
+    made.clear();
+    for (uint32_t k = start[v]; k < start[v + 1]; ++k) {
+      const uint32_t t = around[k];
+      const Vec3 own = faceNormal[t];
+      const double ownLen = glm::length(own);
+      Vec3 sum(0.0);
+      for (uint32_t j = start[v]; j < start[v + 1]; ++j) {
+        const Vec3 other = faceNormal[around[j]];
+        const double len = glm::length(other);
+        if (creaseDeg >= 180.0 || ownLen == 0.0 || len == 0.0 || glm::dot(own, other) >= cosCrease * ownLen * len)
+          sum += other;
+      }
+      const double len = glm::length(sum);
+      const glm::vec3 n = (len > 0.0 && std::isfinite(len)) ? glm::vec3(sum / len) : glm::vec3(0.0f, 0.0f, 1.0f);
+      uint32_t index = UINT32_MAX;
+      for (const auto& [i, m] : made)
+        if (glm::dot(m, n) > 0.99999f) index = i;
+      if (index == UINT32_MAX) {
+        index = uint32_t(out.positions.size());
+        out.positions.push_back(glm::vec3(mesh.positions[v]));
+        out.normals.push_back(n);
+        made.push_back({index, n});
+      }
+      const Tri& f = mesh.triangles[t];
+      for (int c = 0; c < 3; ++c)
+        if (f[size_t(c)] == v) out.indices[t * 3 + size_t(c)] = index;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string writeGltfParts(const std::vector<GltfPart>& parts, bool binary, const std::string& name,
+                           const std::string& assetExtrasJson, double creaseDeg) {
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "skullcut";
-  if (!mesh.triangles.empty()) {  // an empty mesh is a file without scenes (tinygltf cannot write an empty one)
-    model.scenes.emplace_back();
-    model.defaultScene = 0;
-    const size_t nv = mesh.positions.size();
-    const size_t nt = mesh.triangles.size();
-    // Area-weighted vertex normals; unit length as glTF requires (+z where no triangle gives a direction).
-    std::vector<Vec3> normals(nv, Vec3(0.0));
-    for (const Tri& t : mesh.triangles) {
-      const Vec3 n =
-          glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
-      if (std::isfinite(n.x) && std::isfinite(n.y) && std::isfinite(n.z))
-        for (uint32_t v : t) normals[v] += n;
-    }
-    tinygltf::Buffer buffer;
-    std::string data;
-    data.reserve(nv * 24 + nt * 12);
-    std::vector<double> lo(3, std::numeric_limits<double>::max());
-    std::vector<double> hi(3, std::numeric_limits<double>::lowest());
-    for (const Vec3& p : mesh.positions)
+  model.asset.extras = extrasOf(assetExtrasJson, name);
+  std::string data;
+  auto addView = [&](size_t offset, size_t length, int target) {
+    tinygltf::BufferView bv;
+    bv.buffer = 0;
+    bv.byteOffset = offset;
+    bv.byteLength = length;
+    bv.target = target;
+    model.bufferViews.push_back(bv);
+    return int(model.bufferViews.size() - 1);
+  };
+  auto addAccessor = [&](int view, int componentType, int type, size_t count) {
+    tinygltf::Accessor a;
+    a.bufferView = view;
+    a.byteOffset = 0;
+    a.componentType = componentType;
+    a.type = type;
+    a.count = count;
+    model.accessors.push_back(a);
+    return int(model.accessors.size() - 1);
+  };
+  std::vector<int> sceneNodes;
+  for (const GltfPart& part : parts) {
+    if (part.mesh.triangles.empty()) continue;  // glTF has no empty meshes
+    requireFloatRange(part.mesh, name);
+    const Shaded s = shade(part.mesh, creaseDeg);
+    const size_t nv = s.positions.size();
+    std::vector<double> lo(3, std::numeric_limits<double>::max()), hi(3, std::numeric_limits<double>::lowest());
+    const size_t posOffset = data.size();
+    for (const glm::vec3& p : s.positions)
       for (int k = 0; k < 3; ++k) {
-        const float f = float(p[k]);
-        appendScalar<float>(data, f);
-        lo[size_t(k)] = std::min(lo[size_t(k)], double(f));
-        hi[size_t(k)] = std::max(hi[size_t(k)], double(f));
+        appendScalar<float>(data, p[k]);
+        lo[size_t(k)] = std::min(lo[size_t(k)], double(p[k]));
+        hi[size_t(k)] = std::max(hi[size_t(k)], double(p[k]));
       }
-    for (const Vec3& n : normals) {
-      const double len = glm::length(n);
-      const Vec3 u = (len > 0.0 && std::isfinite(len)) ? n / len : Vec3(0.0, 0.0, 1.0);
-      for (int k = 0; k < 3; ++k) appendScalar<float>(data, float(u[k]));
-    }
-    for (const Tri& t : mesh.triangles)
-      for (uint32_t v : t) appendScalar<uint32_t>(data, v);
-    buffer.data.assign(data.begin(), data.end());
-    model.buffers.push_back(std::move(buffer));
-
-    auto addView = [&](size_t offset, size_t length, int target) {
-      tinygltf::BufferView bv;
-      bv.buffer = 0;
-      bv.byteOffset = offset;
-      bv.byteLength = length;
-      bv.target = target;
-      model.bufferViews.push_back(bv);
-      return int(model.bufferViews.size() - 1);
-    };
-    auto addAccessor = [&](int view, int componentType, int type, size_t count) {
-      tinygltf::Accessor a;
-      a.bufferView = view;
-      a.byteOffset = 0;
-      a.componentType = componentType;
-      a.type = type;
-      a.count = count;
-      model.accessors.push_back(a);
-      return int(model.accessors.size() - 1);
-    };
-    const int posView = addView(0, nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
-    const int nrmView = addView(nv * 12, nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
-    const int idxView = addView(nv * 24, nt * 12, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-    const int posAcc = addAccessor(posView, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+    const size_t nrmOffset = data.size();
+    for (const glm::vec3& n : s.normals)
+      for (int k = 0; k < 3; ++k) appendScalar<float>(data, n[k]);
+    const size_t idxOffset = data.size();
+    for (uint32_t i : s.indices) appendScalar<uint32_t>(data, i);
+    const int posAcc = addAccessor(addView(posOffset, nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER),
+                                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
     model.accessors[size_t(posAcc)].minValues = lo;
     model.accessors[size_t(posAcc)].maxValues = hi;
-    const int nrmAcc = addAccessor(nrmView, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
-    const int idxAcc = addAccessor(idxView, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, nt * 3);
-
+    const int nrmAcc = addAccessor(addView(nrmOffset, nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER),
+                                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+    const int idxAcc = addAccessor(addView(idxOffset, s.indices.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, s.indices.size());
     tinygltf::Primitive prim;
     prim.attributes["POSITION"] = posAcc;
     prim.attributes["NORMAL"] = nrmAcc;
     prim.indices = idxAcc;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
+    if (part.hasColour) {
+      tinygltf::Material material;
+      material.name = part.name.empty() ? "bone" : part.name;
+      material.pbrMetallicRoughness.baseColorFactor = {part.colour[0], part.colour[1], part.colour[2], part.colour[3]};
+      material.pbrMetallicRoughness.metallicFactor = 0.0;
+      material.pbrMetallicRoughness.roughnessFactor = 0.7;
+      material.doubleSided = false;
+      model.materials.push_back(std::move(material));
+      prim.material = int(model.materials.size() - 1);
+    }
     tinygltf::Mesh gm;
-    gm.name = "skullcut";
+    gm.name = part.name.empty() ? "skullcut" : part.name;
     gm.primitives.push_back(std::move(prim));
     model.meshes.push_back(std::move(gm));
     tinygltf::Node node;
-    node.mesh = 0;
+    node.name = part.name;
+    node.mesh = int(model.meshes.size() - 1);
+    const bool identityRotation = part.rotation[0] == 0.0 && part.rotation[1] == 0.0 && part.rotation[2] == 0.0 &&
+                                  part.rotation[3] == 1.0;
+    if (!identityRotation) node.rotation = {part.rotation[0], part.rotation[1], part.rotation[2], part.rotation[3]};
+    if (part.translation[0] != 0.0 || part.translation[1] != 0.0 || part.translation[2] != 0.0)
+      node.translation = {part.translation[0], part.translation[1], part.translation[2]};
+    node.extras = extrasOf(part.extrasJson, name);
     model.nodes.push_back(std::move(node));
-    model.scenes[0].nodes.push_back(0);
+    sceneNodes.push_back(int(model.nodes.size() - 1));
+  }
+  if (!sceneNodes.empty()) {  // a file without meshes has no scene (tinygltf cannot write an empty one)
+    tinygltf::Buffer buffer;
+    buffer.data.assign(data.begin(), data.end());
+    model.buffers.push_back(std::move(buffer));
+    tinygltf::Scene scene;
+    scene.nodes = sceneNodes;
+    model.scenes.push_back(std::move(scene));
+    model.defaultScene = 0;
   }
   tinygltf::TinyGLTF writer;
   std::ostringstream os;
   if (!writer.WriteGltfSceneToStream(&model, os, /*prettyPrint=*/!binary, /*writeBinary=*/binary))
-    fail(name, "tinygltf could not serialise the mesh");
+    fail(name, "tinygltf could not serialise the scene");
   return std::move(os).str();
+}
+
+std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name) {
+  GltfPart part;
+  part.mesh = mesh;
+  return writeGltfParts({part}, binary, name, "", 180.0);
+}
+
+std::vector<GltfPart> readGltfParts(std::string_view bytes, const std::string& name, const std::string& baseDir,
+                                    std::string* assetExtrasJson) {
+  const tinygltf::Model model = parseModel(bytes, name, false, baseDir, true);
+  if (assetExtrasJson) *assetExtrasJson = model.asset.extras.Type() == tinygltf::NULL_TYPE ? "" : toJson(model.asset.extras).dump();
+  const size_t budget = std::min<size_t>(std::numeric_limits<uint32_t>::max(), 16 * bytes.size() + (size_t(1) << 20));
+  std::vector<GltfPart> parts;
+  size_t vertices = 0;
+  walkScene(model, name, [&](const tinygltf::Node& node, const glm::dmat4& world) {
+    if (node.mesh < 0) return;
+    GltfPart part;
+    part.name = node.name;
+    // A rigid world transform (orthonormal, no reflection) stays a pose; anything else is baked in.
+    const glm::dmat3 r(world);
+    const glm::dmat3 shouldBeIdentity = glm::transpose(r) * r;
+    double off = 0.0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) off = std::max(off, std::abs(shouldBeIdentity[i][j] - (i == j ? 1.0 : 0.0)));
+    const bool rigid = off < 1e-9 && glm::determinant(r) > 0.0;
+    Collector collect(model, name, budget - std::min(budget, vertices));
+    collect.addMesh(node.mesh, rigid ? glm::dmat4(1.0) : world);
+    part.mesh = collect.take();
+    vertices += part.mesh.nVertices();
+    if (rigid) {
+      const glm::dquat q = glm::quat_cast(r);
+      part.rotation[0] = q.x, part.rotation[1] = q.y, part.rotation[2] = q.z, part.rotation[3] = q.w;
+      // A root node keeps its exact quaternion (quat_cast may round it in the last bits).
+      if (node.rotation.size() == 4 && node.matrix.empty()) {
+        const glm::dquat own(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+        if (std::abs(std::abs(glm::dot(own, q)) - 1.0) < 1e-12)
+          for (int k = 0; k < 4; ++k) part.rotation[k] = node.rotation[size_t(k)];
+      }
+      for (int k = 0; k < 3; ++k) part.translation[k] = world[3][k];
+    }
+    const auto& prims = model.meshes[size_t(node.mesh)].primitives;
+    if (!prims.empty() && prims[0].material >= 0 && size_t(prims[0].material) < model.materials.size()) {
+      const auto& factor = model.materials[size_t(prims[0].material)].pbrMetallicRoughness.baseColorFactor;
+      if (factor.size() == 4) {
+        part.hasColour = true;
+        for (int k = 0; k < 4; ++k) part.colour[k] = float(factor[size_t(k)]);
+      }
+    }
+    if (node.extras.Type() != tinygltf::NULL_TYPE) part.extrasJson = toJson(node.extras).dump();
+    parts.push_back(std::move(part));
+  });
+  return parts;
 }
 
 }  // namespace engine::io

@@ -34,6 +34,28 @@ std::string writePly(const TriMesh& mesh, bool ascii);
 std::string writeOff(const TriMesh& mesh);
 std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name);
 
+// One node of a glTF scene as skullcut writes and reads them: a mesh in the node's frame, the node's
+// rigid transform, a material colour, extras as a JSON object text.
+struct GltfPart {
+  std::string name;
+  TriMesh mesh;
+  double rotation[4] = {0.0, 0.0, 0.0, 1.0};  // quaternion x, y, z, w (glTF order)
+  double translation[3] = {0.0, 0.0, 0.0};
+  bool hasColour = false;
+  float colour[4] = {1.0f, 1.0f, 1.0f, 1.0f};  // linear RGBA (baseColorFactor)
+  std::string extrasJson;                       // "" for none
+};
+// Meshes get POSITION (with min/max), NORMAL (split where faces meet at more than creaseDeg) and
+// indices; nodes get names, rotation and translation; assetExtrasJson goes to asset.extras.
+std::string writeGltfParts(const std::vector<GltfPart>& parts, bool binary, const std::string& name,
+                           const std::string& assetExtrasJson, double creaseDeg);
+// The parts of the default scene: one per node with a mesh. A node whose world transform is rigid keeps
+// it as rotation and translation; any other (scaled, sheared) has it applied to the mesh.
+std::vector<GltfPart> readGltfParts(std::string_view bytes, const std::string& name, const std::string& baseDir,
+                                    std::string* assetExtrasJson);
+// The same, from a file (mapped; external buffers beside it are allowed).
+std::vector<GltfPart> readGltfPartsFromFile(const std::string& path, std::string* assetExtrasJson);
+
 // === Errors
 
 // An IoError for `name`, problem given as a one-line message.
