@@ -3,4 +3,5 @@ file(GLOB SKULLCUT_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_executable(skullcut ${SKULLCUT_APP_SOURCES})
 target_link_libraries(skullcut PRIVATE skullcut::engine skullcut::cut skullcut::haptic skullcut::json
                       skullcut_warnings)
-target_compile_definitions(skullcut PRIVATE SKULLCUT_CGAL_DATA_TARBALL_PATH="${SKULLCUT_CGAL_DATA_TARBALL}")
+target_compile_definitions(skullcut PRIVATE SKULLCUT_CGAL_DATA_TARBALL_PATH="${SKULLCUT_CGAL_DATA_TARBALL}"
+                           SKULLCUT_ASSETS_DIR="${SKULLCUT_ASSETS_DIR}")

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "reports.h"
 #include "cut/plane_cut.h"
 #include "engine/default_data.h"
 #include "engine/file_write.h"
@@ -26,44 +27,6 @@ const char* kUsage =
     "  --rho R    tolerance in mm: border vertices lie within R of the plane; default 0.05\n"
     "  --open     cut a closed mesh as a surface, without caps\n"
     "  --format F output format (stl ply obj off glb ...), default the input's (ply for named inputs)\n";
-
-nlohmann::ordered_json reportJson(const cut::PlaneCutResult& r) {
-  const cut::PlaneCutReport& p = r.report;
-  nlohmann::ordered_json j;
-  j["rho"] = p.rho;
-  j["capped"] = p.capped;
-  j["straddling_triangles"] = p.straddlingTriangles;
-  j["new_vertices"] = p.splitEdges;
-  j["new_triangles"] = p.newTriangles;
-  j["cap_triangles"] = p.capTriangles;
-  j["border_loops"] = p.borderLoops;
-  j["parts"] = {{"above", p.piecesAbove}, {"below", p.piecesBelow}};
-  j["max_border_distance"] = p.maxBorderDistance;
-  j["shortest_new_edge"] = p.shortestNewEdge;
-  j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
-  j["new_vertices_near_input"] = p.newVerticesNearInput;
-  j["released_vertices"] = p.releasedVertices;
-  j["attempts"] = p.attempts;
-  j["volume_input"] = p.inputVolume;
-  j["volume_above"] = p.volumeAbove;
-  j["volume_below"] = p.volumeBelow;
-  j["volume_relative_error"] =
-      p.inputVolume != 0 ? std::abs(p.volumeAbove + p.volumeBelow - p.inputVolume) / std::abs(p.inputVolume) : 0.0;
-  j["area_input"] = p.inputArea;
-  j["area_cap"] = p.capArea;
-  nlohmann::ordered_json pieces = nlohmann::ordered_json::array();
-  for (const cut::PlaneCutPiece& piece : r.pieces) {
-    const engine::MeshAdjacency a(piece.mesh);
-    pieces.push_back({{"side", piece.side == cut::Side::Above ? "above" : "below"},
-                      {"vertices", piece.mesh.nVertices()},
-                      {"triangles", piece.mesh.nTriangles()},
-                      {"closed", a.isClosed()},
-                      {"manifold", a.isManifold()},
-                      {"volume", piece.volume}});
-  }
-  j["pieces"] = pieces;
-  return j;
-}
 
 int run(const std::vector<std::string>& argv) {
   const Args args("cut-plane", argv, {"--point", "--normal", "--rho", "-o", "--format"}, {"--open"});
@@ -116,7 +79,7 @@ int run(const std::vector<std::string>& argv) {
                           {"rho", params.rho},
                           {"open", params.open}};
   report["input_triangles"] = mesh.nTriangles();
-  report["result"] = reportJson(result);
+  report["result"] = planeCutReportJson(result.report, result.pieces);
   nlohmann::ordered_json timings = result.report.timingsMs;
   timings["read"] = readMs;
   timings["write"] = clock.ms();

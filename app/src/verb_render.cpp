@@ -42,10 +42,7 @@ int run(const std::vector<std::string>& argv) {
   Stopwatch clock;
   engine::LoadedScene loaded = engine::loadSceneInput(input);
   engine::Scene scene;
-  for (size_t i = 0; i < loaded.fragments.size(); ++i) {
-    const engine::FragmentId id = scene.add(std::move(loaded.fragments[i]), "load");
-    if (!loaded.visible[i]) scene.setVisible(id, false, "hide");
-  }
+  scene.replace(0, std::move(loaded.fragments), "load " + input);
   progress("render", "loaded " + std::to_string(scene.current().fragments.size()) + " fragments in " +
                          std::to_string(int(clock.ms())) + " ms");
   clock.restart();

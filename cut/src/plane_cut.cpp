@@ -23,6 +23,7 @@ namespace cut {
 using engine::Tri;
 using engine::TriMesh;
 using engine::Vec3;
+using engine::Aabb;
 
 namespace {
 
@@ -72,6 +73,73 @@ std::vector<uint32_t> solidOfComponent(const TriMesh& mesh, const engine::Compon
     }
   }
   return solid;
+}
+
+// Whether p lies inside the closed mesh, by the parity of crossings of a skew ray through every
+// triangle (O(#T); only used for the rare cavity pieces). Rays that pass within 1e-9 of an edge
+// are discarded and another direction is tried.
+bool insideByParity(const TriMesh& mesh, const Vec3& p) {
+  const Vec3 directions[] = {{0.5773502691896258, 0.5774502691896258, 0.5772502691896258},
+                             {-0.6123724356957945, 0.3535533905932738, 0.7071067811865476},
+                             {0.2672612419124244, -0.8017837257372732, 0.5345224838248488}};
+  for (const Vec3& dir : directions) {
+    size_t crossings = 0;
+    bool grazed = false;
+    for (const Tri& t : mesh.triangles) {
+      const Vec3 a = mesh.positions[t[0]], e1 = mesh.positions[t[1]] - a, e2 = mesh.positions[t[2]] - a;
+      const Vec3 pv = glm::cross(dir, e2);
+      const double det = glm::dot(e1, pv);
+      if (det == 0.0) continue;
+      const Vec3 tv = p - a, qv = glm::cross(tv, e1);
+      const double u = glm::dot(tv, pv) / det, v = glm::dot(dir, qv) / det, d = glm::dot(e2, qv) / det;
+      if (d <= 0.0) continue;
+      const double eps = 1e-9;
+      if (u < -eps || v < -eps || u + v > 1.0 + eps) continue;
+      if (u < eps || v < eps || u + v > 1.0 - eps) {
+        grazed = true;
+        break;
+      }
+      ++crossings;
+    }
+    if (!grazed) return crossings % 2 == 1;
+  }
+  return false;
+}
+
+// A piece of negative volume is a cavity (the inside of a bone's inner table, an air cell) that no
+// longer touches its solid after the cut: it belongs to the smallest positive piece on its side that
+// encloses it, so every piece is a solid. Merged in place; parent maps follow.
+void mergeCavitiesIntoTheirSolids(std::vector<PlaneCutPiece>& pieces) {
+  std::vector<Aabb> boxes(pieces.size());
+  for (size_t i = 0; i < pieces.size(); ++i) boxes[i] = pieces[i].mesh.bounds();
+  std::vector<int> into(pieces.size(), -1);
+  for (size_t c = 0; c < pieces.size(); ++c) {
+    if (!(pieces[c].volume < 0.0) || pieces[c].mesh.positions.empty()) continue;
+    const Vec3 p = pieces[c].mesh.positions[pieces[c].mesh.triangles.front()[0]];
+    int best = -1;
+    for (size_t s = 0; s < pieces.size(); ++s) {
+      if (s == c || !(pieces[s].volume > 0.0) || pieces[s].side != pieces[c].side) continue;
+      const Aabb& b = boxes[s];
+      if (p.x < b.lo.x || p.y < b.lo.y || p.z < b.lo.z || p.x > b.hi.x || p.y > b.hi.y || p.z > b.hi.z) continue;
+      if (best >= 0 && pieces[s].volume >= pieces[size_t(best)].volume) continue;
+      if (insideByParity(pieces[s].mesh, p)) best = int(s);
+    }
+    into[c] = best;
+  }
+  for (size_t c = 0; c < pieces.size(); ++c) {
+    if (into[c] < 0) continue;
+    PlaneCutPiece& solid = pieces[size_t(into[c])];
+    const PlaneCutPiece& cavity = pieces[c];
+    const uint32_t base = uint32_t(solid.mesh.positions.size());
+    solid.mesh.positions.insert(solid.mesh.positions.end(), cavity.mesh.positions.begin(), cavity.mesh.positions.end());
+    for (const Tri& t : cavity.mesh.triangles) solid.mesh.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+    solid.parentTriangle.insert(solid.parentTriangle.end(), cavity.parentTriangle.begin(), cavity.parentTriangle.end());
+    solid.volume += cavity.volume;
+  }
+  std::vector<PlaneCutPiece> kept;
+  for (size_t i = 0; i < pieces.size(); ++i)
+    if (into[i] < 0) kept.push_back(std::move(pieces[i]));
+  pieces = std::move(kept);
 }
 
 }  // namespace
@@ -465,6 +533,7 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
     if (saddle) engine::splitNonManifoldVertices(pieces[i].mesh);  // one copy of a saddle vertex per fan
     pieces[i].volume = engine::signedVolume(pieces[i].mesh);
   }
+  if (capped) mergeCavitiesIntoTheirSolids(pieces);
   std::stable_sort(pieces.begin(), pieces.end(), [](const PlaneCutPiece& a, const PlaneCutPiece& b) {
     if (a.side != b.side) return a.side == Side::Above;
     return a.mesh.nTriangles() > b.mesh.nTriangles();

@@ -1,5 +1,7 @@
 #include "cut/scene_cut.h"
 
+#include <algorithm>
+
 #include <glm/gtc/quaternion.hpp>
 
 namespace cut {
@@ -18,7 +20,8 @@ std::string uniqueFragmentName(const engine::SceneSnapshot& snapshot, const std:
 }
 
 SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, const Plane& worldPlane,
-                                  const PlaneCutParams& params, PieceGrouping grouping) {
+                                  const PlaneCutParams& params, PieceGrouping grouping,
+                                  const std::map<std::string, std::string>& names) {
   const engine::FragmentState& fragment = scene.fragment(id);
   const PlaneCutResult result = cutByPlane(fragment.geometry->mesh(), planeInLocalFrame(worldPlane, fragment.pose), params);
 
@@ -47,19 +50,35 @@ SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, c
   }
 
   // Names are made unique against the scene without the cut fragment, and against each other.
-  engine::SceneSnapshot names = scene.current();
-  std::erase_if(names.fragments, [&](const engine::FragmentState& f) { return f.id == id; });
+  engine::SceneSnapshot taken = scene.current();
+  std::erase_if(taken.fragments, [&](const engine::FragmentState& f) { return f.id == id; });
+  for (const auto& [suffix, name] : names) {
+    if (std::none_of(made.begin(), made.end(), [&](const Made& m) { return m.name == suffix; }))
+      throw CutError("the cut of " + fragment.name + " has no piece '" + suffix + "' to name " + name);
+    if (taken.findByName(name)) throw engine::GeometryError("a fragment named '" + name + "' exists already");
+    taken.fragments.emplace_back().name = name;
+  }
   std::vector<engine::NewFragment> pieces;
   const std::string origin = "plane cut of " + fragment.name;
   for (Made& m : made) {
     engine::NewFragment f;
-    f.name = uniqueFragmentName(names, fragment.name + "." + m.name);
-    names.fragments.push_back(engine::FragmentState{0, f.name});
+    const auto given = names.find(m.name);
+    if (given != names.end()) {
+      f.name = given->second;
+    } else {
+      f.name = uniqueFragmentName(taken, fragment.name + "." + m.name);
+      taken.fragments.emplace_back().name = f.name;
+    }
     f.origin = origin;
     f.geometry = engine::FragmentGeometry::make(std::move(m.mesh));
     f.pose = fragment.pose;
     pieces.push_back(std::move(f));
   }
+  // The largest piece stays the fragment it was (its colour); the others get new colours.
+  size_t largest = 0;
+  for (size_t i = 1; i < pieces.size(); ++i)
+    if (pieces[i].geometry->volume() > pieces[largest].geometry->volume()) largest = i;
+  pieces[largest].colour = fragment.colour;
   const std::string label = "cut " + fragment.name + " by plane";
   SceneCutResult out;
   out.report = result.report;

@@ -411,8 +411,8 @@ void Renderer::draw(const SceneSnapshot& scene, const Camera& camera, const Over
   gl.Enable(GL_DEPTH_TEST);
 
   // The transparent cutting plane: blended, depth-tested, not written to depth.
-  if (overlay.plane && glm::length(overlay.plane->normal) > 0.0) {
-    const PlaneOverlay& p = *overlay.plane;
+  for (const PlaneOverlay& p : overlay.planes) {
+    if (!(glm::length(p.normal) > 0.0)) continue;
     const Vec3 n = glm::normalize(p.normal);
     const Vec3 helper = std::abs(n.z) < 0.9 ? Vec3(0.0, 0.0, 1.0) : Vec3(1.0, 0.0, 0.0);
     const Vec3 u = glm::normalize(glm::cross(n, helper)) * p.halfSize, v = glm::normalize(glm::cross(n, u)) * p.halfSize;

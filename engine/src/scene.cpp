@@ -90,6 +90,7 @@ std::vector<FragmentId> Scene::replace(FragmentId id, std::vector<NewFragment> p
       f.geometry = std::move(p.geometry);
       f.pose = p.pose;
       f.colour = p.colour ? *p.colour : nextColour();
+      f.visible = p.visible;
       ids.push_back(f.id);
       added.push_back(std::move(f));
     }

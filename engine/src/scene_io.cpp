@@ -54,18 +54,16 @@ LoadedScene readSceneGltf(const std::string& path) {
     if (std::abs(glm::dot(exact, exact) - 1.0) < 1e-15) f.pose.rotation = exact;
     f.pose.translation = Vec3(part.translation[0], part.translation[1], part.translation[2]);
     if (part.hasColour) f.colour = glm::vec3(part.colour[0], part.colour[1], part.colour[2]);
-    bool visible = true;
     f.origin = path;
     if (!part.extrasJson.empty()) {
       const nlohmann::json extras = nlohmann::json::parse(part.extrasJson, nullptr, false);
       if (extras.is_object()) {
-        if (extras.contains("visible") && extras["visible"].is_boolean()) visible = extras["visible"].get<bool>();
+        if (extras.contains("visible") && extras["visible"].is_boolean()) f.visible = extras["visible"].get<bool>();
         if (extras.contains("origin") && extras["origin"].is_string()) f.origin = extras["origin"].get<std::string>();
       }
     }
     f.geometry = FragmentGeometry::make(std::move(part.mesh));
     out.fragments.push_back(std::move(f));
-    out.visible.push_back(visible);
   }
   if (out.fragments.empty()) throw IoError(path, "glTF scene without a mesh");
   return out;
@@ -83,7 +81,6 @@ LoadedScene loadSceneInput(const std::string& nameOrPath) {
   f.origin = nameOrPath;
   f.geometry = FragmentGeometry::make(loadMeshInput(nameOrPath));
   out.fragments.push_back(std::move(f));
-  out.visible.push_back(true);
   return out;
 }
 

@@ -4,6 +4,8 @@
 // the fragment's frame; the pieces keep the fragment's pose. On any failure (CutError, a plane that
 // misses) the scene is exactly as before: nothing is committed until every piece is made.
 
+#include <map>
+#include <string>
 #include <vector>
 
 #include "cut/plane_cut.h"
@@ -21,10 +23,12 @@ struct SceneCutResult {
   PlaneCutReport report;
 };
 
-// Throws CutError (plane misses, input not manifold, ...) or GeometryError (unknown id); then the scene
-// and its history are unchanged.
+// names: new names by piece suffix ("above", "below", "above.2", ...); other pieces are called
+// "FRAGMENT.SUFFIX", made unique. Throws CutError (plane misses, input not manifold, ...) or
+// GeometryError (unknown id, a name taken); then the scene and its history are unchanged.
 SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, const Plane& worldPlane,
-                                  const PlaneCutParams& params = {}, PieceGrouping grouping = PieceGrouping::Separate);
+                                  const PlaneCutParams& params = {}, PieceGrouping grouping = PieceGrouping::Separate,
+                                  const std::map<std::string, std::string>& names = {});
 
 // The plane in a fragment's own frame, given the plane in the world and the fragment's pose.
 Plane planeInLocalFrame(const Plane& worldPlane, const engine::Pose& pose);

@@ -76,7 +76,7 @@ struct ContactOverlay {
   Vec3 force{0.0};  // N, drawn as an arrow of newtonsToMm mm per N
 };
 struct Overlay {
-  std::optional<PlaneOverlay> plane;
+  std::vector<PlaneOverlay> planes;  // cutting planes: the tool's, or those a plan will cut with
   std::optional<BladeOverlay> blade;
   std::vector<Vec3> tracedContour;  // the blade tip's path, mm
   std::vector<ContactOverlay> contacts;

@@ -25,6 +25,7 @@ struct NewFragment {
   std::shared_ptr<const FragmentGeometry> geometry;
   Pose pose;
   std::optional<glm::vec3> colour;  // default: the next colour of the fragment palette
+  bool visible = true;
 };
 
 class Scene {

@@ -18,7 +18,6 @@ void writeSceneGltf(const std::string& path, const SceneSnapshot& scene, const s
 
 struct LoadedScene {
   std::vector<NewFragment> fragments;
-  std::vector<bool> visible;  // per fragment
   std::string extrasJson;     // asset.extras, "" when none
 };
 // A glTF file: one fragment per node with a mesh. Throws IoError for a missing or malformed file.

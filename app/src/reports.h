@@ -1,0 +1,16 @@
+#pragma once
+// The report.json entries of each cut, shared by the verbs (cut-plane, cut-contour) and the plan steps.
+
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cut/plane_cut.h"
+
+namespace app {
+
+// rho, counts, max border distance, shortest new edge, smallest new angle, volumes, and each piece
+// (side, size, closed, manifold, volume). Pieces may be empty (the plan reports fragments instead).
+nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& report, const std::vector<cut::PlaneCutPiece>& pieces);
+
+}  // namespace app
