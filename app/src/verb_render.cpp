@@ -5,6 +5,7 @@
 #include "cli.h"
 #include "engine/offscreen_context.h"
 #include "engine/scene_io.h"
+#include "window.h"
 
 namespace app {
 namespace {
@@ -17,7 +18,8 @@ std::string usage() {
          "  SCENE      a scene written by skullcut (.glb, .gltf: every fragment in its pose and colour), any\n"
          "             mesh file, or a named input (skull, phantom)\n"
          "  --size WxH image size in pixels, default 1280x960\n"
-         "  --view V   direction of view, default front (the CT frame: x left, y back, z up)\n";
+         "  --view V   direction of view, default front (the CT frame: x left, y back, z up)\n"
+         "  --backend B  osmesa (default, no display) or glfw (a hidden window: needs a display or Xvfb)\n";
 }
 
 std::pair<int, int> parseSize(const std::string& text) {
@@ -30,7 +32,9 @@ std::pair<int, int> parseSize(const std::string& text) {
 }
 
 int run(const std::vector<std::string>& argv) {
-  const Args args("render", argv, {"-o", "--size", "--view"}, {});
+  const Args args("render", argv, {"-o", "--size", "--view", "--backend"}, {});
+  const std::string backend = args.value("--backend").value_or("osmesa");
+  if (backend != "osmesa" && backend != "glfw") throw UsageError("render: --backend is osmesa or glfw");
   const std::string input = args.positional(0, "SCENE");
   if (args.positionals().size() > 1) throw UsageError("render: one SCENE only");
   const std::string out = args.required("-o");
@@ -47,7 +51,20 @@ int run(const std::vector<std::string>& argv) {
                          std::to_string(int(clock.ms())) + " ms");
   clock.restart();
   const engine::Camera camera = engine::Camera::framing(scene.current().worldBounds(), *view);
-  const engine::Image image = engine::renderOffscreen(scene.current(), camera, {}, width, height);
+  engine::Image image;
+  if (backend == "glfw") {
+    Window window(width, height, "skullcut render", false);
+    int fw = 0, fh = 0;
+    window.framebufferSize(fw, fh);
+    if (fw != width || fh != height)
+      throw engine::RenderError("the window's framebuffer is " + std::to_string(fw) + "x" + std::to_string(fh));
+    engine::Renderer renderer(&Window::procAddress);
+    progress("render", "OpenGL " + renderer.glVersion());
+    renderer.draw(scene.current(), camera, {}, width, height);
+    image = renderer.readPixels(width, height);
+  } else {
+    image = engine::renderOffscreen(scene.current(), camera, {}, width, height);
+  }
   progress("render", "drew " + std::to_string(width) + "x" + std::to_string(height) + " in " +
                          std::to_string(int(clock.ms())) + " ms");
   engine::writePng(out, image);

@@ -331,7 +331,9 @@ bool walkScene(const tinygltf::Model& model, const std::string& name, const Visi
       size_t depth;
     };
     std::vector<Item> stack;
-    for (int n : model.scenes[size_t(sceneIndex)].nodes) stack.push_back({n, glm::dmat4(1.0), 0});
+    // Pushed in reverse so nodes are visited in the file's order (fragments keep their order).
+    const std::vector<int>& roots = model.scenes[size_t(sceneIndex)].nodes;
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, glm::dmat4(1.0), 0});
     while (!stack.empty()) {
       const Item item = stack.back();
       stack.pop_back();
@@ -344,7 +346,8 @@ bool walkScene(const tinygltf::Model& model, const std::string& name, const Visi
       const tinygltf::Node& node = model.nodes[size_t(item.node)];
       const glm::dmat4 world = item.parent * localMatrix(node, name);
       visit(node, world);
-      for (int c : node.children) stack.push_back({c, world, item.depth + 1});
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
+        stack.push_back({*it, world, item.depth + 1});
     }
     return true;
   }
@@ -369,51 +372,45 @@ TriMesh readGltf(std::string_view bytes, const std::string& name, bool expectBin
 
 namespace {
 
-tinygltf::Value toValue(const nlohmann::json& j) {
-  if (j.is_boolean()) return tinygltf::Value(j.get<bool>());
-  if (j.is_number_integer() && j.get<int64_t>() >= std::numeric_limits<int>::min() &&
-      j.get<int64_t>() <= std::numeric_limits<int>::max())
-    return tinygltf::Value(int(j.get<int64_t>()));
-  if (j.is_number()) return tinygltf::Value(j.get<double>());
-  if (j.is_string()) return tinygltf::Value(j.get<std::string>());
-  if (j.is_array()) {
-    tinygltf::Value::Array a;
-    for (const auto& e : j) a.push_back(toValue(e));
-    return tinygltf::Value(std::move(a));
-  }
-  if (j.is_object()) {
-    tinygltf::Value::Object o;
-    for (auto it = j.begin(); it != j.end(); ++it) o[it.key()] = toValue(it.value());
-    return tinygltf::Value(std::move(o));
-  }
-  return tinygltf::Value();
-}
-
-nlohmann::json toJson(const tinygltf::Value& v) {
-  if (v.IsBool()) return v.Get<bool>();
-  if (v.IsInt()) return v.Get<int>();
-  if (v.IsReal()) return v.Get<double>();
-  if (v.IsString()) return v.Get<std::string>();
-  if (v.IsArray()) {
-    nlohmann::json a = nlohmann::json::array();
-    for (size_t i = 0; i < v.ArrayLen(); ++i) a.push_back(toJson(v.Get(int(i))));
-    return a;
-  }
-  if (v.IsObject()) {
-    nlohmann::json o = nlohmann::json::object();
-    for (const std::string& k : v.Keys()) o[k] = toJson(v.Get(k));
-    return o;
-  }
-  return nullptr;
-}
-
-tinygltf::Value extrasOf(const std::string& json, const std::string& name) {
-  if (json.empty()) return tinygltf::Value();
+nlohmann::json parseExtras(const std::string& json, const std::string& name) {
+  if (json.empty()) return nullptr;
   try {
-    return toValue(nlohmann::json::parse(json));
+    return nlohmann::json::parse(json);
   } catch (const nlohmann::json::exception& e) {
     fail(name, std::string("extras are not JSON: ") + e.what());
   }
+}
+
+// The JSON text of a .gltf or of a GLB's first chunk (the container already checked by parseModel).
+std::string_view jsonTextOf(std::string_view bytes) {
+  if (bytes.substr(0, 4) != "glTF") return bytes;
+  return bytes.substr(20, loadScalar<uint32_t>(bytes.data() + 12));
+}
+
+// Extras are set on the serialised JSON, not through tinygltf::Value, which drops empty arrays and nulls.
+std::string withExtras(const std::string& file, bool binary, const nlohmann::json& assetExtras,
+                       const std::vector<nlohmann::json>& nodeExtras, const std::string& name) {
+  nlohmann::json doc = nlohmann::json::parse(jsonTextOf(file));
+  if (!assetExtras.is_null()) doc["asset"]["extras"] = assetExtras;
+  for (size_t i = 0; i < nodeExtras.size(); ++i)
+    if (!nodeExtras[i].is_null()) doc["nodes"][i]["extras"] = nodeExtras[i];
+  std::string json = binary ? doc.dump() : doc.dump(2);
+  if (!binary) return json + "\n";
+  while (json.size() % 4 != 0) json.push_back(' ');
+  const uint32_t oldJson = loadScalar<uint32_t>(file.data() + 12);
+  const std::string_view rest = std::string_view(file).substr(20 + oldJson);  // the BIN chunk, if any
+  const uint64_t total = 12 + 8 + json.size() + rest.size();
+  if (total >= std::numeric_limits<uint32_t>::max()) fail(name, "GLB of 4 GiB or more");
+  std::string out;
+  out.reserve(size_t(total));
+  out += "glTF";
+  appendScalar<uint32_t>(out, 2);
+  appendScalar<uint32_t>(out, uint32_t(total));
+  appendScalar<uint32_t>(out, uint32_t(json.size()));
+  appendScalar<uint32_t>(out, 0x4E4F534Au);
+  out += json;
+  out += rest;
+  return out;
 }
 
 // Vertices split where faces meet at more than creaseDeg, each corner with the area-weighted normal of
@@ -485,7 +482,8 @@ std::string writeGltfParts(const std::vector<GltfPart>& parts, bool binary, cons
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "skullcut";
-  model.asset.extras = extrasOf(assetExtrasJson, name);
+  const nlohmann::json assetExtras = parseExtras(assetExtrasJson, name);
+  std::vector<nlohmann::json> nodeExtras;
   std::string data;
   auto addView = [&](size_t offset, size_t length, int target) {
     tinygltf::BufferView bv;
@@ -560,7 +558,7 @@ std::string writeGltfParts(const std::vector<GltfPart>& parts, bool binary, cons
     if (!identityRotation) node.rotation = {part.rotation[0], part.rotation[1], part.rotation[2], part.rotation[3]};
     if (part.translation[0] != 0.0 || part.translation[1] != 0.0 || part.translation[2] != 0.0)
       node.translation = {part.translation[0], part.translation[1], part.translation[2]};
-    node.extras = extrasOf(part.extrasJson, name);
+    nodeExtras.push_back(parseExtras(part.extrasJson, name));
     model.nodes.push_back(std::move(node));
     sceneNodes.push_back(int(model.nodes.size() - 1));
   }
@@ -577,7 +575,7 @@ std::string writeGltfParts(const std::vector<GltfPart>& parts, bool binary, cons
   std::ostringstream os;
   if (!writer.WriteGltfSceneToStream(&model, os, /*prettyPrint=*/!binary, /*writeBinary=*/binary))
     fail(name, "tinygltf could not serialise the scene");
-  return std::move(os).str();
+  return withExtras(std::move(os).str(), binary, assetExtras, nodeExtras, name);
 }
 
 std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name) {
@@ -589,7 +587,18 @@ std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name)
 std::vector<GltfPart> readGltfParts(std::string_view bytes, const std::string& name, const std::string& baseDir,
                                     std::string* assetExtrasJson) {
   const tinygltf::Model model = parseModel(bytes, name, false, baseDir, true);
-  if (assetExtrasJson) *assetExtrasJson = model.asset.extras.Type() == tinygltf::NULL_TYPE ? "" : toJson(model.asset.extras).dump();
+  // Extras from the JSON text itself (tinygltf::Value loses empty arrays and nulls).
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(jsonTextOf(bytes));
+  } catch (const nlohmann::json::exception& e) {
+    fail(name, std::string("malformed glTF JSON: ") + e.what());
+  }
+  if (assetExtrasJson) {
+    const auto asset = doc.find("asset");
+    *assetExtrasJson = asset != doc.end() && asset->is_object() && asset->contains("extras") ? (*asset)["extras"].dump() : "";
+  }
+  const nlohmann::json* nodes = doc.contains("nodes") && doc["nodes"].is_array() ? &doc["nodes"] : nullptr;
   const size_t budget = std::min<size_t>(std::numeric_limits<uint32_t>::max(), 16 * bytes.size() + (size_t(1) << 20));
   std::vector<GltfPart> parts;
   size_t vertices = 0;
@@ -627,7 +636,9 @@ std::vector<GltfPart> readGltfParts(std::string_view bytes, const std::string& n
         for (int k = 0; k < 4; ++k) part.colour[k] = float(factor[size_t(k)]);
       }
     }
-    if (node.extras.Type() != tinygltf::NULL_TYPE) part.extrasJson = toJson(node.extras).dump();
+    const size_t nodeIndex = size_t(&node - model.nodes.data());
+    if (nodes && nodeIndex < nodes->size() && (*nodes)[nodeIndex].is_object() && (*nodes)[nodeIndex].contains("extras"))
+      part.extrasJson = (*nodes)[nodeIndex]["extras"].dump();
     parts.push_back(std::move(part));
   });
   return parts;

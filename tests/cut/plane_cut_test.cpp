@@ -360,3 +360,23 @@ TEST(PlaneCut, ASkullSectionHasSeveralLoopsAndPieces) {
               r.report.piecesAbove, r.report.piecesBelow);
   EXPECT_GT(r.report.borderLoops, 2u);
 }
+
+// Regression: a cavity (an inward-facing shell nested in the solid, like the CT skull's inner table)
+// that the plane does not reach came out as a piece of its own, of negative volume.
+TEST(PlaneCut, ACavityThePlaneMissesStaysWithItsSolid) {
+  TriMesh m = test::box(Vec3(0.0), Vec3(10.0));
+  TriMesh cavity = test::box(Vec3(6.0), Vec3(8.0));
+  const uint32_t base = uint32_t(m.positions.size());
+  m.positions.insert(m.positions.end(), cavity.positions.begin(), cavity.positions.end());
+  for (const Tri& t : cavity.triangles) m.triangles.push_back({base + t[0], base + t[2], base + t[1]});  // inward
+  ASSERT_NEAR(signedVolume(m), 1000.0 - 8.0, 1e-9);
+  const cut::PlaneCutResult r = cut::cutByPlane(m, {{0.0, 0.0, 3.0}, {0.0, 0.0, 1.0}}, {0.01});
+  ASSERT_EQ(r.pieces.size(), 2u);  // one solid each side, the cavity inside the upper one
+  EXPECT_EQ(r.report.piecesAbove, 1u);
+  EXPECT_NEAR(r.pieces[0].volume, 700.0 - 8.0, 1e-9);
+  EXPECT_NEAR(r.pieces[1].volume, 300.0, 1e-9);
+  EXPECT_EQ(r.pieces[0].parentTriangle.size(), r.pieces[0].mesh.nTriangles());
+  const MeshAdjacency a(r.pieces[0].mesh);
+  EXPECT_TRUE(a.isClosed());
+  EXPECT_EQ(connectedComponents(r.pieces[0].mesh, a).count, 2u);
+}
