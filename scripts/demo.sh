@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
-# The main job: install, build, and run skullcut on the default skull (libcgal-demo's real CT).
-# Until the `demo` verb lands (issue 5) this meshes the default skull and prints what it is.
+# The main job: install, build, and run the demo planning session on the default skull (libcgal-demo's
+# real CT), headless: out/scene.glb (the plan for review), out/*.png (before, cut, after), out/report.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh skullcut
-mkdir -p out
-build/bin/skullcut mesh skull-ct --iso 2.9 --upsample 2 -o out/skull.ply
-build/bin/skullcut info out/skull.ply
+build/bin/skullcut demo -o out
+echo "demo: wrote out/scene.glb, out/before.png, out/cut.png, out/after.png, out/after-skull.png, out/report.json"

@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/mesh.h"
+
 namespace app {
 
 struct BenchSuite {
@@ -23,5 +25,9 @@ struct RegisterBenchSuite {
 
 // Median wall time of `repetitions` runs, in ms.
 double medianMs(int repetitions, const std::function<void()>& run);
+
+// The CT skull meshed on a grid^3 resampling of the CT at the default iso: 330 gives ~1.03M triangles,
+// the size the issues' targets are stated for.
+engine::TriMesh ctSkullMesh(int grid);
 
 }  // namespace app

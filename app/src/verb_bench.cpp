@@ -33,7 +33,7 @@ nlohmann::ordered_json benchPlane(int repetitions) {
   const std::string femur = engine::readTarGzMember(SKULLCUT_CGAL_DATA_TARBALL_PATH, "data/meshes/femur.off");
   meshes.push_back({"femur-x16", engine::subdivideMidpoint(engine::readMeshFromMemory(femur, engine::MeshFormat::Off,
                                                                                       "femur.off"), 2)});
-  meshes.push_back({"ct-skull-330", engine::extractIsosurface(ctAt(330), {engine::kDefaultSkullIso, 2})});
+  meshes.push_back({"ct-skull-330", ctSkullMesh(330)});
   nlohmann::ordered_json cases = nlohmann::ordered_json::array();
   for (const Named& m : meshes) {
     const engine::Aabb box = m.mesh.bounds();
@@ -146,6 +146,8 @@ int run(const std::vector<std::string>& argv) {
 const RegisterVerb kRegister({"bench", "the benchmarks (plane, contour, haptics, ct, render), as JSON", "", run, usage});
 
 }  // namespace
+
+engine::TriMesh ctSkullMesh(int grid) { return engine::extractIsosurface(ctAt(grid), {engine::kDefaultSkullIso, 2}); }
 
 std::vector<BenchSuite>& benchSuites() {
   static std::vector<BenchSuite> suites;

@@ -263,3 +263,27 @@ TEST(Render, BadArgumentsAreUsageErrors) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every example plan shipped in assets/plans runs and leaves closed fragments whose volumes, with the
+// deleted pieces', add up to what was loaded.
+TEST(ExamplePlans, TheWedgeOsteotomyClosesItsGap) {
+  const std::string dir = test::scratchDir("plan-wedge");
+  const test::Result r = test::skullcut("plan " + std::string(SKULLCUT_ASSETS_DIR) + "/plans/wedge.json -o " + dir, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json report = readJson(dir + "/report.json");
+  ASSERT_EQ(report["fragments"].size(), 2u);
+  for (const json& f : report["fragments"]) EXPECT_TRUE(f["closed"].get<bool>()) << f["name"];
+  double loaded = 0.0, deletedWedge = 0.0;
+  for (const json& s : report["steps"]) {
+    if (s["op"] == "load") loaded = s["fragments"][0]["volume"];
+    if (s["op"] == "cut-plane")
+      for (const json& f : s["fragments"])
+        if (f["name"] == "wedge") deletedWedge = f["volume"];
+  }
+  EXPECT_GT(deletedWedge, 0.0);
+  EXPECT_NEAR(report["total_volume"].get<double>() + deletedWedge, loaded, 1e-9 * loaded);
+}
+
+}  // namespace
