@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,8 @@ namespace {
 void printHelp() {
   std::printf(
       "skullcut - plan craniofacial surgery: mesh a CT, cut the skull, move the segments, export the plan\n\n"
-      "usage: skullcut VERB [ARGS]     (skullcut VERB --help for each verb)\n\n");
+      "usage: skullcut [FILE]          the interactive workbench (on the default skull without FILE)\n"
+      "       skullcut VERB [ARGS]     (skullcut VERB --help for each verb)\n\n");
   std::vector<app::Verb> sorted = app::verbs();
   std::sort(sorted.begin(), sorted.end(), [](const app::Verb& a, const app::Verb& b) { return a.name < b.name; });
   for (const app::Verb& v : sorted) std::printf("  %-10s %s\n", v.name.c_str(), v.summary.c_str());
@@ -29,12 +31,19 @@ void printHelp() {
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h" || args[0] == "help")) {
     printHelp();
-    return args.empty() ? 2 : 0;
+    return 0;
   }
-  const std::string verbName = args[0];
+  // No verb: the workbench, on the default skull or on the file given (skullcut FILE).
   const auto& list = app::verbs();
+  auto isVerb = [&](const std::string& name) {
+    return std::any_of(list.begin(), list.end(), [&](const app::Verb& v) { return v.name == name; });
+  };
+  if (args.empty() || (!isVerb(args[0]) && (std::filesystem::exists(args[0]) || args[0] == "skull" ||
+                                             args[0] == "phantom" || args[0] == "skull-ct" || args[0][0] == '-')))
+    args.insert(args.begin(), "workbench");
+  const std::string verbName = args[0];
   auto it = std::find_if(list.begin(), list.end(), [&](const app::Verb& v) { return v.name == verbName; });
   if (it == list.end()) {
     std::fprintf(stderr, "skullcut error: unknown verb '%s' (skullcut --help lists them)\n", verbName.c_str());

@@ -92,8 +92,8 @@ std::pair<int, int> imageSize(const json& step) {
 
 }  // namespace
 
-PlanSession::PlanSession(std::string outputDir, std::string baseDir)
-    : outputDir_(std::move(outputDir)), baseDir_(std::move(baseDir)) {}
+PlanSession::PlanSession(std::string outputDir, std::string baseDir, engine::SnapshotChannel* channel)
+    : outputDir_(std::move(outputDir)), baseDir_(std::move(baseDir)), scene_(channel) {}
 
 PlanSession::~PlanSession() {
   if (context_) context_->makeCurrent();

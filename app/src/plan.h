@@ -26,7 +26,8 @@ class PlanSession {
  public:
   // outputDir: where render and export steps write (relative file names); baseDir: where load steps'
   // relative paths are found (the plan file's folder).
-  PlanSession(std::string outputDir, std::string baseDir);
+  // channel: where the scene publishes its snapshots (the workbench's renderer reads them), or null.
+  PlanSession(std::string outputDir, std::string baseDir, engine::SnapshotChannel* channel = nullptr);
   ~PlanSession();
 
   // Runs one step. A step that changes the scene is one undoable scene step; on failure (StepError,

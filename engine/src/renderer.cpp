@@ -454,7 +454,7 @@ void Renderer::draw(const SceneSnapshot& scene, const Camera& camera, const Over
     for (double candidate : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0})
       if (candidate / mmPerPixel <= 0.22 * width) bar = candidate;
     const double barPx = bar / mmPerPixel;
-    const double x0 = 20.0, y0 = height - 24.0;
+    const double x0 = 20.0, y0 = height - 24.0 - overlay.hudInsetBottom;
     const glm::vec4 white = rgba(0.95f, 0.95f, 0.95f);
     hud.quad({x0, y0, 0}, {x0 + barPx, y0, 0}, {x0 + barPx, y0 + 4, 0}, {x0, y0 + 4, 0}, white);
     hud.quad({x0, y0 - 8, 0}, {x0 + 2, y0 - 8, 0}, {x0 + 2, y0 + 4, 0}, {x0, y0 + 4, 0}, white);
@@ -465,7 +465,7 @@ void Renderer::draw(const SceneSnapshot& scene, const Camera& camera, const Over
   }
   if (overlay.axes) {
     const double size = 0.06 * std::min(width, height) + 10.0;
-    const Vec3 origin(width - size - 24.0, height - size - 24.0, 0.0);
+    const Vec3 origin(width - size - 24.0, height - size - 24.0 - overlay.hudInsetBottom, 0.0);
     const glm::dmat4 view = camera.view();
     const char* names[3] = {"X", "Y", "Z"};
     const glm::vec4 colours[3] = {rgba(0.95f, 0.3f, 0.3f), rgba(0.35f, 0.85f, 0.35f), rgba(0.4f, 0.55f, 1.0f)};

@@ -84,6 +84,7 @@ struct Overlay {
   bool axes = true;
   bool scaleBar = true;
   bool annotations = true;  // the scene's annotations (planned contours)
+  int hudInsetBottom = 0;   // pixels kept free at the bottom (a status bar over the view)
 };
 
 struct RenderSettings {

@@ -1,0 +1,191 @@
+#include "session_worker.h"
+
+#include <filesystem>
+
+#include "engine/file_write.h"
+#include "engine/mesh_topology.h"
+#include "engine/scene_io.h"
+#include "plan.h"
+
+namespace app {
+
+struct SessionWorker::Impl {
+  explicit Impl(engine::SnapshotChannel& c, std::string out) : channel(c), session(out, ".", &c) {}
+  engine::SnapshotChannel& channel;
+  PlanSession session;
+  std::string autosavePath, statusPath;
+  mutable std::mutex mutex;  // guards status and queue
+  std::condition_variable wake;
+  std::deque<std::function<void()>> queue;
+  bool stopping = false;
+  Status status;
+};
+
+SessionWorker::SessionWorker(engine::SnapshotChannel& channel, std::string outputDir, std::string autosavePath,
+                             std::string statusPath)
+    : impl_(new Impl(channel, std::move(outputDir))) {
+  impl_->autosavePath = std::move(autosavePath);
+  impl_->statusPath = std::move(statusPath);
+  thread_ = std::thread([this] { loop(); });
+}
+
+SessionWorker::~SessionWorker() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->stopping = true;
+    impl_->queue.clear();
+  }
+  impl_->wake.notify_all();
+  thread_.join();
+  delete impl_;
+}
+
+void SessionWorker::enqueue(std::function<void()> job) {
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->queue.push_back(std::move(job));
+    impl_->status.busy = true;
+  }
+  impl_->wake.notify_one();
+}
+
+void SessionWorker::loop() {
+  for (;;) {
+    std::function<void()> job;
+    {
+      std::unique_lock<std::mutex> lock(impl_->mutex);
+      impl_->wake.wait(lock, [&] { return impl_->stopping || !impl_->queue.empty(); });
+      if (impl_->stopping) return;
+      job = std::move(impl_->queue.front());
+      impl_->queue.pop_front();
+    }
+    job();
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->status.busy = !impl_->queue.empty();
+    impl_->status.working.clear();
+  }
+}
+
+// Called on the worker thread after a command: history and files follow the scene.
+void SessionWorker::afterChange() {
+  PlanSession& s = impl_->session;
+  if (!impl_->autosavePath.empty()) {
+    try {
+      engine::writeFileAtomically(impl_->autosavePath, s.plan().dump(2) + "\n");
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      impl_->status.lastError = std::string("autosave failed: ") + e.what();
+    }
+  }
+  if (!impl_->statusPath.empty()) {
+    nlohmann::ordered_json fragments = nlohmann::ordered_json::array();
+    for (const engine::FragmentState& f : s.scene().current().fragments) {
+      const engine::MeshAdjacency a(f.geometry->mesh());
+      fragments.push_back({{"name", f.name}, {"triangles", f.geometry->mesh().nTriangles()},
+                           {"closed", a.isClosed()}, {"volume", f.geometry->volume()}, {"visible", f.visible}});
+    }
+    const nlohmann::ordered_json status = {{"steps", s.plan()["steps"].size()}, {"fragments", fragments}};
+    try {
+      engine::writeFileAtomically(impl_->statusPath, status.dump(2) + "\n");
+    } catch (const std::exception&) {
+    }
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->status.undoLabels = s.scene().undoLabels();
+  impl_->status.redoLabels = s.scene().redoLabels();
+  impl_->status.steps = s.plan()["steps"].size();
+  impl_->status.selected = s.scene().selected();
+}
+
+void SessionWorker::post(nlohmann::json step) {
+  enqueue([this, step = std::move(step)] {
+    {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      impl_->status.working = step.value("op", std::string("step"));
+    }
+    try {
+      const nlohmann::ordered_json report = impl_->session.run(step);
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      impl_->status.lastError.clear();
+      if (report.contains("cut")) impl_->status.lastCut = report;
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      impl_->status.lastError = e.what();
+    }
+    afterChange();
+  });
+}
+
+void SessionWorker::replay(const nlohmann::json& plan) {
+  if (!plan.is_object() || !plan.contains("steps") || !plan["steps"].is_array()) {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->status.lastError = "not a plan: {\"skullcut_plan\": 1, \"steps\": [...]}";
+    return;
+  }
+  for (const nlohmann::json& step : plan["steps"]) post(step);
+}
+
+void SessionWorker::undo() {
+  enqueue([this] {
+    impl_->session.undo();
+    afterChange();
+  });
+}
+
+void SessionWorker::redo() {
+  enqueue([this] {
+    impl_->session.redo();
+    afterChange();
+  });
+}
+
+void SessionWorker::select(engine::FragmentId id) {
+  enqueue([this, id] {
+    impl_->session.scene().select(id);
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->status.selected = id;
+  });
+}
+
+void SessionWorker::savePlan(const std::string& path) {
+  enqueue([this, path] {
+    std::string message, error;
+    try {
+      engine::writeFileAtomically(path, impl_->session.plan().dump(2) + "\n");
+      message = "saved the plan to " + path;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->status.lastMessage = message;
+    if (!error.empty()) impl_->status.lastError = error;
+  });
+}
+
+void SessionWorker::exportScene(const std::string& path) {
+  enqueue([this, path] {
+    std::string message, error;
+    try {
+      const nlohmann::json extras = {{"skullcut", {{"plan", impl_->session.plan()}, {"reports", impl_->session.reports()}}}};
+      engine::writeSceneGltf(path, impl_->session.scene().current(), extras.dump());
+      message = "exported the scene to " + path;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->status.lastMessage = message;
+    if (!error.empty()) impl_->status.lastError = error;
+  });
+}
+
+SessionWorker::Status SessionWorker::status() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->status;
+}
+
+bool SessionWorker::idle() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return !impl_->status.busy && impl_->queue.empty();
+}
+
+}  // namespace app

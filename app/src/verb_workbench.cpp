@@ -1,0 +1,53 @@
+// skullcut [FILE] and skullcut workbench [FILE] [options]: the interactive workbench (needs a display).
+
+#include <cstdio>
+#include <filesystem>
+
+#include "cli.h"
+#include "workbench.h"
+
+namespace app {
+namespace {
+
+const char* kUsage =
+    "usage: skullcut workbench [INPUT] [--iso V] [--size WxH] [--autosave PLAN] [--restore|--fresh]\n"
+    "                          [--status JSON] [--screenshots DIR] [--frames N]\n"
+    "  The interactive workbench: grab, plane and blade tools, the scene, the last cut's report, undo and\n"
+    "  redo, plans, glTF and STL export. `skullcut` alone opens it on the default skull, `skullcut FILE` on\n"
+    "  a mesh, a CT volume (with --iso), a plan (.json) or a scene (.glb). F1 in the window lists the keys.\n"
+    "  --autosave PLAN   where the plan is saved after every step (default: INPUT.autosave.json beside the\n"
+    "                    input, or in the cache for named inputs); the next start offers to restore it\n"
+    "  --restore, --fresh  answer that question in advance\n"
+    "  --status JSON     write the fragments after every step (for scripts)\n"
+    "  --screenshots DIR where F12 writes screenshot-N.png (default .)\n"
+    "  --frames N        draw N frames, then exit (prints the median frame time)\n";
+
+int run(const std::vector<std::string>& argv) {
+  const Args args("workbench", argv, {"--iso", "--size", "--autosave", "--status", "--screenshots", "--frames"},
+                  {"--restore", "--fresh"});
+  WorkbenchOptions o;
+  if (!args.positionals().empty()) o.input = args.positional(0, "INPUT");
+  if (args.positionals().size() > 1) throw UsageError("workbench: one INPUT only");
+  o.iso = args.number("--iso", 0.0);
+  if (auto size = args.value("--size")) {
+    char x = 0;
+    if (std::sscanf(size->c_str(), "%d%c%d", &o.width, &x, &o.height) != 3 || x != 'x' || o.width < 320 ||
+        o.height < 240 || o.width > 8192 || o.height > 8192)
+      throw UsageError("workbench: --size wants WxH, at least 320x240");
+  }
+  o.autosave = args.value("--autosave").value_or("");
+  o.status = args.value("--status").value_or("");
+  o.screenshotDir = args.value("--screenshots").value_or(".");
+  o.frames = args.integer("--frames", 0);
+  if (o.frames < 0) throw UsageError("workbench: --frames wants a count");
+  if (args.flag("--restore") && args.flag("--fresh")) throw UsageError("workbench: --restore or --fresh, not both");
+  if (args.flag("--restore")) o.restore = WorkbenchOptions::Restore::Yes;
+  if (args.flag("--fresh")) o.restore = WorkbenchOptions::Restore::No;
+  if (!o.status.empty()) std::filesystem::remove(o.status);
+  return runWorkbench(o);
+}
+
+const RegisterVerb kRegister({"workbench", "the interactive workbench (also: skullcut, skullcut FILE)", kUsage, run});
+
+}  // namespace
+}  // namespace app

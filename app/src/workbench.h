@@ -1,0 +1,25 @@
+#pragma once
+// The interactive workbench: Dear ImGui + GLFW over the shared renderer, with the tool palette (grab,
+// plane, blade), the scene outliner, the last cut's report, a force plot, history, files and help.
+// Every user action becomes a plan step run by a SessionWorker, so a session saves as a plan and
+// replays headless to the same result.
+
+#include <string>
+
+namespace app {
+
+struct WorkbenchOptions {
+  std::string input = "skull";  // a mesh, a CT volume (meshed at iso), a plan (.json) or a scene (.glb)
+  double iso = 0.0;             // for CT volumes; 0: the default skull's for skull-ct, else required
+  int width = 1400, height = 900;
+  int frames = 0;               // > 0: draw this many frames and exit (scripts, frame-time figures)
+  std::string autosave;         // "" : beside the input (or in the cache for named inputs)
+  enum class Restore { Ask, Yes, No } restore = Restore::Ask;
+  std::string status;           // a JSON of the fragments after every change ("" none)
+  std::string screenshotDir = ".";  // where F12 writes screenshot-N.png
+};
+
+// Returns the exit code. Throws std::runtime_error when no window can be opened.
+int runWorkbench(const WorkbenchOptions& options);
+
+}  // namespace app

@@ -1,0 +1,78 @@
+// The real workbench under Xvfb, driven by synthetic input (tests/app/workbench_drive.sh): choose the
+// plane tool, click the bone, cut, screenshot; kill it and start again to restore the autosaved plan.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/image.h"
+#include "engine/mesh_measures.h"
+#include "engine/phantom.h"
+#include "test_support.h"
+
+namespace {
+
+using nlohmann::json;
+
+json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "needs xvfb-run and xdotool (apt-get install xvfb xdotool)";
+  const std::string dir = test::scratchDir("workbench");
+  const std::string script = std::string(SKULLCUT_TEST_DATA_DIR) + "/../app/workbench_drive.sh";
+  const std::string cmd = "cd " + dir + " && timeout 400 xvfb-run -a -s '-screen 0 1280x900x24' bash " + script + " " +
+                          SKULLCUT_EXE + " " + dir + " > " + dir + "/drive.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "see " << dir << "/drive.log and workbench.log";
+
+  // The saved plan: the load, then the cut the mouse and keys made.
+  const json plan = readJson(dir + "/autosave.json");
+  ASSERT_EQ(plan["steps"].size(), 2u) << plan.dump();
+  EXPECT_EQ(plan["steps"][0]["op"], "load");
+  EXPECT_EQ(plan["steps"][1]["op"], "cut-plane");
+  EXPECT_EQ(plan["steps"][1]["fragment"], "phantom");
+
+  // Two closed fragments whose volumes add up to the phantom's.
+  const json cut = readJson(dir + "/status-after-cut.json");
+  ASSERT_EQ(cut["fragments"].size(), 2u) << cut.dump();
+  double total = 0.0;
+  for (const json& f : cut["fragments"]) {
+    EXPECT_TRUE(f["closed"].get<bool>()) << f.dump();
+    total += f["volume"].get<double>();
+  }
+  const double phantom = engine::signedVolume(engine::skullPhantom());
+  EXPECT_NEAR(total, phantom, 1e-9 * phantom);
+
+  // After the kill, the restarted workbench restored the same fragments from the autosave.
+  const json restored = readJson(dir + "/status-restored.json");
+  ASSERT_EQ(restored["fragments"].size(), cut["fragments"].size());
+  for (size_t i = 0; i < cut["fragments"].size(); ++i) {
+    EXPECT_EQ(restored["fragments"][i]["name"], cut["fragments"][i]["name"]);
+    EXPECT_EQ(restored["fragments"][i]["volume"], cut["fragments"][i]["volume"]);
+  }
+
+  // The screenshot shows the palette (ImGui's dark panel at the top left, not the view's background)
+  // and the cut skull in two colours (the fragments' palette colours) in the middle.
+  const engine::Image shot = engine::readPng(dir + "/screenshot-1.png");
+  ASSERT_EQ(shot.width, 1200);
+  const uint8_t* panel = shot.pixel(150, 120);
+  const uint8_t* background = shot.pixel(600, 780 - 60);
+  EXPECT_LT(int(panel[0]) + panel[1] + panel[2], int(background[0]) + background[1] + background[2]) << "no palette";
+  size_t bluish = 0, warm = 0;
+  for (int y = 200; y < 600; ++y)
+    for (int x = 350; x < 850; ++x) {
+      const uint8_t* p = shot.pixel(x, y);
+      if (p[0] + p[1] + p[2] < 200) continue;  // too dark to tell
+      if (p[2] > p[0] + 20) ++bluish;
+      if (p[0] > p[2] + 15) ++warm;
+    }
+  EXPECT_GT(bluish, 2000u);
+  EXPECT_GT(warm, 2000u);
+}
+
+}  // namespace
