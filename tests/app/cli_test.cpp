@@ -177,12 +177,19 @@ TEST_F(Cli, BenchGivesFiguresAsJson) {
 TEST_F(Cli, HelpForEveryVerb) {
   const Result top = skullcut("--help", dir_);
   EXPECT_EQ(top.code, 0);
-  for (const char* verb : {"mesh", "info", "cut-plane", "bench"}) {
+  for (const char* verb : {"mesh", "info", "cut-plane", "bench", "render", "plan", "demo", "workbench"}) {
     SCOPED_TRACE(verb);
     EXPECT_NE(top.out.find(std::string("  ") + verb + " "), std::string::npos);
     const Result r = skullcut(std::string(verb) + " --help", dir_);
     EXPECT_EQ(r.code, 0);
     EXPECT_EQ(r.out.rfind(std::string("usage: skullcut ") + verb, 0), 0u) << r.out;
   }
-  EXPECT_EQ(skullcut("", dir_).code, 2);  // no verb: the help, and a usage exit code
+  // No verb opens the workbench; without a display that is one clear line and exit 1, not a crash.
+  const std::string err = dir_ + "/nodisplay.txt";
+  const int status = std::system(("env -u DISPLAY -u WAYLAND_DISPLAY " + std::string(SKULLCUT_EXE) + " 2>" + err).c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  std::ifstream in(err);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(errorLines(text).size(), 1u) << text;
+  EXPECT_NE(text.find("display"), std::string::npos) << text;
 }
