@@ -244,6 +244,67 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     report["cut"]["timings_ms"] = r.report.timingsMs;
     return report;
   }
+  if (op == "cut-contour") {
+    const engine::FragmentId id = fragmentOf(step);
+    cut::ContourCutParams params;
+    params.tau = number(step, "tau", params.tau);
+    if (!(params.tau > 0.0)) throw FieldError("\"tau\" must be positive");
+    params.closeDistance = number(step, "close", params.closeDistance);
+    params.solid = step.contains("solid") && step["solid"].is_boolean() && step["solid"].get<bool>();
+    std::vector<engine::Vec3> polyline;
+    engine::Vec3 inward(0.0);
+    if (step.contains("circle")) {
+      // A circle traced on the surface: around a point (taken to the surface), in its tangent plane,
+      // every point taken to the closest surface point, as a blade tip drawn around would be.
+      const json& c = step["circle"];
+      if (!c.is_object()) throw FieldError("\"circle\" is {\"around\": [x, y, z], \"radius\": mm, \"points\": n}");
+      const engine::FragmentState& f = scene_.fragment(id);
+      const engine::AabbTree& tree = f.geometry->tree();
+      const engine::Pose inv = f.pose.inverse();
+      const auto centre = tree.closestPoint(inv.apply(vec3(c, "around")));
+      if (!centre) throw FieldError("the fragment has no surface");
+      const engine::Tri& t = f.geometry->mesh().triangles[centre->triangle];
+      const auto& P = f.geometry->mesh().positions;
+      const engine::Vec3 n = glm::normalize(glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]));
+      const engine::Vec3 helper = std::abs(n.z) < 0.9 ? engine::Vec3(0.0, 0.0, 1.0) : engine::Vec3(1.0, 0.0, 0.0);
+      const engine::Vec3 u = glm::normalize(glm::cross(n, helper)), v = glm::cross(n, u);
+      const double radius = number(c, "radius", 10.0);
+      const int count = int(number(c, "points", 96));
+      if (!(radius > 0.0) || count < 8 || count > 100000) throw FieldError("a circle wants radius > 0 and 8 or more points");
+      for (int i = 0; i <= count; ++i) {
+        const double a = 2.0 * 3.14159265358979323846 * i / count;
+        const auto q = tree.closestPoint(centre->point + (u * std::cos(a) + v * std::sin(a)) * radius);
+        polyline.push_back(f.pose.apply(q->point));
+      }
+      inward = -f.pose.applyVector(n);
+    } else {
+      if (!step.contains("polyline") || !step["polyline"].is_array() || step["polyline"].size() < 2)
+        throw FieldError("needs \"polyline\" (the traced points, [[x, y, z], ...]) or \"circle\"");
+      for (const json& p : step["polyline"]) polyline.push_back(vec3(json{{"point", p}}, "point"));
+    }
+    if (params.solid) {
+      if (step.contains("direction")) {
+        params.direction = direction(step, "direction");
+      } else if (glm::length(inward) > 0.0) {
+        params.direction = inward;  // into the bone, under the circle's centre
+      } else {
+        throw FieldError("a solid cut needs \"direction\": the blade's, into the bone");
+      }
+    }
+    std::map<std::string, std::string> names;
+    if (step.contains("names")) {
+      if (!step["names"].is_object()) throw FieldError("\"names\" maps fragment and remainder to names");
+      for (auto it = step["names"].begin(); it != step["names"].end(); ++it)
+        if (it.value().is_string()) names[it.key()] = it.value().get<std::string>();
+    }
+    const cut::SceneContourCutResult r = cut::cutFragmentByContour(scene_, id, polyline, params, names);
+    ordered_json list = ordered_json::array();
+    for (engine::FragmentId f : r.fragments) list.push_back(fragmentJson(scene_.fragment(f)));
+    ordered_json report = {{"points", polyline.size()}, {"separated", r.report.separated}, {"fragments", list}};
+    report["cut"] = contourCutReportJson(r.report);
+    report["cut"]["timings_ms"] = r.report.timingsMs;
+    return report;
+  }
   if (op == "move") {
     const engine::FragmentId id = fragmentOf(step);
     const engine::FragmentState& f = scene_.fragment(id);
@@ -356,7 +417,7 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     return {{"file", file}, {"fragments", scene_.current().fragments.size()}};
   }
   throw FieldError("unknown op '" + op +
-                   "' (load, cut-plane, move, delete, hide, show, colour, rename, select, annotate, render, export)");
+                   "' (load, cut-plane, cut-contour, move, delete, hide, show, colour, rename, select, annotate, render, export)");
 }
 
 void runPlan(const json& plan, const std::string& dir, const std::string& baseDir) {

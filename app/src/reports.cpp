@@ -2,6 +2,8 @@
 
 #include "reports.h"
 
+#include <cmath>
+
 #include "engine/mesh_topology.h"
 
 namespace app {
@@ -40,6 +42,40 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const st
                       {"volume", piece.volume}});
   }
   j["pieces"] = pieces;
+  return j;
+}
+
+
+nlohmann::ordered_json contourCutReportJson(const cut::ContourCutReport& p) {
+  nlohmann::ordered_json j;
+  j["tau"] = p.tau;
+  j["upsilon"] = p.upsilon;
+  j["delta"] = p.delta;
+  j["solid"] = p.solid;
+  j["closed"] = p.closed;
+  j["separated"] = p.separated;
+  j["traced_points"] = p.tracedPoints;
+  j["refinement_splits"] = p.refinementSplits;
+  j["intersection_points"] = p.intersectionPoints;
+  j["snapped_to_vertex"] = p.snappedToVertex;
+  j["samples"] = p.samples;
+  j["flips"] = p.flips;
+  j["vertex_contour_points"] = p.vertexContourPoints;
+  j["affected_triangles"] = p.affectedTriangles;
+  j["hausdorff"] = p.hausdorff;
+  j["shortest_new_edge"] = p.shortestNewEdge;
+  j["new_edges_shorter_than_tau"] = p.newEdgesShorterThanTau;
+  j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
+  j["regions"] = {{"fragment_triangles", p.fragmentTriangles}, {"remainder_triangles", p.remainderTriangles}};
+  j["strip_triangles"] = p.stripTriangles;
+  j["fragment_closed"] = p.fragmentClosed;
+  j["remainder_closed"] = p.remainderClosed;
+  j["volume_input"] = p.inputVolume;
+  j["volume_fragment"] = p.fragmentVolume;
+  j["volume_remainder"] = p.remainderVolume;
+  j["volume_relative_error"] =
+      p.inputVolume != 0 ? std::abs(p.fragmentVolume + p.remainderVolume - p.inputVolume) / std::abs(p.inputVolume)
+                         : 0.0;
   return j;
 }
 

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cut/contour_cut.h"
 #include "cut/plane_cut.h"
 
 namespace app {
@@ -12,5 +13,8 @@ namespace app {
 // rho, counts, max border distance, shortest new edge, smallest new angle, volumes, and each piece
 // (side, size, closed, manifold, volume). Pieces may be empty (the plan reports fragments instead).
 nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& report, const std::vector<cut::PlaneCutPiece>& pieces);
+// tau, upsilon, delta, counts of each step, Hausdorff distance, shortest new edge, smallest new angle,
+// region sizes, closedness, volumes.
+nlohmann::ordered_json contourCutReportJson(const cut::ContourCutReport& report);
 
 }  // namespace app

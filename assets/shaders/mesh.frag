@@ -21,6 +21,7 @@ void main() {
   float specular = pow(max(dot(n, halfway), 0.0), 40.0);
   vec3 colour = uColour * (0.18 + 0.52 * head + 0.38 * key) + vec3(0.12 * specular);
   float rim = pow(1.0 - head, 2.0);
-  colour = mix(colour, vec3(1.0, 0.55, 0.05), uHighlight * (0.35 + 0.65 * rim));
+  // The selected fragment keeps its own colour, brightened, with an orange rim.
+  colour = mix(colour * (1.0 + 0.15 * uHighlight), vec3(1.0, 0.55, 0.05), uHighlight * (0.1 + 0.8 * rim));
   fragColour = vec4(pow(clamp(colour, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
 }

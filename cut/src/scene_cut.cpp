@@ -86,4 +86,76 @@ SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, c
   return out;
 }
 
+SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::FragmentId id,
+                                           const std::vector<engine::Vec3>& worldPolyline,
+                                           const ContourCutParams& params, const std::map<std::string, std::string>& names) {
+  const engine::FragmentState& fragment = scene.fragment(id);
+  const engine::Pose inv = fragment.pose.inverse();
+  std::vector<engine::Vec3> local;
+  local.reserve(worldPolyline.size());
+  for (const engine::Vec3& p : worldPolyline) local.push_back(inv.apply(p));
+  ContourCutParams localParams = params;
+  localParams.direction = inv.applyVector(params.direction);
+  const engine::FragmentGeometry& g = *fragment.geometry;
+  const CutTarget target(g.mesh());
+  ContourCutResult r = cutByContour(target, g.tree(), local, localParams);
+
+  for (const auto& [key, name] : names)
+    if (key != "fragment" && key != "remainder")
+      throw CutError("a contour cut makes a \"fragment\" and a \"remainder\", not '" + key + "'");
+  engine::SceneSnapshot taken = scene.current();
+  std::erase_if(taken.fragments, [&](const engine::FragmentState& f) { return f.id == id; });
+  auto nameOf = [&](const std::string& key) {
+    const auto given = names.find(key);
+    if (given != names.end()) {
+      if (taken.findByName(given->second))
+        throw engine::GeometryError("a fragment named '" + given->second + "' exists already");
+      taken.fragments.emplace_back().name = given->second;
+      return given->second;
+    }
+    const std::string name = uniqueFragmentName(taken, fragment.name + "." + key);
+    taken.fragments.emplace_back().name = name;
+    return name;
+  };
+
+  SceneContourCutResult out;
+  out.report = r.report;
+  const std::string origin = "contour cut of " + fragment.name;
+  if (!r.report.separated) {
+    // An incision: the same fragment with the contour's vertices in it, and the line kept to go on with.
+    compactMesh(r.remainder);
+    engine::NewFragment same{fragment.name, fragment.origin, engine::FragmentGeometry::make(std::move(r.remainder)),
+                             fragment.pose, fragment.colour, fragment.visible};
+    engine::Annotation line;
+    line.name = "incision in " + fragment.name;
+    for (const engine::Vec3& p : r.vertexContour) line.points.push_back(fragment.pose.apply(p));
+    // One step: the mesh with the incision, and the line drawn on it.
+    std::vector<engine::FragmentId> ids;
+    scene.apply("incise " + fragment.name, [&](engine::SceneSnapshot& draft) {
+      for (engine::FragmentState& f : draft.fragments)
+        if (f.id == id) {
+          f.geometry = same.geometry;
+          ids.push_back(f.id);
+        }
+      draft.annotations.push_back(line);
+    });
+    out.fragments = ids;
+    return out;
+  }
+  compactMesh(r.fragment);
+  compactMesh(r.remainder);
+  std::vector<engine::NewFragment> pieces(2);
+  pieces[0].name = nameOf("fragment");
+  pieces[0].geometry = engine::FragmentGeometry::make(std::move(r.fragment));
+  pieces[1].name = nameOf("remainder");
+  pieces[1].geometry = engine::FragmentGeometry::make(std::move(r.remainder));
+  pieces[1].colour = fragment.colour;  // the rest of the bone keeps its colour
+  for (engine::NewFragment& p : pieces) {
+    p.origin = origin;
+    p.pose = fragment.pose;
+  }
+  out.fragments = scene.replace(id, std::move(pieces), "cut " + fragment.name + " by contour");
+  return out;
+}
+
 }  // namespace cut

@@ -41,7 +41,8 @@ std::string Demo::dir_;
 test::Result Demo::result_;
 
 TEST_F(Demo, WritesTheSceneTheImagesAndAReportOfClosedFragments) {
-  for (const char* f : {"scene.glb", "before.png", "cut.png", "after.png", "after-skull.png", "chin.stl", "report.json"})
+  for (const char* f : {"scene.glb", "before.png", "cut.png", "after.png", "after-skull.png", "after-vault.png", "chin.stl",
+                        "report.json"})
     EXPECT_TRUE(fs::exists(dir_ + "/" + f)) << f;
   const json report = readJson(dir_ + "/report.json");
   EXPECT_TRUE(report["ok"].get<bool>());
@@ -54,7 +55,7 @@ TEST_F(Demo, WritesTheSceneTheImagesAndAReportOfClosedFragments) {
     EXPECT_GT(f["volume"].get<double>(), 0.0);
     names.insert(f["name"].get<std::string>());
   }
-  EXPECT_EQ(names, (std::set<std::string>{"cranium", "vertebra", "chin", "ramus 1", "ramus 2"}));
+  EXPECT_EQ(names, (std::set<std::string>{"cranium", "vertebra", "chin", "ramus 1", "ramus 2", "vault segment"}));
   // Every cut kept its promises: border within rho, volumes adding up.
   size_t cuts = 0;
   for (const json& s : report["steps"]) {
@@ -65,6 +66,18 @@ TEST_F(Demo, WritesTheSceneTheImagesAndAReportOfClosedFragments) {
     EXPECT_TRUE(s["cut"]["timings_ms"].contains("cut"));
   }
   EXPECT_EQ(cuts, 4u);
+  // The solid contour cut of the vault: separated, both parts closed, within tau, volumes adding up.
+  size_t contours = 0;
+  for (const json& s : report["steps"]) {
+    if (s["op"] != "cut-contour") continue;
+    ++contours;
+    EXPECT_TRUE(s["separated"].get<bool>());
+    EXPECT_TRUE(s["cut"]["fragment_closed"].get<bool>());
+    EXPECT_TRUE(s["cut"]["remainder_closed"].get<bool>());
+    EXPECT_LE(s["cut"]["hausdorff"].get<double>(), s["cut"]["tau"].get<double>());
+    EXPECT_LT(s["cut"]["volume_relative_error"].get<double>(), 1e-9);
+  }
+  EXPECT_EQ(contours, 1u);
   // The chin was moved back 8 mm to close the gap the two segments left.
   for (const json& f : report["fragments"])
     if (f["name"] == "chin") EXPECT_EQ(f["pose"]["translation"], json::array({0.0, 8.0, 0.0}));
@@ -127,7 +140,7 @@ TEST_F(Demo, ImagesMatchTheGoldenOnes) {
   constexpr int kTolerance = 12;         // per channel, of 255: llvmpipe rounding, not a changed picture
   constexpr double kMaxFraction = 0.002; // of the pixels
   const std::string golden = std::string(SKULLCUT_TEST_DATA_DIR) + "/golden";
-  for (const char* name : {"before.png", "cut.png", "after.png"}) {
+  for (const char* name : {"before.png", "cut.png", "after.png", "after-vault.png"}) {
     SCOPED_TRACE(name);
     const std::string ours = dir_ + "/" + name, theirs = golden + "/demo-" + name;
     if (std::getenv("SKULLCUT_UPDATE_GOLDEN")) {

@@ -36,6 +36,7 @@ xdotool click 1
 sleep 0.5
 xdotool key Return
 wait_for 120 "grep -q '\"steps\": 2' '$dir/status.json'"
+xdotool key g  # the grab tool: the transparent plane no longer tints what lies behind it
 sleep 1
 xdotool key F12
 wait_for 30 "[ -f '$dir/screenshot-1.png' ]"

@@ -60,8 +60,8 @@ TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
   // and the cut skull in two colours (the fragments' palette colours) in the middle.
   const engine::Image shot = engine::readPng(dir + "/screenshot-1.png");
   ASSERT_EQ(shot.width, 1200);
-  const uint8_t* panel = shot.pixel(150, 120);
-  const uint8_t* background = shot.pixel(600, 780 - 60);
+  const uint8_t* panel = shot.pixel(150, 400);     // the Scene panel, below its two rows
+  const uint8_t* background = shot.pixel(700, 60);  // the view's background, above the skull
   EXPECT_LT(int(panel[0]) + panel[1] + panel[2], int(background[0]) + background[1] + background[2]) << "no palette";
   size_t bluish = 0, warm = 0;
   for (int y = 200; y < 600; ++y)

@@ -79,8 +79,13 @@ TEST(CutSequence, TenRandomCutsKeepEveryFragmentSolidAndUndoRestoresTheInput) {
           cut::cutFragmentByPlane(scene, f.id, plane, {0.05});
           planes.push_back(plane);
           ++cuts;
-        } catch (const cut::CutError&) {
-          ++refused;
+        } catch (const cut::CutError& e) {
+          // A plane through the fragment's box may miss the bone itself: that refusal is right. Any
+          // other must be rare (the cap would cross the surface next to it, tangent planes).
+          if (std::string(e.what()).find("miss") == std::string::npos) {
+            ++refused;
+            std::printf("refused: %s\n", e.what());
+          }
           EXPECT_EQ(scene.snapshot(), before);  // refused: the very same scene
         }
         double total = 0.0;
@@ -90,14 +95,15 @@ TEST(CutSequence, TenRandomCutsKeepEveryFragmentSolidAndUndoRestoresTheInput) {
         }
         ASSERT_NEAR(total, v0, 1e-9 * v0 * double(cuts + 1));
       }
-      while (scene.canUndo()) scene.undo();
+      while (scene.undoLabels().size() > 1) scene.undo();  // every step but the load
       ASSERT_TRUE(scene.current().sameContent(*initial));
       EXPECT_EQ(scene.current().fragments[0].geometry->mesh(), input.mesh);  // bit for bit
       EXPECT_EQ(scene.current().fragments[0].pose, Pose{});
     }
-    std::printf("%s: %zu cuts, %zu refused, %zu moves over 100 sequences\n", input.name.c_str(), cuts, refused, moves);
+    std::printf("%s: %zu cuts, %zu refused (other than missing the bone), %zu moves over 100 sequences\n",
+                input.name.c_str(), cuts, refused, moves);
     EXPECT_GT(cuts, 500u);
-    EXPECT_LT(refused, cuts / 20 + 1);
+    EXPECT_LE(refused, cuts / 100);
   }
 }
 

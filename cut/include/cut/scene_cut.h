@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cut/contour_cut.h"
 #include "cut/plane_cut.h"
 #include "engine/scene.h"
 
@@ -29,6 +30,21 @@ struct SceneCutResult {
 SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, const Plane& worldPlane,
                                   const PlaneCutParams& params = {}, PieceGrouping grouping = PieceGrouping::Separate,
                                   const std::map<std::string, std::string>& names = {});
+
+struct SceneContourCutResult {
+  std::vector<engine::FragmentId> fragments;  // separated: {fragment, remainder}; an incision: {the fragment}
+  ContourCutReport report;
+};
+
+// Cuts fragment id along a traced blade path given in world coordinates (params.direction too), as one
+// undoable step. Separated: the fragment is replaced by "NAME.fragment" (the smaller region) and
+// "NAME.remainder" (names may rename them, keys "fragment" and "remainder"). Not separated: the
+// fragment is replaced by itself with the incision's vertex contour inserted, and the contour is kept as
+// an annotation the user can continue. On CutError the scene is unchanged.
+SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::FragmentId id,
+                                           const std::vector<engine::Vec3>& worldPolyline,
+                                           const ContourCutParams& params = {},
+                                           const std::map<std::string, std::string>& names = {});
 
 // The plane in a fragment's own frame, given the plane in the world and the fragment's pose.
 Plane planeInLocalFrame(const Plane& worldPlane, const engine::Pose& pose);

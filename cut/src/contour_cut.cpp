@@ -1,0 +1,1341 @@
+#include "cut/contour_cut.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <glm/geometric.hpp>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "contour_cdt.h"
+#include "cut/contour_gap.h"
+#include "engine/mesh_measures.h"
+#include "engine/mesh_topology.h"
+
+namespace cut {
+
+using engine::Tri;
+using engine::TriMesh;
+using engine::Vec3;
+
+namespace {
+
+constexpr uint32_t kNone = 0xffffffffu;
+// A walk may pass through a vertex that walks at most this many points before or after it passed (the
+// contour lingering near the vertex); beyond, going through it again would make the contour touch itself.
+constexpr uint32_t kNearWalks = 8;
+
+double nowMs() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); }
+
+std::string at(const Vec3& p) {
+  char s[96];
+  std::snprintf(s, sizeof s, "(%.2f, %.2f, %.2f)", p.x, p.y, p.z);
+  return s;
+}
+
+double tetVolume(const Vec3& a, const Vec3& b, const Vec3& c) { return glm::dot(a, glm::cross(b, c)) / 6.0; }
+
+double pointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = glm::dot(ab, ab);
+  const double t = len2 > 0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return glm::length(p - (a + t * ab));
+}
+
+// Parameter s in [0, 1] of the point of segment p0 p1 closest to segment q0 q1 (Ericson, 5.1.9).
+double closestOnSegmentToSegment(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+  if (a <= 0) return 0.0;
+  const double c = glm::dot(d1, r);
+  if (e <= 0) return std::clamp(-c / a, 0.0, 1.0);
+  const double b = glm::dot(d1, d2), denom = a * e - b * b;
+  double s = denom > 1e-300 * a * e ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  double t = (b * s + f) / e;
+  if (t < 0) {
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1) {
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  return s;
+}
+
+// The mesh being cut: a copy of the input with edge opposites kept up to date under local changes.
+struct Work {
+  std::vector<Vec3> pos;
+  std::vector<Tri> tri;
+  std::vector<uint32_t> opp;
+  std::vector<uint32_t> parent;                                  // input triangle of each working triangle
+  std::unordered_map<uint32_t, std::vector<uint32_t>> children;  // input triangle -> working triangles added
+  std::unordered_set<uint32_t> modified;                         // working triangles < nT0 that changed
+  uint32_t nT0 = 0, nV0 = 0;
+
+  uint32_t origin(uint32_t t) const { return parent[t]; }
+  Vec3 corner(uint32_t t, int i) const { return pos[tri[t][i]]; }
+  Vec3 normal(uint32_t t) const {
+    const Vec3 n = glm::cross(corner(t, 1) - corner(t, 0), corner(t, 2) - corner(t, 0));
+    const double l = glm::length(n);
+    return l > 0 ? n / l : Vec3(0, 0, 1);
+  }
+  double area(uint32_t t) const {
+    return 0.5 * glm::length(glm::cross(corner(t, 1) - corner(t, 0), corner(t, 2) - corner(t, 0)));
+  }
+  void touch(uint32_t t) {
+    if (t < nT0) modified.insert(t);
+  }
+  uint32_t addTriangle(const Tri& t, uint32_t from) {
+    const uint32_t id = uint32_t(tri.size());
+    tri.push_back(t);
+    opp.insert(opp.end(), 3, engine::kBorder);
+    parent.push_back(from);
+    children[from].push_back(id);
+    return id;
+  }
+  void link(uint32_t h, uint32_t o) {
+    opp[h] = o;
+    if (o < engine::kNonManifold) opp[o] = h;
+  }
+  int cornerOf(uint32_t t, uint32_t v) const {
+    for (int i = 0; i < 3; ++i)
+      if (tri[t][i] == v) return i;
+    return -1;
+  }
+  // Barycentric coordinates of p projected on triangle t's plane.
+  std::array<double, 3> barycentric(uint32_t t, const Vec3& p) const {
+    const Vec3 a = corner(t, 0), v0 = corner(t, 1) - a, v1 = corner(t, 2) - a, v2 = p - a;
+    const double d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
+    const double d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1), den = d00 * d11 - d01 * d01;
+    if (!(den > 0)) return {1.0 / 3, 1.0 / 3, 1.0 / 3};
+    const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
+    return {1.0 - v - w, v, w};
+  }
+  // The working triangle among those of input triangle `from` that holds p (they are coplanar).
+  uint32_t locate(uint32_t from, const Vec3& p) const {
+    uint32_t best = from;
+    auto b = barycentric(from, p);
+    double score = std::min({b[0], b[1], b[2]});
+    auto it = children.find(from);
+    if (it == children.end()) return best;
+    for (uint32_t t : it->second) {
+      b = barycentric(t, p);
+      const double s = std::min({b[0], b[1], b[2]});
+      if (s > score) score = s, best = t;
+    }
+    return best;
+  }
+  // Triangles around v, starting at f (which holds v), in fan order.
+  void fan(uint32_t v, uint32_t f, std::vector<uint32_t>& out) const {
+    out.clear();
+    const int k = cornerOf(f, v);
+    if (k < 0) return;
+    const uint32_t h0 = 3 * f + uint32_t(k);
+    uint32_t h = h0;
+    for (int guard = 0; guard < 4096; ++guard) {
+      out.push_back(engine::triangleOf(h));
+      const uint32_t o = opp[engine::prevHalfEdge(h)];
+      if (o >= engine::kNonManifold) break;
+      h = o;
+      if (h == h0) return;
+    }
+    h = h0;
+    for (int guard = 0; guard < 4096; ++guard) {
+      const uint32_t o = opp[h];
+      if (o >= engine::kNonManifold) return;
+      h = engine::nextHalfEdge(o);
+      out.push_back(engine::triangleOf(h));
+    }
+  }
+};
+
+// A point of the contour: an existing vertex, a point on an edge, or a traced point inside a triangle.
+enum class NodeKind : uint8_t { Vertex, Edge, Inside };
+struct Node {
+  NodeKind kind = NodeKind::Inside;
+  uint32_t a = 0, b = 0;  // Vertex: a; Edge: the edge's endpoints; Inside: a = traced point index
+  Vec3 p{0.0};
+  uint32_t seg = 0;     // traced segment it came from (for the deviation measure)
+  uint32_t id = kNone;  // vertex id once inserted
+};
+// The stretch of contour between two nodes lies in one triangle, or runs along an existing edge.
+struct Gap {
+  uint32_t triangle = kNone;
+  bool alongEdge = false;
+};
+
+struct SegmentWalk {
+  std::vector<Node> crossings;
+  std::vector<Gap> gaps;  // crossings.size() + 1
+};
+
+// One traced contour on one surface (the outer, or for solid cuts also the inner).
+struct Track {
+  std::vector<Vec3> points;
+  std::vector<uint32_t> triangle;  // working triangle of each point
+  std::vector<SegmentWalk> walks;  // walks[i]: points[i] -> points[i + 1] (the last closes a closed contour)
+  std::unordered_map<uint32_t, std::vector<uint32_t>> pointsIn;     // working triangle -> point indices
+  std::unordered_map<uint32_t, std::vector<uint32_t>> touched;      // working triangle -> walks crossing it
+  std::unordered_map<uint32_t, std::vector<uint32_t>> vertexWalks;  // vertex -> walks passing through it
+  std::set<uint32_t> dirty;
+  // After finish's sampling:
+  std::vector<Node> nodes;  // the vertex contour
+  std::vector<Gap> gaps;    // gaps[k]: nodes[k] -> nodes[k + 1] (cyclic when closed)
+  bool closed = false, endsOnBorder = false;
+  std::vector<uint32_t> region;  // the fragment side's triangles
+  std::vector<uint32_t> loop;    // vertex ids in order
+};
+
+}  // namespace
+
+struct ContourCutSession::Impl {
+  const CutTarget& target;
+  const engine::AabbTree& tree;
+  ContourCutParams params;
+  Work work;
+  Track tracks[2];
+  int nTracks = 1;
+  double tau = 0, delta = 0;
+  Vec3 direction{0.0};
+  ContourCutReport report;
+  double tProject = 0, tRefine = 0, tIntersect = 0;
+  bool finished = false;
+  std::vector<uint32_t> fanScratch;
+
+  Impl(const CutTarget& t, const engine::AabbTree& tr, const ContourCutParams& p) : target(t), tree(tr), params(p) {
+    const TriMesh& mesh = t.mesh();
+    if (!(p.tau > 0) || !std::isfinite(p.tau)) throw CutError("tau must be a positive number of mm");
+    if (mesh.empty()) throw CutError("the mesh is empty");
+    const engine::MeshAdjacency& adjacency = t.adjacency();
+    if (adjacency.nNonManifoldEdges() > 0)
+      throw CutError("the mesh has " + std::to_string(adjacency.nNonManifoldEdges()) +
+                     " non-manifold edges; repair it first (skullcut repair)");
+    if (!adjacency.isConsistentlyOriented())
+      throw CutError("the mesh is not consistently oriented; repair it first (skullcut repair)");
+    if (p.solid) {
+      if (!adjacency.isClosed()) throw CutError("a solid cut needs a closed mesh");
+      const double l = glm::length(p.direction);
+      if (!(l > 0) || !std::isfinite(l)) throw CutError("a solid cut needs a non-zero blade direction");
+      direction = p.direction / l;
+      nTracks = 2;
+    }
+    tau = p.tau;
+    delta = 5.0 * tau * tau;
+    // Room to grow, so that the cut never copies the whole mesh to append a vertex or a triangle.
+    const size_t extraV = mesh.nVertices() / 16 + 4096, extraT = mesh.nTriangles() / 16 + 8192;
+    work.pos.reserve(mesh.nVertices() + extraV);
+    work.pos.assign(mesh.positions.begin(), mesh.positions.end());
+    work.tri.reserve(mesh.nTriangles() + extraT);
+    work.tri.assign(mesh.triangles.begin(), mesh.triangles.end());
+    work.opp.reserve(3 * (mesh.nTriangles() + extraT));
+    work.parent.reserve(mesh.nTriangles() + extraT);
+    work.parent.resize(mesh.nTriangles());
+    std::iota(work.parent.begin(), work.parent.end(), 0u);
+    stamp.assign(work.tri.capacity(), 0);  // the searches' marks, allocated before the blade lifts
+    work.nT0 = uint32_t(mesh.nTriangles());
+    work.nV0 = uint32_t(mesh.nVertices());
+    work.opp.resize(adjacency.nHalfEdges());  // within the reserved capacity
+    for (size_t h = 0; h < work.opp.size(); ++h) work.opp[h] = adjacency.opposite(uint32_t(h));
+    report.tau = tau;
+    report.upsilon = tau;
+    report.delta = delta;
+    report.solid = p.solid;
+    report.inputVolume = t.volume();
+  }
+
+  // === Refinement (3.3.2): split edge i of t at its midpoint, and the triangle across it.
+  void split(uint32_t t, int i) {
+    const Tri T = work.tri[t];
+    const uint32_t a = T[i], b = T[(i + 1) % 3], c = T[(i + 2) % 3];
+    const uint32_t hab = 3 * t + uint32_t(i);
+    const uint32_t oBc = work.opp[3 * t + uint32_t((i + 1) % 3)], oCa = work.opp[3 * t + uint32_t((i + 2) % 3)];
+    const uint32_t ho = work.opp[hab];
+    const uint32_t m = uint32_t(work.pos.size());
+    work.pos.push_back(0.5 * (work.pos[a] + work.pos[b]));
+    const uint32_t from = work.origin(t);
+    work.touch(t);
+    work.tri[t] = {a, m, c};
+    const uint32_t t2 = work.addTriangle({m, b, c}, from);
+    work.link(3 * t + 1, 3 * t2 + 2);  // m->c with c->m
+    work.link(3 * t + 2, oCa);
+    work.link(3 * t2 + 1, oBc);
+    uint32_t u = kNone, u2 = kNone;
+    if (ho < engine::kNonManifold) {
+      u = engine::triangleOf(ho);
+      const int j = int(ho % 3);
+      const Tri U = work.tri[u];
+      const uint32_t d = U[(j + 2) % 3];  // U[j] = b, U[j+1] = a
+      const uint32_t oAd = work.opp[3 * u + uint32_t((j + 1) % 3)], oDb = work.opp[3 * u + uint32_t((j + 2) % 3)];
+      const uint32_t fromU = work.origin(u);
+      work.touch(u);
+      work.tri[u] = {b, m, d};
+      u2 = work.addTriangle({m, a, d}, fromU);
+      work.link(3 * u + 1, 3 * u2 + 2);  // m->d with d->m
+      work.link(3 * u + 2, oDb);
+      work.link(3 * u2 + 1, oAd);
+      work.link(3 * t + 0, 3 * u2 + 0);  // a->m with m->a
+      work.link(3 * t2 + 0, 3 * u + 0);  // m->b with b->m
+    } else {
+      work.opp[3 * t + 0] = engine::kBorder;
+      work.opp[3 * t2 + 0] = engine::kBorder;
+    }
+    ++report.refinementSplits;
+    for (int k = 0; k < nTracks; ++k) {
+      Track& track = tracks[k];
+      for (auto [old, added] : {std::pair{t, t2}, std::pair{u, u2}}) {
+        if (old == kNone) continue;
+        if (auto it = track.touched.find(old); it != track.touched.end()) {
+          track.dirty.insert(it->second.begin(), it->second.end());
+          track.touched.erase(it);
+        }
+        auto it = track.pointsIn.find(old);
+        if (it == track.pointsIn.end()) continue;
+        std::vector<uint32_t> points = std::move(it->second);
+        track.pointsIn.erase(it);
+        for (uint32_t pi : points) {
+          const auto b0 = work.barycentric(old, track.points[pi]), b1 = work.barycentric(added, track.points[pi]);
+          const uint32_t in = std::min({b1[0], b1[1], b1[2]}) > std::min({b0[0], b0[1], b0[2]}) ? added : old;
+          track.triangle[pi] = in;
+          track.pointsIn[in].push_back(pi);
+        }
+      }
+    }
+  }
+
+  // Splits the triangle holding point pi until its area is at most delta.
+  void refine(Track& track, uint32_t pi) {
+    for (int guard = 0; guard < 64; ++guard) {
+      const uint32_t t = track.triangle[pi];
+      if (work.area(t) <= delta) return;
+      int best = 0;
+      double shortest = 1e300;
+      for (int i = 0; i < 3; ++i) {
+        const double l =
+            glm::length(work.corner(t, (i + 2) % 3) - 0.5 * (work.corner(t, i) + work.corner(t, (i + 1) % 3)));
+        if (l < shortest) shortest = l, best = i;
+      }
+      split(t, best);
+    }
+  }
+
+  // A crossing that does not take an end of its edge keeps tau/2 from it (1e-3 of the edge at least):
+  // a new edge that short would be a sliver; the crossing moves by less than tau/2 along the edge.
+  double clampOnEdge(uint32_t x, uint32_t y, double s) const {
+    const double len = glm::length(work.pos[y] - work.pos[x]);
+    const double margin = std::clamp(0.5 * tau / std::max(len, 1e-300), 1e-3, 0.5);
+    return std::clamp(s, margin, 1 - margin);
+  }
+
+  // === Intersection points (3.3.3): walk over the surface from point i to the next one.
+  SegmentWalk walk(const Track& track, uint32_t i) {
+    const uint32_t j = (i + 1) % uint32_t(track.points.size());
+    const Vec3 s0 = track.points[i], s1 = track.points[j];
+    const uint32_t goal = track.triangle[j];
+    SegmentWalk out;
+    Vec3 p = s0;
+    uint32_t t = track.triangle[i], atVertex = kNone;
+    int excluded = -1;
+    std::vector<uint32_t> visited;  // vertices this walk passed: never snapped to twice
+    std::vector<uint32_t> crossed;  // triangles crossed since the last vertex
+    auto snap = [&](const Vec3& e, std::initializer_list<uint32_t> candidates) {
+      uint32_t best = kNone;
+      double bestDistance = tau;
+      for (uint32_t w : candidates) {
+        if (std::find(visited.begin(), visited.end(), w) != visited.end()) continue;
+        if (auto it = track.vertexWalks.find(w); it != track.vertexWalks.end()) {
+          bool far = false;  // passed by a walk that is not a neighbour of this one: it would touch itself
+          const uint32_t n = uint32_t(track.points.size());
+          for (uint32_t other : it->second) {
+            const uint32_t d = other > i ? other - i : i - other;
+            far |= std::min(d, n - d) > kNearWalks;
+          }
+          if (far) continue;
+        }
+        const double d = glm::length(work.pos[w] - e);
+        if (d < bestDistance && pointSegmentDistance(work.pos[w], s0, s1) < tau) bestDistance = d, best = w;
+      }
+      return best;
+    };
+    for (int step = 0; step < 20000; ++step) {
+      if (atVertex == kNone) {
+        if (t == goal) {
+          out.gaps.push_back({t, false});
+          return out;
+        }
+        if (std::find(crossed.begin(), crossed.end(), t) != crossed.end()) {
+          // Circling round a vertex (the segment passes right over it): go through that vertex.
+          uint32_t w = kNone;
+          double nearest = 1e300;
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t c = work.tri[t][k];
+            const double d = pointSegmentDistance(work.pos[c], s0, s1);
+            if (d < nearest && std::find(visited.begin(), visited.end(), c) == visited.end()) nearest = d, w = c;
+          }
+          if (w == kNone) {
+            throw CutError("the contour cannot be followed over the surface near " + at(p));
+          }
+          out.gaps.push_back({t, false});
+          out.crossings.push_back({NodeKind::Vertex, w, 0, work.pos[w], i, kNone});
+          atVertex = w;
+          visited.push_back(w);
+          crossed.clear();
+          continue;
+        }
+        crossed.push_back(t);
+        // Leave t: clip the ray from p towards q (in t's plane) against t's edges.
+        const Vec3 n = work.normal(t);
+        Vec3 d = s1 - p;
+        d -= glm::dot(d, n) * n;
+        int exitEdge = -1;
+        double exitS = 1e300;
+        for (int k = 0; k < 3; ++k) {
+          if (k == excluded) continue;
+          const Vec3 x = work.corner(t, k), y = work.corner(t, (k + 1) % 3);
+          const Vec3 inward = glm::cross(n, y - x);
+          const double speed = glm::dot(d, inward);
+          if (!(speed < 0)) continue;
+          const double s = std::max(glm::dot(p - x, inward), 0.0) / -speed;
+          if (s < exitS) exitS = s, exitEdge = k;
+        }
+        if (exitEdge < 0 || exitS >= 1.0 - 1e-9) {
+          // q lies in t (projected), but was located in the goal triangle next to it: it is on their
+          // shared edge or vertex, where the contour passes from one to the other.
+          int shared = -1;
+          for (int k = 0; k < 3 && shared < 0; ++k) {
+            const uint32_t o = work.opp[3 * t + uint32_t(k)];
+            if (o < engine::kNonManifold && engine::triangleOf(o) == goal) shared = k;
+          }
+          if (shared >= 0) {
+            const uint32_t x = work.tri[t][shared], y = work.tri[t][(shared + 1) % 3];
+            const double s = clampOnEdge(x, y, closestOnSegmentToSegment(work.pos[x], work.pos[y], s1, s1));
+            const Vec3 e = work.pos[x] + s * (work.pos[y] - work.pos[x]);
+            out.gaps.push_back({t, false});
+            const uint32_t w = snap(e, {x, y});
+            if (w != kNone) {
+              out.crossings.push_back({NodeKind::Vertex, w, 0, work.pos[w], i, kNone});
+            } else {
+              out.crossings.push_back({NodeKind::Edge, x, y, e, i, kNone});
+            }
+            out.gaps.push_back({goal, false});
+            return out;
+          }
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t w = work.tri[t][k];
+            if (work.cornerOf(goal, w) < 0 || glm::length(work.pos[w] - s1) >= tau) continue;
+            out.gaps.push_back({t, false});
+            out.crossings.push_back({NodeKind::Vertex, w, 0, work.pos[w], i, kNone});
+            out.gaps.push_back({goal, false});
+            return out;
+          }
+        }
+        if (exitEdge < 0) {  // q lies straight above p: leave through the edge nearest to q
+          double nearest = 1e300;
+          for (int k = 0; k < 3; ++k) {
+            if (k == excluded) continue;
+            const double dist = pointSegmentDistance(s1, work.corner(t, k), work.corner(t, (k + 1) % 3));
+            if (dist < nearest) nearest = dist, exitEdge = k;
+          }
+        }
+        const uint32_t x = work.tri[t][exitEdge], y = work.tri[t][(exitEdge + 1) % 3],
+                       c = work.tri[t][(exitEdge + 2) % 3];
+        const double s = clampOnEdge(x, y, closestOnSegmentToSegment(work.pos[x], work.pos[y], s0, s1));
+        const Vec3 e = work.pos[x] + s * (work.pos[y] - work.pos[x]);
+        out.gaps.push_back({t, false});
+        const uint32_t w = snap(e, {x, y, c});
+        if (w != kNone) {
+          out.crossings.push_back({NodeKind::Vertex, w, 0, work.pos[w], i, kNone});
+          atVertex = w;
+          visited.push_back(w);
+          continue;  // t holds w
+        }
+        const uint32_t o = work.opp[3 * t + uint32_t(exitEdge)];
+        if (o >= engine::kNonManifold) throw CutError("the contour leaves the mesh over its border near " + at(e));
+        out.crossings.push_back({NodeKind::Edge, x, y, e, i, kNone});
+        t = engine::triangleOf(o);
+        excluded = int(o % 3);
+        p = e;
+      } else {
+        const uint32_t v = atVertex;
+        work.fan(v, t, fanScratch);
+        if (std::find(fanScratch.begin(), fanScratch.end(), goal) != fanScratch.end()) {
+          out.gaps.push_back({goal, false});
+          return out;
+        }
+        // The fan triangle whose wedge at v holds the direction to q; else the one whose far edge is nearest.
+        uint32_t best = kNone;
+        double bestScore = 1e300;
+        bool bestInWedge = false;
+        for (uint32_t g : fanScratch) {
+          const int k = work.cornerOf(g, v);
+          const Vec3 x = work.corner(g, (k + 1) % 3), y = work.corner(g, (k + 2) % 3), n = work.normal(g);
+          Vec3 qp = s1 - work.pos[v];
+          qp -= glm::dot(qp, n) * n;
+          const bool inWedge =
+              glm::dot(glm::cross(x - work.pos[v], qp), n) >= 0 && glm::dot(glm::cross(qp, y - work.pos[v]), n) >= 0;
+          const double sx = closestOnSegmentToSegment(x, y, work.pos[v], s1);
+          const double score = pointSegmentDistance(x + sx * (y - x), work.pos[v], s1);
+          if ((inWedge && !bestInWedge) || (inWedge == bestInWedge && score < bestScore))
+            best = g, bestScore = score, bestInWedge = inWedge;
+        }
+        if (best == kNone)
+          throw CutError("the contour cannot be followed over the surface (no fan) near " + at(work.pos[v]));
+        const uint32_t g = best;
+        const int k = work.cornerOf(g, v);
+        const uint32_t x = work.tri[g][(k + 1) % 3], y = work.tri[g][(k + 2) % 3];
+        const double s = clampOnEdge(x, y, closestOnSegmentToSegment(work.pos[x], work.pos[y], s0, s1));
+        const Vec3 e = work.pos[x] + s * (work.pos[y] - work.pos[x]);
+        const uint32_t w = snap(e, {x, y});
+        if (w != kNone) {
+          out.gaps.push_back({g, true});
+          out.crossings.push_back({NodeKind::Vertex, w, 0, work.pos[w], i, kNone});
+          atVertex = w;
+          visited.push_back(w);
+          t = g;
+          continue;
+        }
+        out.gaps.push_back({g, false});
+        const uint32_t o = work.opp[3 * g + uint32_t((k + 1) % 3)];
+        if (o >= engine::kNonManifold) throw CutError("the contour leaves the mesh over its border near " + at(e));
+        out.crossings.push_back({NodeKind::Edge, x, y, e, i, kNone});
+        t = engine::triangleOf(o);
+        excluded = int(o % 3);
+        p = e;
+        atVertex = kNone;
+      }
+    }
+    throw CutError("the contour cannot be followed over the surface near " + at(s0));
+  }
+
+  void storeWalk(Track& track, uint32_t i, SegmentWalk w) {
+    for (const Gap& g : w.gaps) track.touched[g.triangle].push_back(i);
+    if (i < track.walks.size())
+      for (const Node& n : track.walks[i].crossings)
+        if (n.kind == NodeKind::Vertex) {
+          auto& v = track.vertexWalks[n.a];
+          v.erase(std::remove(v.begin(), v.end(), i), v.end());
+        }
+    for (const Node& n : w.crossings)
+      if (n.kind == NodeKind::Vertex) track.vertexWalks[n.a].push_back(i);
+    if (track.walks.size() <= i) track.walks.resize(i + 1);
+    track.walks[i] = std::move(w);
+  }
+
+  void rewalkDirty(Track& track) {
+    while (!track.dirty.empty()) {
+      const uint32_t i = *track.dirty.begin();
+      track.dirty.erase(track.dirty.begin());
+      if (i >= track.walks.size()) continue;
+      ++report.rewalks;
+      try {
+        storeWalk(track, i, walk(track, i));
+      } catch (...) {
+        track.dirty.insert(i);
+        throw;
+      }
+    }
+  }
+
+  Vec3 project(const Vec3& p, uint32_t& triangle) const {
+    const auto c = tree.closestPoint(p, params.maxOffSurface);
+    if (!c)
+      throw CutError("the contour leaves the surface: " + at(p) + " is farther than " +
+                     std::to_string(params.maxOffSurface) + " mm from it");
+    triangle = work.locate(c->triangle, c->point);
+    return c->point;
+  }
+
+  void addTo(Track& track, const Vec3& p, uint32_t triangle) {
+    const uint32_t pi = uint32_t(track.points.size());
+    track.points.push_back(p);
+    track.triangle.push_back(triangle);
+    track.pointsIn[triangle].push_back(pi);
+    double t0 = nowMs();
+    refine(track, pi);
+    double t1 = nowMs();
+    tRefine += t1 - t0;
+    try {
+      rewalkDirty(track);
+      if (pi > 0) storeWalk(track, pi - 1, walk(track, pi - 1));
+    } catch (...) {
+      auto& in = track.pointsIn[track.triangle[pi]];
+      in.erase(std::remove(in.begin(), in.end(), pi), in.end());
+      track.points.pop_back();
+      track.triangle.pop_back();
+      if (track.walks.size() > (pi > 0 ? pi - 1 : 0)) track.walks.resize(pi > 0 ? pi - 1 : 0);
+      tIntersect += nowMs() - t1;
+      throw;
+    }
+    tIntersect += nowMs() - t1;
+  }
+
+  void addPoint(const Vec3& raw) {
+    if (finished) throw CutError("the contour cut is already finished");
+    if (!std::isfinite(raw.x) || !std::isfinite(raw.y) || !std::isfinite(raw.z))
+      throw CutError("a contour point is not a finite number");
+    const double t0 = nowMs();
+    uint32_t outerTri = 0, innerTri = 0;
+    const Vec3 outer = project(raw, outerTri);
+    Vec3 inner{0.0};
+    if (params.solid) {
+      const Vec3 n = work.normal(outerTri);
+      if (glm::dot(n, direction) >= 0)
+        throw CutError("the blade direction points out of the bone at " + at(outer) + "; reverse --direction");
+      const auto hit = tree.rayCast(outer, direction, 1e-6 * std::max(1.0, glm::length(outer)));
+      if (!hit) throw CutError("the blade direction finds no inner surface beyond " + at(outer));
+      const TriMesh& mesh = target.mesh();
+      const Tri& ht = mesh.triangles[hit->triangle];
+      inner = (1 - hit->u - hit->v) * mesh.positions[ht[0]] + hit->u * mesh.positions[ht[1]] +
+              hit->v * mesh.positions[ht[2]];
+      innerTri = work.locate(hit->triangle, inner);
+      if (glm::dot(work.normal(innerTri), direction) <= 0)
+        throw CutError("the blade direction does not leave the bone wall beyond " + at(outer));
+    }
+    tProject += nowMs() - t0;
+    addTo(tracks[0], outer, outerTri);
+    if (params.solid) {
+      try {
+        addTo(tracks[1], inner, innerTri);
+      } catch (...) {
+        // keep the two tracks in step: forget the outer point too
+        Track& t = tracks[0];
+        const uint32_t pi = uint32_t(t.points.size() - 1);
+        auto& in = t.pointsIn[t.triangle[pi]];
+        in.erase(std::remove(in.begin(), in.end(), pi), in.end());
+        t.points.pop_back();
+        t.triangle.pop_back();
+        if (pi > 0) t.walks.resize(pi - 1);
+        throw;
+      }
+    }
+  }
+
+  bool isBorderVertex(uint32_t v, uint32_t f) const {
+    const int k = work.cornerOf(f, v);
+    if (k < 0) return false;
+    const uint32_t h0 = 3 * f + uint32_t(k);
+    uint32_t h = h0;
+    for (int guard = 0; guard < 4096; ++guard) {
+      const uint32_t o = work.opp[engine::prevHalfEdge(h)];
+      if (o >= engine::kNonManifold) return true;
+      h = o;
+      if (h == h0) return false;
+    }
+    return false;
+  }
+
+  // === Sampling (3.3.4): Douglas-Peucker between intersection points; the vertex contour of a track.
+  void sample(Track& track) {
+    const uint32_t n = uint32_t(track.points.size());
+    // The fine contour: traced points and the crossings between them.
+    std::vector<Node> fine;
+    std::vector<Gap> gaps;
+    const uint32_t nWalks = track.closed ? n : n - 1;
+    for (uint32_t i = 0; i < n; ++i) {
+      fine.push_back({NodeKind::Inside, i, 0, track.points[i], i, kNone});
+      if (i >= nWalks) break;
+      const SegmentWalk& w = track.walks[i];
+      for (size_t k = 0; k < w.crossings.size(); ++k) {
+        gaps.push_back(w.gaps[k]);
+        fine.push_back(w.crossings[k]);
+      }
+      gaps.push_back(w.gaps.back());
+    }
+    // gaps.size() == fine.size() when closed (the last gap returns to fine[0]), fine.size() - 1 when open.
+    // Open contours: ends within tau of the border move onto it.
+    if (!track.closed) {
+      bool onBorder[2] = {false, false};
+      for (int end = 0; end < 2; ++end) {
+        Node& node = end == 0 ? fine.front() : fine.back();
+        const uint32_t t = end == 0 ? gaps.front().triangle : gaps.back().triangle;
+        double best = tau;
+        Node moved;
+        for (int k = 0; k < 3; ++k) {
+          if (work.opp[3 * t + uint32_t(k)] != engine::kBorder) continue;
+          const uint32_t x = work.tri[t][k], y = work.tri[t][(k + 1) % 3];
+          const Vec3 ex = work.pos[x], ey = work.pos[y];
+          const double len2 = glm::dot(ey - ex, ey - ex);
+          const double s = std::clamp(glm::dot(node.p - ex, ey - ex) / len2, 0.0, 1.0);
+          const Vec3 e = ex + s * (ey - ex);
+          const double d = glm::length(e - node.p);
+          if (d >= best) continue;
+          best = d;
+          moved = {NodeKind::Edge, x, y, e, node.seg, kNone};
+          for (uint32_t w : {x, y})
+            if (glm::length(work.pos[w] - e) < tau) moved = {NodeKind::Vertex, w, 0, work.pos[w], node.seg, kNone};
+        }
+        for (int k = 0; k < 3; ++k) {  // a border vertex of t (its triangle may touch the border only there)
+          const uint32_t w = work.tri[t][k];
+          const double d = glm::length(work.pos[w] - node.p);
+          if (d >= best || !isBorderVertex(w, t)) continue;
+          best = d;
+          moved = {NodeKind::Vertex, w, 0, work.pos[w], node.seg, kNone};
+        }
+        if (best < tau) {
+          node = moved;
+          onBorder[end] = true;
+        }
+      }
+      track.endsOnBorder = onBorder[0] && onBorder[1];
+    }
+    // A closed contour starts at a crossing, so that what lingers at a vertex is not split by the start.
+    if (track.closed) {
+      size_t r = 0;
+      for (size_t k = 0; k < fine.size(); ++k)
+        if (fine[k].kind == NodeKind::Edge) {
+          r = k;
+          break;
+        }
+      std::rotate(fine.begin(), fine.begin() + long(r), fine.end());
+      std::rotate(gaps.begin(), gaps.begin() + long(r), gaps.end());
+    }
+    // Merge nodes that coincide (a traced point on an edge it crosses): keep the vertex or edge point.
+    // Where the contour comes back to a vertex it passed, staying within tau of it, it stays there.
+    {
+      const double eps = 1e-4 * tau;
+      auto rank = [](const Node& x) { return x.kind == NodeKind::Vertex ? 2 : (x.kind == NodeKind::Edge ? 1 : 0); };
+      std::vector<Node> f2;
+      std::vector<Gap> g2;
+      std::unordered_map<uint32_t, size_t> vertexAt;
+      for (size_t k = 0; k < fine.size(); ++k) {
+        if (!f2.empty() && glm::length(fine[k].p - f2.back().p) < eps &&
+            !(fine[k].kind == NodeKind::Vertex && f2.back().kind == NodeKind::Vertex && fine[k].a != f2.back().a)) {
+          if (rank(fine[k]) > rank(f2.back())) f2.back() = fine[k];
+          if (f2.back().kind == NodeKind::Vertex) vertexAt[f2.back().a] = f2.size() - 1;
+          continue;  // the gap k-1 (between them) is dropped by not pushing it
+        }
+        if (fine[k].kind == NodeKind::Vertex) {
+          auto it = vertexAt.find(fine[k].a);
+          if (it != vertexAt.end() && it->second < f2.size() && f2[it->second].kind == NodeKind::Vertex &&
+              f2[it->second].a == fine[k].a) {
+            const size_t j = it->second;
+            bool near = true;
+            for (size_t i = j + 1; i < f2.size() && near; ++i) near = glm::length(f2[i].p - fine[k].p) < tau;
+            if (near) {
+              f2.resize(j + 1);
+              g2.resize(j);
+              continue;  // the next gap pushed is the one after this visit of the vertex
+            }
+          }
+        }
+        if (k > 0) g2.push_back(gaps[k - 1]);
+        f2.push_back(fine[k]);
+        if (fine[k].kind == NodeKind::Vertex) vertexAt[fine[k].a] = f2.size() - 1;
+      }
+      if (track.closed) {
+        g2.push_back(gaps.back());
+        if (f2.size() > 1 && glm::length(f2.back().p - f2.front().p) < eps) {
+          if (rank(f2.back()) > rank(f2.front())) f2.front() = f2.back();
+          f2.pop_back();
+          g2.pop_back();  // the zero-length gap back to the first node
+        }
+      }
+      fine.swap(f2);
+      gaps.swap(g2);
+    }
+    const size_t m = fine.size();
+    std::vector<uint8_t> keep(m, 0);
+    std::vector<size_t> anchors;
+    for (size_t k = 0; k < m; ++k)
+      if (fine[k].kind != NodeKind::Inside) anchors.push_back(k);
+    if (!track.closed) {
+      keep[0] = keep[m - 1] = 1;
+      if (anchors.empty() || anchors.front() != 0) anchors.insert(anchors.begin(), 0);
+      if (anchors.back() != m - 1) anchors.push_back(m - 1);
+    } else if (anchors.size() < 2) {
+      const size_t first = anchors.empty() ? 0 : anchors[0];
+      size_t far = first;
+      double farthest = -1;
+      for (size_t k = 0; k < m; ++k) {
+        const double d = glm::length(fine[k].p - fine[first].p);
+        if (d > farthest) farthest = d, far = k;
+      }
+      anchors = {std::min(first, far), std::max(first, far)};
+    }
+    for (size_t a : anchors) keep[a] = 1;
+    const double upsilon = tau;
+    auto douglasPeucker = [&](size_t from, size_t to) {  // indices mod m, from < to (to may exceed m)
+      std::vector<std::pair<size_t, size_t>> stack{{from, to}};
+      while (!stack.empty()) {
+        const auto [a, b] = stack.back();
+        stack.pop_back();
+        if (b <= a + 1) continue;
+        double worst = upsilon;
+        size_t at = 0;
+        for (size_t k = a + 1; k < b; ++k) {
+          const double d = pointSegmentDistance(fine[k % m].p, fine[a % m].p, fine[b % m].p);
+          if (d > worst) worst = d, at = k;
+        }
+        if (at == 0) continue;
+        keep[at % m] = 1;
+        stack.push_back({a, at});
+        stack.push_back({at, b});
+      }
+    };
+    for (size_t k = 0; k + 1 < anchors.size(); ++k) douglasPeucker(anchors[k], anchors[k + 1]);
+    if (track.closed) douglasPeucker(anchors.back(), anchors.front() + m);
+    // A closed contour needs three points at least.
+    if (track.closed) {
+      for (int guard = 0; guard < 2 && std::count(keep.begin(), keep.end(), uint8_t(1)) < 3; ++guard) {
+        double worst = -1;
+        size_t at = 0;
+        std::vector<size_t> kept;
+        for (size_t k = 0; k < m; ++k)
+          if (keep[k]) kept.push_back(k);
+        for (size_t s = 0; s < kept.size(); ++s) {
+          const size_t a = kept[s], b = s + 1 < kept.size() ? kept[s + 1] : kept[0] + m;
+          for (size_t k = a + 1; k < b; ++k) {
+            const double d = pointSegmentDistance(fine[k % m].p, fine[a].p, fine[b % m].p);
+            if (d > worst) worst = d, at = k % m;
+          }
+        }
+        if (worst < 0) break;
+        keep[at] = 1;
+      }
+      if (std::count(keep.begin(), keep.end(), uint8_t(1)) < 3)
+        throw CutError("the closed contour is too small for tau: it has fewer than three points");
+    }
+    // The vertex contour: kept nodes; the gap after each is the fine gap after it (its stretch's triangle).
+    track.nodes.clear();
+    track.gaps.clear();
+    for (size_t k = 0; k < m; ++k) {
+      if (!keep[k]) continue;
+      track.nodes.push_back(fine[k]);
+      if (k < gaps.size()) track.gaps.push_back(gaps[k]);
+    }
+    if (!track.closed) track.gaps.resize(track.nodes.size() - 1);
+    // Samples that lie on an edge of their triangle become edge points of that edge.
+    for (size_t k = 0; k < track.nodes.size(); ++k) {
+      Node& node = track.nodes[k];
+      if (node.kind != NodeKind::Inside) continue;
+      ++report.samples;
+      const uint32_t t = track.gaps[std::min(k, track.gaps.size() - 1)].triangle;
+      for (int e = 0; e < 3; ++e) {
+        const uint32_t x = work.tri[t][e], y = work.tri[t][(e + 1) % 3];
+        if (pointSegmentDistance(node.p, work.pos[x], work.pos[y]) < 1e-3 * tau) {
+          const double s = closestOnSegmentToSegment(work.pos[x], work.pos[y], node.p, node.p);
+          node = {NodeKind::Edge, x, y, work.pos[x] + s * (work.pos[y] - work.pos[x]), node.seg, kNone};
+          break;
+        }
+      }
+    }
+    report.tracedPoints += n;
+  }
+
+  // === Insertion (3.3.5): constrained Delaunay of every affected triangle.
+  std::unordered_map<uint64_t, uint32_t> directed;  // new triangles' half-edges, (from << 32 | to) -> half-edge
+  std::vector<uint32_t> newTriangles;
+
+  static uint64_t directedKey(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
+
+  // The half-edge a -> b or b -> a, looked up among the new triangles and then in hint.
+  uint32_t findHalfEdge(uint32_t a, uint32_t b, uint32_t hint) const {
+    for (uint64_t key : {directedKey(a, b), directedKey(b, a)})
+      if (auto it = directed.find(key); it != directed.end()) return it->second;
+    if (hint < work.tri.size())
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t x = work.tri[hint][i], y = work.tri[hint][(i + 1) % 3];
+        if ((x == a && y == b) || (x == b && y == a)) return 3 * hint + i;
+      }
+    return kNone;
+  }
+
+  // The common cases without a triangulation: one or two edge points, no sample inside, the contour
+  // segment (if any) between them or to the opposite corner. Returns nothing for the other cases.
+  std::optional<std::vector<Tri>> triangulateSimply(const detail::TriangleInsertion& in) const {
+    if (!in.inside.empty() || in.constraints.size() > 1) return std::nullopt;
+    int edges = 0, withPoint[3] = {-1, -1, -1};
+    for (int i = 0; i < 3; ++i) {
+      if (in.onEdge[i].size() > 1) return std::nullopt;
+      if (in.onEdge[i].size() == 1) withPoint[edges++] = i;
+    }
+    const auto& c = in.corners;
+    auto isConstraint = [&](uint32_t x, uint32_t y) {
+      return in.constraints.empty() || (in.constraints[0].first == x && in.constraints[0].second == y) ||
+             (in.constraints[0].first == y && in.constraints[0].second == x);
+    };
+    if (edges == 0) {
+      if (!in.constraints.empty()) {  // a segment between two corners: along an edge already
+        const auto [x, y] = in.constraints[0];
+        if (std::find(c.begin(), c.end(), x) == c.end() || std::find(c.begin(), c.end(), y) == c.end())
+          return std::nullopt;
+      }
+      return std::vector<Tri>{c};
+    }
+    if (edges == 1) {
+      const int i = withPoint[0];
+      const uint32_t a = c[i], b = c[(i + 1) % 3], o = c[(i + 2) % 3], p = in.onEdge[i][0];
+      if (!isConstraint(p, o)) return std::nullopt;
+      return std::vector<Tri>{{a, p, o}, {p, b, o}};
+    }
+    if (edges == 2) {
+      // Rotate so that the points are on edges k (A->B) and k+1 (B->C), sharing corner B.
+      int k = withPoint[0];
+      if ((withPoint[0] + 1) % 3 != withPoint[1]) k = withPoint[1];
+      const uint32_t A = c[k], B = c[(k + 1) % 3], C = c[(k + 2) % 3];
+      const uint32_t p = in.onEdge[k][0], q = in.onEdge[(k + 1) % 3][0];
+      if (!isConstraint(p, q)) return std::nullopt;
+      const Vec3 &PA = work.pos[A], &PP = work.pos[p], &PQ = work.pos[q], &PC = work.pos[C];
+      // The quad A p q C: the diagonal with the larger smallest angle (the Delaunay choice).
+      const double viaAQ = std::min(engine::triangleMinAngle(PA, PP, PQ), engine::triangleMinAngle(PA, PQ, PC));
+      const double viaPC = std::min(engine::triangleMinAngle(PA, PP, PC), engine::triangleMinAngle(PP, PQ, PC));
+      if (viaAQ >= viaPC) return std::vector<Tri>{{p, B, q}, {A, p, q}, {A, q, C}};
+      return std::vector<Tri>{{p, B, q}, {A, p, C}, {p, q, C}};
+    }
+    return std::nullopt;
+  }
+
+  void insert() {
+    // Vertex ids: existing vertices keep theirs; edge points and samples become new vertices.
+    std::unordered_set<uint32_t> seen;
+    std::unordered_map<uint64_t, std::vector<uint32_t>> onEdge;
+    std::unordered_map<uint32_t, std::vector<uint32_t>> inside;
+    std::unordered_map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> constraints;
+    std::set<uint32_t> affected;
+    for (int k = 0; k < nTracks; ++k) {
+      Track& track = tracks[k];
+      for (size_t i = 0; i < track.nodes.size(); ++i) {
+        Node& node = track.nodes[i];
+        if (node.kind == NodeKind::Vertex) {
+          node.id = node.a;
+          ++report.snappedToVertex;
+        } else {
+          node.id = uint32_t(work.pos.size());
+          work.pos.push_back(node.p);
+        }
+        if (!seen.insert(node.id).second) {
+          throw CutError("the contour touches itself at " + at(node.p));
+        }
+        const uint32_t gapTriangle = track.gaps[std::min(i, track.gaps.size() - 1)].triangle;
+        if (node.kind == NodeKind::Edge) {
+          ++report.intersectionPoints;
+          onEdge[edgeKey(node.a, node.b)].push_back(node.id);
+          // both triangles of the edge take the point on their border
+          uint32_t h = kNone;
+          for (uint32_t t : {gapTriangle, i > 0 ? track.gaps[i - 1].triangle : gapTriangle}) {
+            h = findHalfEdge(node.a, node.b, t);
+            if (h != kNone) break;
+          }
+          if (h == kNone)
+            throw CutError("internal: an edge point is not on an edge of its triangles near " + at(node.p));
+          affected.insert(engine::triangleOf(h));
+          if (work.opp[h] < engine::kNonManifold) affected.insert(engine::triangleOf(work.opp[h]));
+        } else if (node.kind == NodeKind::Inside) {
+          inside[gapTriangle].push_back(node.id);
+          affected.insert(gapTriangle);
+        }
+      }
+      report.vertexContourPoints += track.nodes.size();
+      for (size_t i = 0; i < track.gaps.size(); ++i) {
+        const Gap& g = track.gaps[i];
+        if (g.alongEdge) continue;
+        const uint32_t a = track.nodes[i].id, b = track.nodes[(i + 1) % track.nodes.size()].id;
+        constraints[g.triangle].emplace_back(a, b);
+        affected.insert(g.triangle);
+      }
+    }
+    // Triangulate all first: a contour that crosses itself fails before anything changes.
+    std::vector<std::pair<uint32_t, std::vector<Tri>>> replaced;
+    replaced.reserve(affected.size());
+    std::unordered_set<uint64_t> borderPieces;  // pieces of the mesh border the contour ends on
+    for (uint32_t t : affected) {
+      detail::TriangleInsertion in;
+      in.corners = work.tri[t];
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t a = in.corners[i], b = in.corners[(i + 1) % 3];
+        auto it = onEdge.find(edgeKey(a, b));
+        if (it == onEdge.end()) continue;
+        in.onEdge[i] = it->second;
+        const Vec3 pa = work.pos[a], ab = work.pos[b] - pa;
+        std::sort(in.onEdge[i].begin(), in.onEdge[i].end(), [&](uint32_t x, uint32_t y) {
+          return glm::dot(work.pos[x] - pa, ab) < glm::dot(work.pos[y] - pa, ab);
+        });
+      }
+      for (int i = 0; i < 3; ++i) {
+        if (work.opp[3 * t + uint32_t(i)] != engine::kBorder) continue;
+        uint32_t from = in.corners[i];
+        for (uint32_t p : in.onEdge[i]) borderPieces.insert(edgeKey(from, p)), from = p;
+        borderPieces.insert(edgeKey(from, in.corners[(i + 1) % 3]));
+      }
+      if (auto it = inside.find(t); it != inside.end()) in.inside = it->second;
+      if (auto it = constraints.find(t); it != constraints.end()) in.constraints = it->second;
+      if (std::optional<std::vector<Tri>> simple = triangulateSimply(in)) {
+        replaced.emplace_back(t, std::move(*simple));
+        continue;
+      }
+      try {
+        replaced.emplace_back(t, detail::triangulateWithContour(work.pos, in));
+      } catch (const engine::GeometryError& e) {
+        const Vec3 c = (work.corner(t, 0) + work.corner(t, 1) + work.corner(t, 2)) / 3.0;
+        throw CutError(std::string("the contour crosses itself near ") + at(c) + " (" + e.what() + ")");
+      }
+    }
+    report.affectedTriangles = affected.size();
+    // Apply: the half-edges on the affected region's border keep their outside partners.
+    std::unordered_map<uint64_t, uint32_t> outside;
+    for (uint32_t t : affected)
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t o = work.opp[3 * t + i];
+        if (o < engine::kNonManifold && affected.count(engine::triangleOf(o))) continue;
+        outside[directedKey(work.tri[t][i], work.tri[t][(i + 1) % 3])] = o;
+      }
+    for (auto& [t, tris] : replaced) {
+      const uint32_t from = work.origin(t);
+      work.touch(t);
+      work.tri[t] = tris[0];
+      newTriangles.push_back(t);
+      for (size_t k = 1; k < tris.size(); ++k) newTriangles.push_back(work.addTriangle(tris[k], from));
+    }
+    for (uint32_t t : newTriangles)
+      for (uint32_t i = 0; i < 3; ++i) directed[directedKey(work.tri[t][i], work.tri[t][(i + 1) % 3])] = 3 * t + i;
+    for (uint32_t t : newTriangles)
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t a = work.tri[t][i], b = work.tri[t][(i + 1) % 3];
+        if (auto it = directed.find(directedKey(b, a)); it != directed.end()) {
+          work.opp[3 * t + i] = it->second;
+        } else if (auto jt = outside.find(directedKey(a, b)); jt != outside.end()) {
+          work.link(3 * t + i, jt->second);
+        } else if (borderPieces.count(edgeKey(a, b))) {
+          work.opp[3 * t + i] = engine::kBorder;
+        } else {
+          throw CutError("the contour leaves a crack in the mesh near " + at(work.pos[a]));
+        }
+      }
+    // Every contour segment is an edge now (constraints of the triangulation).
+    for (int k = 0; k < nTracks; ++k) {
+      Track& track = tracks[k];
+      for (size_t i = 0; i < track.gaps.size(); ++i) {
+        const uint32_t a = track.nodes[i].id, b = track.nodes[(i + 1) % track.nodes.size()].id;
+        if (findHalfEdge(a, b, track.gaps[i].triangle) == kNone)
+          throw CutError("a contour segment could not be made an edge near " + at(work.pos[a]));
+        barrier.insert(edgeKey(a, b));
+      }
+    }
+  }
+
+  // === The cut region (3.3.6): two simultaneous breadth-first searches from the two sides of the
+  // first contour edge; the first to finish is the smaller region. False when they meet.
+  std::unordered_set<uint64_t> barrier;
+  std::vector<uint32_t> stamp;
+  uint32_t generation = 0;
+
+  bool separate(Track& track) {
+    if (track.nodes.size() < 2 || (!track.closed && !track.endsOnBorder)) return false;
+    const uint32_t h = findHalfEdge(track.nodes[0].id, track.nodes[1].id, track.gaps[0].triangle);
+    if (h == kNone || work.opp[h] >= engine::kNonManifold) return false;
+    if (stamp.size() < work.tri.size()) stamp.resize(work.tri.size(), 0);
+    generation += 2;
+    const uint32_t mark[2] = {generation, generation + 1};
+    std::vector<uint32_t> queue[2] = {{engine::triangleOf(h)}, {engine::triangleOf(work.opp[h])}};
+    size_t head[2] = {0, 0};
+    stamp[queue[0][0]] = mark[0];
+    if (stamp[queue[1][0]] == mark[0]) return false;
+    stamp[queue[1][0]] = mark[1];
+    for (;;) {
+      for (int s = 0; s < 2; ++s) {
+        if (head[s] == queue[s].size()) {
+          track.region = std::move(queue[s]);
+          return true;
+        }
+        const uint32_t f = queue[s][head[s]++];
+        for (uint32_t i = 0; i < 3; ++i) {
+          if (barrier.count(edgeKey(work.tri[f][i], work.tri[f][(i + 1) % 3]))) continue;
+          const uint32_t o = work.opp[3 * f + i];
+          if (o >= engine::kNonManifold) continue;
+          const uint32_t g = engine::triangleOf(o);
+          if (stamp[g] == mark[s]) continue;
+          if (stamp[g] == mark[1 - s]) return false;
+          stamp[g] = mark[s];
+          queue[s].push_back(g);
+        }
+      }
+    }
+  }
+
+  // Deviation between a track's vertex contour and its traced contour (both ways), sampled finely.
+  double deviation(const Track& track) const {
+    const size_t nT = track.points.size(), nN = track.nodes.size();
+    const size_t nSeg = track.closed ? nT : nT - 1, nChord = track.closed ? nN : nN - 1;
+    if (nSeg == 0 || nChord == 0) return 0.0;
+    std::vector<std::vector<uint32_t>> chordsAt(nSeg);
+    auto segWindow = [&](size_t k, auto&& visit) {
+      const long sA = long(track.nodes[k].seg), sB0 = long(track.nodes[(k + 1) % nN].seg);
+      long sB = sB0;
+      if (track.closed && sB < sA) sB += long(nT);
+      if (track.closed && k + 1 == nN && sB == sA) sB += long(nT) - 1;  // back round to the start
+      for (long s = sA - 1; s <= sB + 1 && s - sA < long(nSeg) + 1; ++s) {
+        long w = s;
+        if (track.closed) {
+          w = ((w % long(nT)) + long(nT)) % long(nT);
+        } else if (w < 0 || w >= long(nSeg)) {
+          continue;
+        }
+        visit(size_t(w));
+      }
+    };
+    double worst = 0;
+    for (size_t k = 0; k < nChord; ++k) {
+      const Vec3 a = track.nodes[k].p, b = track.nodes[(k + 1) % nN].p;
+      std::vector<size_t> window;
+      segWindow(k, [&](size_t s) {
+        window.push_back(s);
+        chordsAt[s].push_back(uint32_t(k));
+      });
+      for (int i = 0; i <= 8; ++i) {
+        const Vec3 x = a + (i / 8.0) * (b - a);
+        double best = 1e300;
+        for (size_t s : window)
+          best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
+        if (best < 1e300) worst = std::max(worst, best);
+      }
+    }
+    for (size_t s = 0; s < nSeg; ++s) {
+      const Vec3 a = track.points[s], b = track.points[(s + 1) % nT];
+      for (int i = 0; i <= 4; ++i) {
+        const Vec3 x = a + (i / 4.0) * (b - a);
+        double best = 1e300;
+        for (uint32_t k : chordsAt[s])
+          best = std::min(best, pointSegmentDistance(x, track.nodes[k].p, track.nodes[(k + 1) % nN].p));
+        if (best < 1e300) worst = std::max(worst, best);
+      }
+    }
+    return worst;
+  }
+
+  ContourCutResult finish() {
+    if (finished) throw CutError("the contour cut is already finished");
+    finished = true;
+    const double t0 = nowMs();
+    Track& outer = tracks[0];
+    if (outer.points.size() < 2) throw CutError("a contour needs two points at least");
+    const bool closed =
+        outer.points.size() >= 3 && glm::length(outer.points.back() - outer.points.front()) <= params.closeDistance;
+    if (params.solid && !closed)
+      throw CutError("a solid cut needs a closed contour: its ends are " +
+                     std::to_string(glm::length(outer.points.back() - outer.points.front())) + " mm apart (more than " +
+                     std::to_string(params.closeDistance) + ")");
+    report.closed = closed;
+    for (int k = 0; k < nTracks; ++k) {
+      Track& track = tracks[k];
+      track.closed = closed;
+      rewalkDirty(track);
+      if (closed) storeWalk(track, uint32_t(track.points.size() - 1), walk(track, uint32_t(track.points.size() - 1)));
+      sample(track);
+    }
+    const double t1 = nowMs();
+    insert();
+    const double t2 = nowMs();
+    bool separated = true;
+    for (int k = 0; k < nTracks; ++k) separated = separate(tracks[k]) && separated;
+    if (params.solid && !separated)
+      throw CutError(
+          "the solid cut does not separate the bone: the outer or the inner contour does not cut a region "
+          "off its surface");
+    report.separated = separated;
+    const double t3 = nowMs();
+
+    // === The gap (4.3): the strip between the outer and the inner loop, facing out of the fragment.
+    std::vector<Tri> strip;
+    if (params.solid) {
+      std::vector<uint32_t> loops[2];
+      for (int k = 0; k < 2; ++k) {
+        Track& track = tracks[k];
+        for (const Node& n : track.nodes) loops[k].push_back(n.id);
+        // Does the fragment's disk run the loop forwards (its half-edge nodes[0] -> nodes[1])?
+        const uint32_t h = findHalfEdge(loops[k][0], loops[k][1], track.gaps[0].triangle);
+        const bool fragmentSide =
+            std::find(track.region.begin(), track.region.end(), engine::triangleOf(h)) != track.region.end();
+        const bool forward = (work.tri[engine::triangleOf(h)][h % 3] == loops[k][0]) == fragmentSide;
+        // p must run against the outer disk, q along the inner disk.
+        if ((k == 0) == forward) std::reverse(loops[k].begin(), loops[k].end());
+      }
+      strip = minimumAreaStrip(work.pos, loops[0], loops[1]);
+      report.stripTriangles = strip.size();
+      // The remainder is closed when the input was and the reversed strip covers, in the opposite
+      // direction, each contour half-edge the fragment's removal leaves open.
+      std::unordered_set<uint32_t> regionSet;
+      for (int k = 0; k < 2; ++k) regionSet.insert(tracks[k].region.begin(), tracks[k].region.end());
+      std::unordered_map<uint64_t, int> open;
+      for (const Tri& t : strip)
+        for (int i = 0; i < 3; ++i) ++open[directedKey(t[(i + 1) % 3], t[i])];  // reversed: t[0] t[2] t[1]
+      bool closedRemainder = true;
+      for (int k = 0; k < 2; ++k) {
+        const Track& track = tracks[k];
+        for (size_t i = 0; i < track.gaps.size(); ++i) {
+          const uint32_t a = track.nodes[i].id, b = track.nodes[(i + 1) % track.nodes.size()].id;
+          uint32_t h = findHalfEdge(a, b, track.gaps[i].triangle);
+          if (regionSet.count(engine::triangleOf(h))) h = work.opp[h];
+          if (h >= engine::kNonManifold || regionSet.count(engine::triangleOf(h))) {
+            closedRemainder = false;
+            continue;
+          }
+          const uint32_t x = work.tri[engine::triangleOf(h)][h % 3], y = work.tri[engine::triangleOf(h)][(h + 1) % 3];
+          auto it = open.find(directedKey(y, x));
+          if (it == open.end() || it->second != 1) closedRemainder = false;
+        }
+      }
+      report.remainderClosed = closedRemainder && target.adjacency().isClosed();
+    }
+    const double t4 = nowMs();
+
+    // === Measures of what the cut created (before the arrays move into the result).
+    std::vector<uint32_t> changed = newTriangles;
+    for (uint32_t t = work.nT0; t < work.tri.size(); ++t) changed.push_back(t);
+    for (uint32_t t : work.modified) changed.push_back(t);
+    std::sort(changed.begin(), changed.end());
+    changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+    {
+      double shortest = 1e300, smallest = M_PI;
+      std::unordered_set<uint64_t> counted;
+      auto edge = [&](uint32_t u, uint32_t w) {
+        if (!counted.insert(edgeKey(u, w)).second) return;
+        const double l = glm::length(work.pos[u] - work.pos[w]);
+        shortest = std::min(shortest, l);
+        report.newEdgesShorterThanTau += l < tau;
+      };
+      for (uint32_t t : changed) {
+        const Tri& tri = work.tri[t];
+        smallest = std::min(smallest, engine::triangleMinAngle(work.pos[tri[0]], work.pos[tri[1]], work.pos[tri[2]]));
+        for (int i = 0; i < 3; ++i)
+          if (tri[i] >= work.nV0 || tri[(i + 1) % 3] >= work.nV0) edge(tri[i], tri[(i + 1) % 3]);
+      }
+      for (const Tri& tri : strip) {  // the strip's edges across the wall are new even between old vertices
+        smallest = std::min(smallest, engine::triangleMinAngle(work.pos[tri[0]], work.pos[tri[1]], work.pos[tri[2]]));
+        for (int i = 0; i < 3; ++i)
+          if (!barrier.count(edgeKey(tri[i], tri[(i + 1) % 3])) || tri[i] >= work.nV0 || tri[(i + 1) % 3] >= work.nV0)
+            edge(tri[i], tri[(i + 1) % 3]);
+      }
+      report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
+      report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
+      double dev = 0;
+      for (int k = 0; k < nTracks; ++k) dev = std::max(dev, deviation(tracks[k]));
+      report.hausdorff = dev;
+    }
+    const double t5 = nowMs();
+
+    // === Assembly: the fragment (small) gets its own vertices; the remainder takes the working arrays.
+    ContourCutResult result;
+    for (int k = 0; k < nTracks; ++k) {
+      std::vector<Vec3>& traced = k == 0 ? result.tracedContour : result.innerTracedContour;
+      std::vector<Vec3>& vertex = k == 0 ? result.vertexContour : result.innerVertexContour;
+      traced = tracks[k].points;
+      for (const Node& n : tracks[k].nodes) vertex.push_back(work.pos[n.id]);
+    }
+    std::vector<uint32_t> region;
+    if (separated)
+      for (int k = 0; k < nTracks; ++k) region.insert(region.end(), tracks[k].region.begin(), tracks[k].region.end());
+    {
+      std::unordered_map<uint32_t, uint32_t> local;
+      auto add = [&](Tri t, uint32_t parent) {
+        for (uint32_t& v : t) {
+          auto [it, inserted] = local.emplace(v, uint32_t(result.fragment.positions.size()));
+          if (inserted) result.fragment.positions.push_back(work.pos[v]);
+          v = it->second;
+        }
+        result.fragment.triangles.push_back(t);
+        result.fragmentParent.push_back(parent);
+      };
+      for (uint32_t t : region) add(work.tri[t], work.origin(t));
+      for (const Tri& t : strip) add(t, kStripTriangle);
+    }
+    // Remainder volume from the input's by local differences: the triangles that changed or left.
+    {
+      const TriMesh& mesh = target.mesh();
+      std::unordered_set<uint32_t> regionSet(region.begin(), region.end());
+      double v = report.inputVolume;
+      for (uint32_t t : work.modified)
+        v -= tetVolume(mesh.positions[mesh.triangles[t][0]], mesh.positions[mesh.triangles[t][1]],
+                       mesh.positions[mesh.triangles[t][2]]);
+      for (uint32_t t : region)
+        if (t < work.nT0 && !work.modified.count(t))
+          v -= tetVolume(mesh.positions[mesh.triangles[t][0]], mesh.positions[mesh.triangles[t][1]],
+                         mesh.positions[mesh.triangles[t][2]]);
+      for (uint32_t t : changed)
+        if (!regionSet.count(t)) v += tetVolume(work.corner(t, 0), work.corner(t, 1), work.corner(t, 2));
+      for (const Tri& t : strip) v -= tetVolume(work.pos[t[0]], work.pos[t[1]], work.pos[t[2]]);
+      report.remainderVolume = v;
+    }
+    result.remainderParent = std::move(work.parent);
+    result.remainder.positions = std::move(work.pos);
+    result.remainder.triangles = std::move(work.tri);
+    std::sort(region.begin(), region.end(), std::greater<>());
+    for (uint32_t t : region) {
+      result.remainder.triangles[t] = result.remainder.triangles.back();
+      result.remainder.triangles.pop_back();
+      result.remainderParent[t] = result.remainderParent.back();
+      result.remainderParent.pop_back();
+    }
+    for (const Tri& t : strip) {
+      result.remainder.triangles.push_back({t[0], t[2], t[1]});
+      result.remainderParent.push_back(kStripTriangle);
+    }
+    report.fragmentVolume = engine::signedVolume(result.fragment);
+    report.fragmentTriangles = result.fragment.nTriangles();
+    report.remainderTriangles = result.remainder.nTriangles();
+    report.fragmentClosed = separated && engine::MeshAdjacency(result.fragment).isClosed();
+    const double t6 = nowMs();
+    report.timingsMs = {{"project", tProject},
+                        {"refine", tRefine},
+                        {"intersect", tIntersect},
+                        {"sample", t1 - t0},
+                        {"insert", t2 - t1},
+                        {"separate", t3 - t2},
+                        {"gap", t4 - t3},
+                        {"measure", t5 - t4},
+                        {"assemble", t6 - t5},
+                        {"finish", t6 - t0},
+                        {"cut", tProject + tRefine + tIntersect + (t6 - t0)}};
+    result.report = report;
+    return result;
+  }
+};
+
+ContourCutSession::ContourCutSession(const CutTarget& target, const engine::AabbTree& tree,
+                                     const ContourCutParams& params)
+    : impl_(std::make_unique<Impl>(target, tree, params)) {}
+ContourCutSession::~ContourCutSession() = default;
+
+void ContourCutSession::addPoint(const Vec3& p) { impl_->addPoint(p); }
+size_t ContourCutSession::nPoints() const { return impl_->tracks[0].points.size(); }
+ContourCutResult ContourCutSession::finish() { return impl_->finish(); }
+
+ContourCutResult cutByContour(const CutTarget& target, const engine::AabbTree& tree, const std::vector<Vec3>& polyline,
+                              const ContourCutParams& params) {
+  ContourCutSession session(target, tree, params);
+  for (const Vec3& p : polyline) session.addPoint(p);
+  return session.finish();
+}
+
+ContourCutResult cutByContour(const TriMesh& mesh, const std::vector<Vec3>& polyline, const ContourCutParams& params) {
+  const double t0 = nowMs();
+  const CutTarget target(mesh);
+  const engine::AabbTree tree(mesh);
+  const double prepare = nowMs() - t0;
+  ContourCutResult result = cutByContour(target, tree, polyline, params);
+  result.report.timingsMs["prepare"] = prepare;
+  result.report.timingsMs["cut"] += prepare;
+  return result;
+}
+
+void compactMesh(TriMesh& mesh) {
+  std::vector<uint32_t> id(mesh.nVertices(), kNone);
+  for (const Tri& t : mesh.triangles)
+    for (uint32_t v : t) id[v] = 0;
+  uint32_t next = 0;
+  for (uint32_t v = 0; v < id.size(); ++v) {
+    if (id[v] == kNone) continue;
+    id[v] = next;
+    mesh.positions[next++] = mesh.positions[v];  // next <= v
+  }
+  mesh.positions.resize(next);
+  for (Tri& t : mesh.triangles)
+    for (uint32_t& v : t) v = id[v];
+}
+
+}  // namespace cut
