@@ -80,7 +80,9 @@ TEST_F(Demo, WritesTheSceneTheImagesAndAReportOfClosedFragments) {
   EXPECT_EQ(contours, 1u);
   // The chin was moved back 8 mm to close the gap the two segments left.
   for (const json& f : report["fragments"])
-    if (f["name"] == "chin") EXPECT_EQ(f["pose"]["translation"], json::array({0.0, 8.0, 0.0}));
+    if (f["name"] == "chin") {
+      EXPECT_EQ(f["pose"]["translation"], json::array({0.0, 8.0, 0.0}));
+    }
 }
 
 TEST_F(Demo, TheSceneFileIsValidGltfForTheKhronosValidator) {
