@@ -22,6 +22,8 @@
 #include "engine/image.h"
 #include "engine/renderer.h"
 #include "engine/volume_io.h"
+#include "haptic/collision.h"
+#include "haptic/model_cache.h"
 #include "session_worker.h"
 #include "window.h"
 
@@ -94,6 +96,7 @@ class Workbench {
     ImGui_ImplGlfw_InitForOpenGL(window_.handle(), true);
     ImGui_ImplOpenGL3_Init("#version 330 core");
     glfwSwapInterval(o.frames > 0 ? 0 : 1);
+    models_.start(channel_);  // collision models of every fragment, built in the background
     start();
   }
 
@@ -233,6 +236,10 @@ class Workbench {
       p.halfSize = 0.45 * glm::length(snapshot_->worldBounds().size());
       o.planes.push_back(p);
     }
+    if (contact_) {
+      o.contacts.push_back({contact_->point, contact_->force});
+      o.newtonsToMm = 10.0;
+    }
     if (tool_ == Tool::Blade) {
       o.tracedContour = trace_;
       if (bladeTip_) o.blade = engine::BladeOverlay{*bladeTip_, bladeDirection_, 30.0};
@@ -301,7 +308,10 @@ class Workbench {
     } else if (tool_ == Tool::Grab && hit) {
       const engine::FragmentState* f = fragment(hit->id);
       grabbing_ = f != nullptr;
-      if (grabbing_) grab_ = Grab{hit->id, hit->point, f->pose, f->pose, glm::dot(hit->point - camera_.eye(), camera_.forward())};
+      if (grabbing_) {
+        grab_ = Grab{hit->id, hit->point, f->pose, f->pose, glm::dot(hit->point - camera_.eye(), camera_.forward())};
+        solver_.reset();
+      }
     } else if (tool_ == Tool::Blade && hit) {
       blading_ = true;
       bladeFragment_ = hit->id;
@@ -321,14 +331,7 @@ class Workbench {
       const glm::dquat q = glm::angleAxis(0.01 * d.x, camera_.up()) * glm::angleAxis(0.01 * d.y, cameraRight());
       planeNormal_ = glm::normalize(q * planeNormal_);
     } else if (grabbing_) {
-      const ImVec2 total(m.x - pressAt_.x, m.y - pressAt_.y);
-      if (ImGui::GetIO().KeyShift) {
-        const glm::dquat q = glm::angleAxis(0.01 * total.x, camera_.up()) * glm::angleAxis(0.01 * total.y, cameraRight());
-        grab_.current = engine::Pose{q, grab_.hit - q * grab_.hit} * grab_.start;
-      } else {
-        const double mmPerPixel = 2.0 * grab_.depth * std::tan(glm::radians(0.5 * camera_.fovYDeg)) / std::max(winHeight_, 1);
-        grab_.current = engine::Pose::translationBy((cameraRight() * double(total.x) - camera_.up() * double(total.y)) * mmPerPixel) * grab_.start;
-      }
+      moveGrabbed(m);
     } else if (blading_) {
       const auto [o, dir] = mouseRay();
       const auto hit = pick(*snapshot_, o, dir);
@@ -337,6 +340,37 @@ class Workbench {
     } else {
       camera_.orbit(-0.3 * d.x, 0.3 * d.y);
     }
+  }
+
+  // The grabbed fragment follows the mouse; the collision forces against the other fragments (haptic/,
+  // point penetration with torque about the grabbed point) are computed for the pose it would take.
+  void moveGrabbed(const ImVec2& m) {
+    const ImVec2 total(m.x - pressAt_.x, m.y - pressAt_.y);
+    if (ImGui::GetIO().KeyShift) {
+      const glm::dquat q = glm::angleAxis(0.01 * total.x, camera_.up()) * glm::angleAxis(0.01 * total.y, cameraRight());
+      grab_.current = engine::Pose{q, grab_.hit - q * grab_.hit} * grab_.start;
+    } else {
+      const double mmPerPixel = 2.0 * grab_.depth * std::tan(glm::radians(0.5 * camera_.fovYDeg)) / std::max(winHeight_, 1);
+      grab_.current = engine::Pose::translationBy((cameraRight() * double(total.x) - camera_.up() * double(total.y)) * mmPerPixel) * grab_.start;
+    }
+    collide();
+  }
+
+  void collide() {
+    contact_.reset();
+    const auto table = models_.table();
+    const engine::FragmentState* moving = fragment(grab_.id);
+    if (!table || !moving) return;
+    const haptic::CollisionModel* model = table->find(moving->geometry.get());
+    if (!model) return;  // still being built
+    std::vector<haptic::PosedModel> obstacles;
+    for (const engine::FragmentState& f : snapshot_->fragments)
+      if (f.id != grab_.id && f.visible)
+        if (const haptic::CollisionModel* m = table->find(f.geometry.get()))
+          obstacles.push_back({m, f.geometry.get(), f.pose, f.id});
+    const Vec3 at = grab_.current.apply(grab_.start.inverse().apply(grab_.hit));
+    const haptic::CollisionResult r = solver_.step(*model, grab_.current, obstacles.data(), obstacles.size(), at);
+    contact_ = Contact{at, r.force, r.torque, r.penetrating, r.maxDepth};
   }
 
   void releaseLeft(const ImVec2&) {
@@ -353,6 +387,7 @@ class Workbench {
     }
     if (grabbing_) {
       grabbing_ = false;
+      contact_.reset();
       postMove();
     }
     if (blading_) {
@@ -586,10 +621,17 @@ class Workbench {
     ImGui::SetNextWindowPos(ImVec2(right, 266), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(310, 120), ImGuiCond_Always);
     ImGui::Begin("Forces", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
-    forceHistory_.push_back(0.0f);
+    forceHistory_.push_back(contact_ ? float(glm::length(contact_->force)) : 0.0f);
+    torqueHistory_.push_back(contact_ ? float(glm::length(contact_->torque)) : 0.0f);
     if (forceHistory_.size() > 240) forceHistory_.erase(forceHistory_.begin());
-    ImGui::PlotLines("|F| [N]", forceHistory_.data(), int(forceHistory_.size()), 0, nullptr, 0.0f, 5.0f, ImVec2(0, 40));
-    ImGui::TextDisabled("collision forces show while a fragment moves");
+    if (torqueHistory_.size() > 240) torqueHistory_.erase(torqueHistory_.begin());
+    ImGui::PlotLines("|F| [N]", forceHistory_.data(), int(forceHistory_.size()), 0, nullptr, 0.0f, 5.0f, ImVec2(0, 30));
+    ImGui::PlotLines("|T| [N mm]", torqueHistory_.data(), int(torqueHistory_.size()), 0, nullptr, 0.0f, 200.0f, ImVec2(0, 30));
+    if (contact_) {
+      ImGui::Text("%u points in bone, %.2f mm deep", contact_->penetrating, contact_->depth);
+    } else {
+      ImGui::TextDisabled("collision forces show while a fragment moves");
+    }
     ImGui::End();
 
     ImGui::SetNextWindowPos(ImVec2(right, 394), ImGuiCond_Always);
@@ -706,7 +748,15 @@ class Workbench {
   int screenshots_ = 0;
   std::string planPath_ = "plan.json", exportPath_ = "scene.glb";
   std::string message_, localError_, lastShownError_;
-  std::vector<float> forceHistory_, recentMs_;
+  std::vector<float> forceHistory_, torqueHistory_, recentMs_;
+  haptic::ModelCache models_;
+  haptic::CollisionSolver solver_;
+  struct Contact {
+    Vec3 point, force, torque;  // mm, N, N mm
+    uint32_t penetrating;
+    double depth;  // mm
+  };
+  std::optional<Contact> contact_;
   std::map<engine::FragmentId, glm::vec3> editingColour_;
   struct KeyPress {
     int key, mods;

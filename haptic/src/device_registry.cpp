@@ -1,0 +1,45 @@
+#include "haptic/device_registry.h"
+
+#include "haptic/mouse_device.h"
+#include "haptic/null_device.h"
+#include "haptic/spacemouse.h"
+
+namespace haptic {
+
+std::vector<std::string> deviceNames() { return {"null", "mouse", "spacemouse", "touch", "falcon"}; }
+
+OpenedDevice openDevice(const std::string& name) {
+  OpenedDevice out;
+  auto fallBack = [&](DeviceStatus status, std::string message) {
+    out.device = std::make_unique<NullDevice>();
+    out.status = status;
+    out.message = std::move(message);
+    return std::move(out);
+  };
+  if (name == "null") {
+    out.device = std::make_unique<NullDevice>();
+    out.message = out.device->message();
+    return out;
+  }
+  if (name == "mouse") {
+    out.device = std::make_unique<MouseProxyDevice>();
+    out.message = "mouse proxy";
+    return out;
+  }
+  if (name == "spacemouse") {
+    auto device = std::make_unique<SpaceMouseDevice>();
+    out.status = device->open();
+    out.message = device->message();
+    // The reader thread keeps looking for it: a SpaceMouse plugged in later is picked up.
+    out.device = std::move(device);
+    return out;
+  }
+  if (name == "touch")
+    return fallBack(DeviceStatus::NotFound,
+                    "3D Systems Touch: this build has no OpenHaptics backend (device_registry.h)");
+  if (name == "falcon")
+    return fallBack(DeviceStatus::NotFound, "Novint Falcon: this build has no libnifalcon backend (device_registry.h)");
+  return fallBack(DeviceStatus::NotFound, "unknown device '" + name + "' (null, mouse, spacemouse, touch, falcon)");
+}
+
+}  // namespace haptic
