@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cli.h"
+#include "cut/mesh_repair.h"
 #include "cut/scene_cut.h"
 #include "engine/default_data.h"
 #include "engine/error.h"
@@ -305,6 +306,27 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     report["cut"]["timings_ms"] = r.report.timingsMs;
     return report;
   }
+  if (op == "repair") {
+    // Issue 8: a dirty segmentation made closed and manifold (docs/repair.md), as one step.
+    const engine::FragmentId id = fragmentOf(step);
+    const engine::FragmentState& f = scene_.fragment(id);
+    cut::RepairParams params;
+    params.forceWrap = step.contains("wrap") && step["wrap"].is_boolean() && step["wrap"].get<bool>();
+    params.alpha = number(step, "alpha", 0.0);
+    params.offset = number(step, "offset", 0.0);
+    if (params.alpha < 0.0 || params.offset < 0.0) throw FieldError("\"alpha\" and \"offset\" are mm, not negative");
+    cut::RepairResult r = cut::repairMesh(f.geometry->mesh(), params);
+    ordered_json steps = ordered_json::array();
+    for (const cut::RepairStep& s : r.report.steps)
+      if (s.count > 0) steps.push_back({{"step", s.name}, {"count", s.count}, {"words", s.words}});
+    if (steps.empty()) return {{"repaired", false}, {"words", "nothing to repair"}};
+    engine::NewFragment same{f.name, f.origin, engine::FragmentGeometry::make(std::move(r.mesh)), f.pose, f.colour,
+                             f.visible};
+    const engine::FragmentId now = scene_.replace(id, {same}, "repair " + f.name).front();
+    return {{"repaired", true}, {"wrapped", r.report.wrapped}, {"steps", steps},
+            {"stated_distance_mm", r.report.statedDistance}, {"output_to_input_mm", r.report.outputToInput},
+            {"fragment", fragmentJson(scene_.fragment(now))}};
+  }
   if (op == "move") {
     const engine::FragmentId id = fragmentOf(step);
     const engine::FragmentState& f = scene_.fragment(id);
@@ -417,7 +439,8 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     return {{"file", file}, {"fragments", scene_.current().fragments.size()}};
   }
   throw FieldError("unknown op '" + op +
-                   "' (load, cut-plane, cut-contour, move, delete, hide, show, colour, rename, select, annotate, render, export)");
+                   "' (load, repair, cut-plane, cut-contour, move, delete, hide, show, colour, rename, select, annotate, render, "
+                   "export)");
 }
 
 void runPlan(const json& plan, const std::string& dir, const std::string& baseDir) {

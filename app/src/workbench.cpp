@@ -20,6 +20,7 @@
 
 #include "engine/default_data.h"
 #include "engine/image.h"
+#include "engine/mesh_topology.h"
 #include "engine/renderer.h"
 #include "engine/volume_io.h"
 #include "haptic/collision.h"
@@ -589,6 +590,16 @@ class Workbench {
     if (const engine::FragmentState* f = fragment(status_.selected)) {
       ImGui::Separator();
       ImGui::Text("%s: %zu triangles, %.0f mm^3", f->name.c_str(), f->geometry->mesh().nTriangles(), f->geometry->volume());
+      // A fragment that is not a closed solid cannot be cut as one: offer the repair (issue 8).
+      auto solid = isSolid_.find(f->geometry.get());
+      if (solid == isSolid_.end()) {
+        const engine::MeshAdjacency a(f->geometry->mesh());
+        solid = isSolid_.emplace(f->geometry.get(), a.isClosed() && a.isManifold() && a.isConsistentlyOriented()).first;
+      }
+      if (!solid->second) {
+        ImGui::TextColored(ImVec4(1.0f, 0.7f, 0.3f, 1.0f), "not a closed solid: plane cuts leave it open");
+        if (ImGui::Button("Repair (closed, manifold)")) worker_.post({{"op", "repair"}, {"fragment", f->name}});
+      }
       ImGui::InputText("rename", &rename_);
       if (ImGui::IsItemDeactivatedAfterEdit() && !rename_.empty()) {
         worker_.post({{"op", "rename"}, {"fragment", f->name}, {"to", rename_}});
@@ -757,6 +768,7 @@ class Workbench {
     double depth;  // mm
   };
   std::optional<Contact> contact_;
+  std::map<const engine::FragmentGeometry*, bool> isSolid_;  // closed, manifold, oriented; by geometry
   std::map<engine::FragmentId, glm::vec3> editingColour_;
   struct KeyPress {
     int key, mods;

@@ -232,6 +232,23 @@ TEST_F(Plan, MalformedPlansAndStepsGetOneLineEach) {
   }
 }
 
+TEST_F(Plan, ARepairStepMakesAHoledSegmentationClosedBeforeItIsCut) {
+  engine::TriMesh holed = engine::readMesh(test::cgalDataDir() + "/meshes/elephant.off");
+  holed.triangles.erase(holed.triangles.begin() + 100, holed.triangles.begin() + 106);  // a small hole
+  engine::writeMesh(holed, dir_ + "/holed.off");
+  const test::Result r = plan(R"({"skullcut_plan": 1, "steps": [
+    {"op": "load", "input": "holed.off", "name": "bone"},
+    {"op": "repair", "fragment": "bone"},
+    {"op": "cut-plane", "fragment": "bone", "point": [0, 0, 0], "normal": [0, 0, 1], "rho": 0.001, "grouping": "by-side"}]})");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json report = readJson(dir_ + "/out/report.json");
+  EXPECT_TRUE(report["steps"][1]["repaired"].get<bool>());
+  EXPECT_FALSE(report["steps"][0]["fragments"][0]["closed"].get<bool>());
+  EXPECT_TRUE(report["steps"][1]["fragment"]["closed"].get<bool>());
+  for (const json& f : report["fragments"]) EXPECT_TRUE(f["closed"].get<bool>()) << f["name"];  // capped: solid
+  EXPECT_EQ(report["fragments"].size(), 2u);
+}
+
 TEST_F(Plan, MovesRotateAboutTheGivenCentreAndUndoableStepsReplay) {
   const test::Result r = plan(R"({"skullcut_plan": 1, "steps": [
     {"op": "load", "input": "phantom", "name": "a"},
