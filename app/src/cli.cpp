@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 namespace app {
 
@@ -110,6 +111,21 @@ void Stopwatch::restart() { start_ = nowMs(); }
 void progress(const std::string& verb, const std::string& message) {
   std::fprintf(stderr, "skullcut %s: %s\n", verb.c_str(), message.c_str());
   std::fflush(stderr);
+}
+
+void writeMeshesAsOne(const std::vector<std::pair<std::string, const engine::TriMesh*>>& outputs,
+                      engine::MeshFormat format) {
+  std::vector<std::string> temporaries;
+  try {
+    for (const auto& [path, mesh] : outputs) {
+      temporaries.push_back(path + ".partial");
+      engine::writeMesh(*mesh, temporaries.back(), format);
+    }
+  } catch (...) {
+    for (const std::string& t : temporaries) std::filesystem::remove(t);
+    throw;
+  }
+  for (size_t i = 0; i < outputs.size(); ++i) std::filesystem::rename(temporaries[i], outputs[i].first);
 }
 
 }  // namespace app

@@ -11,6 +11,9 @@
 
 #include <glm/vec3.hpp>
 
+#include "engine/mesh.h"
+#include "engine/mesh_io.h"
+
 namespace app {
 
 class UsageError : public std::runtime_error {
@@ -56,6 +59,11 @@ std::vector<Verb>& verbs();
 struct RegisterVerb {
   explicit RegisterVerb(Verb v) { verbs().push_back(std::move(v)); }
 };
+
+// Writes every mesh to its path, all or none: each goes to PATH.partial first, and only when all are
+// written are they renamed into place. On failure the partial files are removed and the error rethrown.
+void writeMeshesAsOne(const std::vector<std::pair<std::string, const engine::TriMesh*>>& outputs,
+                      engine::MeshFormat format);
 
 // Milliseconds since start, for the phase lines printed on stderr.
 class Stopwatch {

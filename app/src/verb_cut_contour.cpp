@@ -102,17 +102,7 @@ int run(const std::vector<std::string>& argv) {
   std::vector<std::pair<std::string, const engine::TriMesh*>> outputs;
   if (rep.separated) outputs.push_back({dir + "/fragment" + ext, &result.fragment});
   outputs.push_back({dir + "/remainder" + ext, &result.remainder});
-  std::vector<std::string> temporaries;
-  try {
-    for (const auto& [path, m] : outputs) {
-      temporaries.push_back(path + ".partial");
-      engine::writeMesh(*m, temporaries.back(), format);
-    }
-  } catch (...) {
-    for (const std::string& t : temporaries) fs::remove(t);
-    throw;
-  }
-  for (size_t i = 0; i < outputs.size(); ++i) fs::rename(temporaries[i], outputs[i].first);
+  writeMeshesAsOne(outputs, format);
   nlohmann::ordered_json report;
   report["verb"] = "cut-contour";
   report["input"] = input;

@@ -57,20 +57,11 @@ int run(const std::vector<std::string>& argv) {
   clock.restart();
   fs::create_directories(dir);
   const std::string ext = engine::meshFormatExtension(format);
-  const std::vector<std::pair<std::string, engine::TriMesh>> outputs = {
-      {dir + "/above" + ext, cut::mergePieces(result, cut::Side::Above)},
-      {dir + "/below" + ext, cut::mergePieces(result, cut::Side::Below)}};
-  std::vector<std::string> temporaries;
-  try {
-    for (const auto& [path, m] : outputs) {
-      temporaries.push_back(path + ".partial");
-      engine::writeMesh(m, temporaries.back(), format);
-    }
-  } catch (...) {
-    for (const std::string& t : temporaries) fs::remove(t);
-    throw;
-  }
-  for (size_t i = 0; i < outputs.size(); ++i) fs::rename(temporaries[i], outputs[i].first);
+  const engine::TriMesh above = cut::mergePieces(result, cut::Side::Above);
+  const engine::TriMesh below = cut::mergePieces(result, cut::Side::Below);
+  const std::vector<std::pair<std::string, const engine::TriMesh*>> outputs = {{dir + "/above" + ext, &above},
+                                                                             {dir + "/below" + ext, &below}};
+  writeMeshesAsOne(outputs, format);
   nlohmann::ordered_json report;
   report["verb"] = "cut-plane";
   report["input"] = input;

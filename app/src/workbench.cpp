@@ -238,7 +238,8 @@ class Workbench {
       o.planes.push_back(p);
     }
     if (contact_) {
-      o.contacts.push_back({contact_->point, contact_->force});
+      o.contacts.push_back({contact_->point, contact_->force});  // the total, at the grabbed point
+      for (const Vec3& p : contact_->points) o.contacts.push_back({p, Vec3(0.0)});  // where it touches
       o.newtonsToMm = 10.0;
     }
     if (tool_ == Tool::Blade) {
@@ -371,7 +372,8 @@ class Workbench {
           obstacles.push_back({m, f.geometry.get(), f.pose, f.id});
     const Vec3 at = grab_.current.apply(grab_.start.inverse().apply(grab_.hit));
     const haptic::CollisionResult r = solver_.step(*model, grab_.current, obstacles.data(), obstacles.size(), at);
-    contact_ = Contact{at, r.force, r.torque, r.penetrating, r.maxDepth};
+    contact_ = Contact{at, r.force, r.torque, r.penetrating, r.maxDepth, {}};
+    for (uint32_t i = 0; i < r.nContacts; ++i) contact_->points.push_back(r.contacts[i].point);
   }
 
   void releaseLeft(const ImVec2&) {
@@ -765,7 +767,8 @@ class Workbench {
   struct Contact {
     Vec3 point, force, torque;  // mm, N, N mm
     uint32_t penetrating;
-    double depth;  // mm
+    double depth;                // mm
+    std::vector<Vec3> points;    // where the moved fragment is in bone (up to 64 shown)
   };
   std::optional<Contact> contact_;
   std::map<const engine::FragmentGeometry*, bool> isSolid_;  // closed, manifold, oriented; by geometry

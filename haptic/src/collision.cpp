@@ -81,6 +81,7 @@ CollisionResult CollisionSolver::step(const CollisionModel& moving, const Pose& 
       r.force += f;
       r.torque += glm::cross(p - about, f);
       r.maxDepth = std::max(r.maxDepth, depth);
+      if (r.nContacts < kMaxReportedContacts) r.contacts[r.nContacts++] = CollisionContact{p, f, depth};
       ++r.penetrating;
     }
   }

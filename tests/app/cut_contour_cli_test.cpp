@@ -16,6 +16,7 @@
 #include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
 #include "engine/phantom.h"
+#include "app_support.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -23,33 +24,9 @@ using engine::Vec3;
 
 namespace {
 
-struct Result {
-  int code;
-  std::string out, err;
-};
-
-Result skullcut(const std::string& args, const std::string& dir) {
-  const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";
-  const std::string cmd = std::string(SKULLCUT_EXE) + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  auto slurp = [](const std::string& path) {
-    std::ifstream f(path);
-    return std::string((std::istreambuf_iterator<char>(f)), {});
-  };
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
-
-std::vector<std::string> errorLines(const std::string& s) {
-  std::vector<std::string> errors;
-  size_t start = 0;
-  while (start < s.size()) {
-    const size_t end = s.find('\n', start);
-    const std::string line = s.substr(start, end - start);
-    if (line.rfind("skullcut error: ", 0) == 0) errors.push_back(line);
-    start = end == std::string::npos ? s.size() : end + 1;
-  }
-  return errors;
-}
+using test::errorLines;
+using test::Result;
+using test::skullcut;
 
 // The phantom at 2 mm written once as OFF, and blade paths on its vault.
 class CutContourCli : public ::testing::Test {

@@ -42,6 +42,20 @@ xdotool key F12
 wait_for 30 "[ -f '$dir/screenshot-1.png' ]"
 cp "$dir/status.json" "$dir/status-after-cut.json"
 
+# 2. Grab the upper piece and press it down into the lower one: the collision force, torque and contact
+#    points show while it moves (screenshot 2, button still held); the release is one move step.
+sleep 8  # the collision models are built in the background
+xdotool mousemove $((W / 2)) 260 mousedown 1
+for i in $(seq 1 12); do
+  xdotool mousemove_relative -- 0 4
+  sleep 0.1
+done
+sleep 1
+xdotool key F12
+wait_for 30 "[ -f '$dir/screenshot-2.png' ]"
+xdotool mouseup 1
+wait_for 60 "grep -q '\"steps\": 3' '$dir/status.json'"
+
 # 2. Kill it in the middle of the session (no clean exit), start again: the autosave restores the plan.
 kill -9 "$pid"
 wait "$pid" 2>/dev/null || true
@@ -49,7 +63,7 @@ rm -f "$dir/status.json"
 start
 sleep 2
 xdotool key Return  # "Restore the last session?" -> Restore
-wait_for 120 "[ -f '$dir/status.json' ] && grep -q '\"steps\": 2' '$dir/status.json'"
+wait_for 120 "[ -f '$dir/status.json' ] && grep -q '\"steps\": 3' '$dir/status.json'"
 cp "$dir/status.json" "$dir/status-restored.json"
 xdotool key ctrl+q
 wait "$pid"

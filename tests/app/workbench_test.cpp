@@ -32,10 +32,12 @@ TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
 
   // The saved plan: the load, then the cut the mouse and keys made.
   const json plan = readJson(dir + "/autosave.json");
-  ASSERT_EQ(plan["steps"].size(), 2u) << plan.dump();
+  ASSERT_EQ(plan["steps"].size(), 3u) << plan.dump();
   EXPECT_EQ(plan["steps"][0]["op"], "load");
   EXPECT_EQ(plan["steps"][1]["op"], "cut-plane");
   EXPECT_EQ(plan["steps"][1]["fragment"], "phantom");
+  EXPECT_EQ(plan["steps"][2]["op"], "move");  // the grab: one step on release
+  EXPECT_EQ(plan["steps"][2]["fragment"], "phantom.above");
 
   // Two closed fragments whose volumes add up to the phantom's.
   const json cut = readJson(dir + "/status-after-cut.json");
@@ -73,6 +75,17 @@ TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
     }
   EXPECT_GT(bluish, 2000u);
   EXPECT_GT(warm, 2000u);
+
+  // While the upper piece was pressed into the lower one, the contact points (red markers, drawn over
+  // everything) and the force showed.
+  const engine::Image pressing = engine::readPng(dir + "/screenshot-2.png");
+  size_t red = 0;
+  for (int y = 0; y < pressing.height; ++y)
+    for (int x = 0; x < pressing.width; ++x) {
+      const uint8_t* p = pressing.pixel(x, y);
+      if (p[0] > 200 && p[1] < 90 && p[2] < 90) ++red;
+    }
+  EXPECT_GT(red, 40u) << "no contact points drawn while pressing";
 }
 
 }  // namespace

@@ -68,6 +68,13 @@ TEST(Collision, AFragmentPushedIntoTheSkullMeetsAForceAgainstThePenetrationThatG
     EXPECT_GT(along, 0.8 * glm::length(r.force));  // mostly along the normal
     EXPECT_GT(along, previous * 1.2) << "grows with depth";
     EXPECT_NEAR(r.maxDepth, depth, 0.5);
+    // The reported contact points are penetrating points: as many as penetrate (up to the cap),
+    // each pushed out along the normal, none deeper than the deepest.
+    EXPECT_EQ(r.nContacts, std::min<uint32_t>(r.penetrating, uint32_t(haptic::kMaxReportedContacts)));
+    for (uint32_t i = 0; i < r.nContacts; ++i) {
+      EXPECT_GT(glm::dot(r.contacts[i].force, s.normal), 0.0);
+      EXPECT_LE(r.contacts[i].depth, r.maxDepth + 1e-12);
+    }
     previous = along;
   }
 }

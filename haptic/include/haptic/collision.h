@@ -7,6 +7,7 @@
 // surface. Force and torque (about a given point, the grab point) are summed. The number of points
 // adapts so that a step fits its time budget. Stateful (warm starts); one instance per servo loop.
 
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <vector>
@@ -26,6 +27,14 @@ struct CollisionParams {
   int verifyEvery = 256;  // each point's warm walk is also confirmed by a tree query every this many steps
 };
 
+// One penetrating point, for display (the contact points the workbench draws while a fragment moves).
+struct CollisionContact {
+  Vec3 point{0.0};  // [mm] world, on the moved fragment
+  Vec3 force{0.0};  // [N] this point's spring
+  double depth = 0.0;  // [mm]
+};
+constexpr size_t kMaxReportedContacts = 64;
+
 struct CollisionResult {
   Vec3 force{0.0};           // [N] on the moved fragment (and so on the hand), world
   Vec3 torque{0.0};          // [N*mm] about the given point, world
@@ -35,6 +44,9 @@ struct CollisionResult {
   uint32_t nearSurface = 0;  // points the grid could not clear (within its error bound of a surface)
   uint32_t penetrating = 0;
   double micros = 0.0;  // [us] time of the step
+  // The first kMaxReportedContacts penetrating points (no allocation; the sums above cover them all).
+  std::array<CollisionContact, kMaxReportedContacts> contacts{};
+  uint32_t nContacts = 0;
 };
 
 class CollisionSolver {
