@@ -25,6 +25,9 @@
 #include "engine/volume_io.h"
 #include "haptic/collision.h"
 #include "haptic/model_cache.h"
+#include "haptic/mouse_device.h"
+#include "haptic/servo_controller.h"
+#include "haptic/servo_loop.h"
 #include "session_worker.h"
 #include "window.h"
 
@@ -98,6 +101,10 @@ class Workbench {
     ImGui_ImplOpenGL3_Init("#version 330 core");
     glfwSwapInterval(o.frames > 0 ? 0 : 1);
     models_.start(channel_);  // collision models of every fragment, built in the background
+    // The 1 kHz servo loop on the mouse proxy device: the mouse is the haptic device of a laptop.
+    servo_ = std::make_unique<haptic::ServoController>(mouse_, channel_, models_);
+    servoLoop_ = std::make_unique<haptic::ServoLoop>(*servo_);
+    servoLoop_->start();
     start();
   }
 
@@ -183,6 +190,20 @@ class Workbench {
 
   // === One frame
 
+  // The mouse proxy follows the cursor: on the bone under it, or with the grabbed point while dragging.
+  void feedMouseDevice() {
+    if (grabbing_) {
+      const engine::Pose device = grab_.current * grab_.start.inverse() * engine::Pose::translationBy(grab_.hit);
+      mouse_.setPose(device);
+      mouse_.setButtons(1);
+      return;
+    }
+    mouse_.setButtons(0);
+    if (ImGui::GetIO().WantCaptureMouse) return;
+    const auto [o, dir] = mouseRay();
+    if (const auto hit = pick(*snapshot_, o, dir)) mouse_.setPose(engine::Pose::translationBy(hit->point - dir * 0.5));
+  }
+
   void frame() {
     snapshot_ = channel_.acquire();
     status_ = worker_.status();
@@ -199,6 +220,7 @@ class Workbench {
     ImGui::NewFrame();
     handleKeys();
     handleViewportMouse();
+    feedMouseDevice();
     drawPanels();
     drawGizmo();
     ImGui::Render();
@@ -632,7 +654,7 @@ class Workbench {
     ImGui::End();
 
     ImGui::SetNextWindowPos(ImVec2(right, 266), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(310, 120), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(310, 140), ImGuiCond_Always);
     ImGui::Begin("Forces", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
     forceHistory_.push_back(contact_ ? float(glm::length(contact_->force)) : 0.0f);
     torqueHistory_.push_back(contact_ ? float(glm::length(contact_->torque)) : 0.0f);
@@ -645,9 +667,13 @@ class Workbench {
     } else {
       ImGui::TextDisabled("collision forces show while a fragment moves");
     }
+    const haptic::ServoOutput servo = servo_->output();
+    const haptic::ServoStats::Summary stats = servoLoop_->stats().summary();
+    ImGui::Text("servo %s: |F| %.2f N, p99 period error %.0f us", haptic::toString(servo.status),
+                glm::length(servo.force), stats.periodErrorP99Us);
     ImGui::End();
 
-    ImGui::SetNextWindowPos(ImVec2(right, 394), ImGuiCond_Always);
+    ImGui::SetNextWindowPos(ImVec2(right, 414), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(310, 230), ImGuiCond_Always);
     ImGui::Begin("History and files", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
     ImGui::BeginDisabled(status_.undoLabels.empty());
@@ -772,6 +798,10 @@ class Workbench {
   };
   std::optional<Contact> contact_;
   std::map<const engine::FragmentGeometry*, bool> isSolid_;  // closed, manifold, oriented; by geometry
+  // Declared last, stopped first: the servo thread reads the channel and the models.
+  haptic::MouseProxyDevice mouse_;
+  std::unique_ptr<haptic::ServoController> servo_;
+  std::unique_ptr<haptic::ServoLoop> servoLoop_;
   std::map<engine::FragmentId, glm::vec3> editingColour_;
   struct KeyPress {
     int key, mods;
