@@ -15,7 +15,8 @@ namespace haptic {
 
 struct ServoLoopParams {
   double rateHz = kServoRateHz;
-  double spinUs = 80.0;       // [us] spent spinning before each deadline (sleep wake-up latency)
+  double spinUs = 200.0;      // [us] spent spinning before each deadline: wake-ups from sleep come up to
+                              // ~150 us late on these VMs (80 gave a p99 period error of 130-180 us)
   bool tryRealtime = true;    // ask for SCHED_FIFO
   int realtimePriority = 80;  // 1..99
   int cpu = -1;               // pin to this CPU when >= 0
