@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh skullcut
 build/bin/skullcut demo -o out
-echo "demo: wrote out/scene.glb, out/before.png, out/cut.png, out/after.png, out/after-skull.png, out/report.json"
+echo "demo: wrote out/scene.glb, out/before.png, out/cut.png, out/after.png, out/after-skull.png, out/after-vault.png, out/chin.stl, out/report.json"
