@@ -259,25 +259,10 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
       // every point taken to the closest surface point, as a blade tip drawn around would be.
       const json& c = step["circle"];
       if (!c.is_object()) throw FieldError("\"circle\" is {\"around\": [x, y, z], \"radius\": mm, \"points\": n}");
-      const engine::FragmentState& f = scene_.fragment(id);
-      const engine::AabbTree& tree = f.geometry->tree();
-      const engine::Pose inv = f.pose.inverse();
-      const auto centre = tree.closestPoint(inv.apply(vec3(c, "around")));
-      if (!centre) throw FieldError("the fragment has no surface");
-      const engine::Tri& t = f.geometry->mesh().triangles[centre->triangle];
-      const auto& P = f.geometry->mesh().positions;
-      const engine::Vec3 n = glm::normalize(glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]));
-      const engine::Vec3 helper = std::abs(n.z) < 0.9 ? engine::Vec3(0.0, 0.0, 1.0) : engine::Vec3(1.0, 0.0, 0.0);
-      const engine::Vec3 u = glm::normalize(glm::cross(n, helper)), v = glm::cross(n, u);
       const double radius = number(c, "radius", 10.0);
       const int count = int(number(c, "points", 96));
       if (!(radius > 0.0) || count < 8 || count > 100000) throw FieldError("a circle wants radius > 0 and 8 or more points");
-      for (int i = 0; i <= count; ++i) {
-        const double a = 2.0 * 3.14159265358979323846 * i / count;
-        const auto q = tree.closestPoint(centre->point + (u * std::cos(a) + v * std::sin(a)) * radius);
-        polyline.push_back(f.pose.apply(q->point));
-      }
-      inward = -f.pose.applyVector(n);
+      polyline = cut::circleOnSurface(scene_.fragment(id), vec3(c, "around"), radius, count, &inward);
     } else {
       if (!step.contains("polyline") || !step["polyline"].is_array() || step["polyline"].size() < 2)
         throw FieldError("needs \"polyline\" (the traced points, [[x, y, z], ...]) or \"circle\"");

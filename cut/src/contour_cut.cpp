@@ -1278,7 +1278,14 @@ struct ContourCutSession::Impl {
     report.fragmentVolume = engine::signedVolume(result.fragment);
     report.fragmentTriangles = result.fragment.nTriangles();
     report.remainderTriangles = result.remainder.nTriangles();
-    report.fragmentClosed = separated && engine::MeshAdjacency(result.fragment).isClosed();
+    {
+      const engine::MeshAdjacency fragmentAdjacency(result.fragment);
+      report.fragmentClosed = separated && fragmentAdjacency.isClosed() && fragmentAdjacency.isManifold();
+    }
+    // A solid cut gives two closed solids or none: no open part is ever returned (issue 8, no silent failure).
+    if (params.solid && (!report.fragmentClosed || !report.remainderClosed))
+      throw CutError(std::string("the solid cut would leave the ") + (report.fragmentClosed ? "remainder" : "fragment") +
+                     " open (the outer and inner contours do not bound one plug of bone here); refused");
     const double t6 = nowMs();
     report.timingsMs = {{"project", tProject},
                         {"refine", tRefine},

@@ -1,6 +1,7 @@
 #include "cut/scene_cut.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <glm/gtc/quaternion.hpp>
 
@@ -86,6 +87,26 @@ SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, c
   return out;
 }
 
+std::vector<engine::Vec3> circleOnSurface(const engine::FragmentState& f, const engine::Vec3& around, double radius,
+                                          int points, engine::Vec3* inward) {
+  const engine::AabbTree& tree = f.geometry->tree();
+  const engine::Pose inv = f.pose.inverse();
+  const auto centre = tree.closestPoint(inv.apply(around));
+  if (!centre) throw engine::GeometryError("fragment '" + f.name + "' has no surface");
+  const engine::Tri& t = f.geometry->mesh().triangles[centre->triangle];
+  const auto& P = f.geometry->mesh().positions;
+  const engine::Vec3 n = glm::normalize(glm::cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]));
+  const engine::Vec3 helper = std::abs(n.z) < 0.9 ? engine::Vec3(0.0, 0.0, 1.0) : engine::Vec3(1.0, 0.0, 0.0);
+  const engine::Vec3 u = glm::normalize(glm::cross(n, helper)), v = glm::cross(n, u);
+  std::vector<engine::Vec3> out;
+  for (int i = 0; i <= points; ++i) {
+    const double a = 2.0 * 3.14159265358979323846 * i / points;
+    out.push_back(f.pose.apply(tree.closestPoint(centre->point + (u * std::cos(a) + v * std::sin(a)) * radius)->point));
+  }
+  if (inward) *inward = -f.pose.applyVector(n);
+  return out;
+}
+
 SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::FragmentId id,
                                            const std::vector<engine::Vec3>& worldPolyline,
                                            const ContourCutParams& params, const std::map<std::string, std::string>& names) {
@@ -144,6 +165,14 @@ SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::Fragmen
   }
   compactMesh(r.fragment);
   compactMesh(r.remainder);
+  // The promise checked in full before anything is committed: a solid cut of a closed fragment gives two
+  // closed, manifold, oriented solids (O(#T); the cut's own checks are local).
+  if (params.solid)
+    for (const engine::TriMesh* part : {&r.fragment, &r.remainder}) {
+      const engine::MeshAdjacency a(*part);
+      if (!a.isClosed() || !a.isManifold() || !a.isConsistentlyOriented())
+        throw CutError("the solid cut of " + fragment.name + " would leave a part that is not a closed solid; refused");
+    }
   std::vector<engine::NewFragment> pieces(2);
   pieces[0].name = nameOf("fragment");
   pieces[0].geometry = engine::FragmentGeometry::make(std::move(r.fragment));

@@ -46,6 +46,13 @@ SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::Fragmen
                                            const ContourCutParams& params = {},
                                            const std::map<std::string, std::string>& names = {});
 
+// A blade path drawn around a point of a fragment's surface (world frame): the closest surface point to
+// around, a circle of radius mm in the tangent plane there, every one of points + 1 samples taken to its
+// closest surface point (the last closes the loop). inward: the surface's inward normal at the centre.
+// Throws GeometryError for a fragment without triangles.
+std::vector<engine::Vec3> circleOnSurface(const engine::FragmentState& fragment, const engine::Vec3& around,
+                                          double radius, int points, engine::Vec3* inward = nullptr);
+
 // The plane in a fragment's own frame, given the plane in the world and the fragment's pose.
 Plane planeInLocalFrame(const Plane& worldPlane, const engine::Pose& pose);
 
