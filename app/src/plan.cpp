@@ -241,6 +241,7 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     ordered_json list = ordered_json::array();
     for (engine::FragmentId f : r.fragments) list.push_back(fragmentJson(scene_.fragment(f)));
     ordered_json report = {{"point", toJson(plane.point)}, {"normal", toJson(plane.normal)}, {"fragments", list}};
+    if (!r.report.capped && !params.open) report["warnings"] = ordered_json::array({kOpenInputWarning});
     report["cut"] = planeCutReportJson(r.report, {});
     report["cut"]["timings_ms"] = r.report.timingsMs;
     return report;

@@ -10,6 +10,9 @@
 
 namespace app {
 
+// What a plane cut of open input says (surface cut, no caps) in report.json and on stderr.
+constexpr const char* kOpenInputWarning = "the mesh is open (it has borders): cut as a surface, without caps; skullcut repair can close it";
+
 // rho, counts, max border distance, shortest new edge, smallest new angle, volumes, and each piece
 // (side, size, closed, manifold, volume). Pieces may be empty (the plan reports fragments instead).
 nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& report, const std::vector<cut::PlaneCutPiece>& pieces);

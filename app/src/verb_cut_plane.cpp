@@ -52,6 +52,8 @@ int run(const std::vector<std::string>& argv) {
   std::snprintf(line, sizeof line, "%zu pieces above, %zu below, %zu new vertices (%.1f ms)", result.report.piecesAbove,
                 result.report.piecesBelow, result.report.splitEdges, result.report.timingsMs.at("cut"));
   progress("cut-plane", line);
+  const bool openInput = !result.report.capped && !params.open;
+  if (openInput) progress("cut-plane", std::string("warning: ") + kOpenInputWarning);
 
   // Write everything to temporary names first, then rename: nothing half-written on failure.
   clock.restart();
@@ -70,6 +72,7 @@ int run(const std::vector<std::string>& argv) {
                           {"rho", params.rho},
                           {"open", params.open}};
   report["input_triangles"] = mesh.nTriangles();
+  report["warnings"] = openInput ? nlohmann::ordered_json::array({kOpenInputWarning}) : nlohmann::ordered_json::array();
   report["result"] = planeCutReportJson(result.report, result.pieces);
   nlohmann::ordered_json timings = result.report.timingsMs;
   timings["read"] = readMs;

@@ -249,6 +249,21 @@ TEST_F(Plan, ARepairStepMakesAHoledSegmentationClosedBeforeItIsCut) {
   EXPECT_EQ(report["fragments"].size(), 2u);
 }
 
+TEST_F(Plan, OpenInputIsCutAsASurfaceWithAWarning) {
+  engine::TriMesh holed = engine::readMesh(test::cgalDataDir() + "/meshes/elephant.off");
+  holed.triangles.erase(holed.triangles.begin() + 100, holed.triangles.begin() + 106);
+  engine::writeMesh(holed, dir_ + "/holed.off");
+  const test::Result r = plan(R"({"skullcut_plan": 1, "steps": [
+    {"op": "load", "input": "holed.off", "name": "bone"},
+    {"op": "cut-plane", "fragment": "bone", "point": [0, 0, 0], "normal": [0, 0, 1], "rho": 0.001, "grouping": "by-side"}]})");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json report = readJson(dir_ + "/out/report.json");
+  ASSERT_TRUE(report["steps"][1].contains("warnings")) << report["steps"][1].dump();
+  EXPECT_NE(report["steps"][1]["warnings"][0].get<std::string>().find("open"), std::string::npos);
+  EXPECT_FALSE(report["steps"][1]["cut"]["capped"].get<bool>());
+  for (const json& f : report["fragments"]) EXPECT_FALSE(f["closed"].get<bool>());  // surfaces, as warned
+}
+
 TEST_F(Plan, MovesRotateAboutTheGivenCentreAndUndoableStepsReplay) {
   const test::Result r = plan(R"({"skullcut_plan": 1, "steps": [
     {"op": "load", "input": "phantom", "name": "a"},
