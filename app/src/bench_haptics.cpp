@@ -22,6 +22,7 @@
 #include "cut/plane_cut.h"
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
+#include "engine/mesh_topology.h"
 #include "haptic/collision.h"
 #include "haptic/servo_loop.h"
 
@@ -35,24 +36,6 @@ struct FittingScene {
   engine::Vec3 grabPoint{0.0}, tangent{0.0};
   double modelBuildMs = 0.0;
 };
-
-// The skull's triangles whose centroid lies within radius of centre, as a mesh of their own.
-engine::TriMesh patchOf(const engine::TriMesh& mesh, const engine::Vec3& centre, double radius) {
-  engine::TriMesh piece;
-  std::unordered_map<uint32_t, uint32_t> index;
-  for (const engine::Tri& t : mesh.triangles) {
-    const engine::Vec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    if (glm::length(c - centre) > radius) continue;
-    engine::Tri out;
-    for (int i = 0; i < 3; ++i) {
-      auto [it, fresh] = index.try_emplace(t[i], uint32_t(piece.positions.size()));
-      if (fresh) piece.positions.push_back(mesh.positions[t[i]]);
-      out[i] = it->second;
-    }
-    piece.triangles.push_back(out);
-  }
-  return piece;
-}
 
 engine::Vec3 vaultTop(const engine::FragmentGeometry& skull) {
   const engine::Aabb box = skull.bounds();
@@ -75,7 +58,7 @@ FittingScene makeBed(const std::shared_ptr<const engine::FragmentGeometry>& skul
   s.skull = skull;
   s.skullModel = skullModel;
   const engine::Vec3 top = vaultTop(*skull);
-  s.piece = engine::FragmentGeometry::make(patchOf(skull->mesh(), top, 30.0));
+  s.piece = engine::FragmentGeometry::make(engine::trianglesAround(skull->mesh(), top, 30.0));
   s.pieceModel = haptic::CollisionModel::build(s.piece);
   s.piecePose = engine::Pose::rotationAbout(top, {1.0, 0.3, 0.0}, 1.5) * engine::Pose::translationBy({0.0, 0.0, -0.5});
   s.grabPoint = top + engine::Vec3(0.0, 0.0, 5.0);

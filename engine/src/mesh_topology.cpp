@@ -385,4 +385,21 @@ OrientResult orientOutward(TriMesh& mesh) {
   return result;
 }
 
+TriMesh trianglesAround(const TriMesh& mesh, const Vec3& centre, double radius) {
+  TriMesh piece;
+  std::unordered_map<uint32_t, uint32_t> index;
+  for (const Tri& t : mesh.triangles) {
+    const Vec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    if (glm::length(c - centre) > radius) continue;
+    Tri out;
+    for (int i = 0; i < 3; ++i) {
+      auto [it, fresh] = index.try_emplace(t[i], uint32_t(piece.positions.size()));
+      if (fresh) piece.positions.push_back(mesh.positions[t[i]]);
+      out[i] = it->second;
+    }
+    piece.triangles.push_back(out);
+  }
+  return piece;
+}
+
 }  // namespace engine

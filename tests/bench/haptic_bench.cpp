@@ -14,6 +14,7 @@
 
 #include "cut/plane_cut.h"
 #include "engine/isosurface.h"
+#include "engine/mesh_topology.h"
 #include "engine/volume_io.h"
 #include "haptic/collision.h"
 #include "haptic/god_object.h"
@@ -30,22 +31,6 @@ struct Fitting {
   Vec3 top{0.0}, tangent{0.0};
 };
 
-engine::TriMesh pieceOf(const engine::TriMesh& mesh, const Vec3& centre, double radius) {
-  engine::TriMesh piece;
-  std::unordered_map<uint32_t, uint32_t> index;
-  for (const engine::Tri& t : mesh.triangles) {
-    const Vec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    if (glm::length(c - centre) > radius) continue;
-    engine::Tri out;
-    for (int i = 0; i < 3; ++i) {
-      auto [it, fresh] = index.try_emplace(t[i], uint32_t(piece.positions.size()));
-      if (fresh) piece.positions.push_back(mesh.positions[t[i]]);
-      out[i] = it->second;
-    }
-    piece.triangles.push_back(out);
-  }
-  return piece;
-}
 
 // The same situation as `skullcut bench haptics`: a 30 mm piece of the vault pressed 0.5 mm into its
 // bed and tilted 1.5 degrees, so every point is near the surface and about half penetrate.
@@ -58,7 +43,7 @@ const Fitting& fitting() {
     const engine::Aabb box = s.skull->bounds();
     const Vec3 from{box.center().x, box.center().y, box.hi.z + 20.0};
     s.top = from + Vec3(0.0, 0.0, -s.skull->tree().rayCast(from, {0.0, 0.0, -1.0})->t);
-    s.piece = engine::FragmentGeometry::make(pieceOf(s.skull->mesh(), s.top, 30.0));
+    s.piece = engine::FragmentGeometry::make(engine::trianglesAround(s.skull->mesh(), s.top, 30.0));
     s.pieceModel = CollisionModel::build(s.piece);
     s.piecePose = Pose::rotationAbout(s.top, {1.0, 0.3, 0.0}, 1.5) * Pose::translationBy({0.0, 0.0, -0.5});
     s.tangent = glm::normalize(Vec3(0.3, -1.0, 0.0));

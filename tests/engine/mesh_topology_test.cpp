@@ -5,6 +5,7 @@
 
 #include "engine/mesh_io.h"
 #include "engine/mesh_measures.h"
+#include "test_shapes.h"
 #include "test_support.h"
 
 using namespace engine;
@@ -217,4 +218,17 @@ TEST(MeshTopology, SplittingANonManifoldVertexGivesEachFanItsOwnCopy) {
   EXPECT_TRUE(adj.isClosed());
   EXPECT_EQ(signedVolume(m), volume);  // the copy sits at the same position
   EXPECT_EQ(splitNonManifoldVertices(m), 0u);
+}
+
+// Why: the haptics benchmarks cut a patch out of the skull this way; the patch keeps only its vertices.
+TEST(TrianglesAround, KeepsTheTrianglesWhoseCentroidIsNearAndOnlyTheirVertices) {
+  const engine::TriMesh box = test::box(engine::Vec3(0.0), engine::Vec3(1.0));
+  // The z = 1 face's two centroids lie 0.31 mm from (0.5, 0.5, 1.2), the side faces' 0.75 mm or more:
+  // a radius of 0.5 takes the top face only.
+  const engine::TriMesh top = engine::trianglesAround(box, {0.5, 0.5, 1.2}, 0.5);
+  EXPECT_EQ(top.nTriangles(), 2u);
+  EXPECT_EQ(top.nVertices(), 4u);
+  for (const engine::Vec3& p : top.positions) EXPECT_EQ(p.z, 1.0);
+  EXPECT_EQ(engine::trianglesAround(box, {0.5, 0.5, 0.5}, 10.0).nTriangles(), 12u);
+  EXPECT_TRUE(engine::trianglesAround(box, {9.0, 9.0, 9.0}, 1.0).empty());
 }

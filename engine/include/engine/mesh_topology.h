@@ -66,6 +66,10 @@ size_t weldVertices(TriMesh& mesh, double tolerance = 0.0);
 // Edges of three or more triangles are left alone.
 size_t splitNonManifoldVertices(TriMesh& mesh);
 
+// The triangles whose centroid lies within radius (mm) of centre, as a mesh of their own (only the
+// vertices they use, in order of first use).
+TriMesh trianglesAround(const TriMesh& mesh, const Vec3& centre, double radius);
+
 // Flips triangles so that each edge-connected component is consistently oriented, then turns every
 // closed component outward: positive signed volume, except a component nested inside an odd number
 // of others (a cavity, such as an air pocket in bone), which faces inward. orientable is false,
