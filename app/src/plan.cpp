@@ -239,10 +239,14 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     const cut::SceneCutResult r = cut::cutFragmentByPlane(
         scene_, id, plane, params, grouping == "by-side" ? cut::PieceGrouping::BySide : cut::PieceGrouping::Separate, names);
     ordered_json list = ordered_json::array();
-    for (engine::FragmentId f : r.fragments) list.push_back(fragmentJson(scene_.fragment(f)));
+    double measured = 0.0;  // each new fragment's volume, from its own mesh
+    for (engine::FragmentId f : r.fragments) {
+      list.push_back(fragmentJson(scene_.fragment(f)));
+      measured += scene_.fragment(f).geometry->volume();
+    }
     ordered_json report = {{"point", toJson(plane.point)}, {"normal", toJson(plane.normal)}, {"fragments", list}};
     if (!r.report.capped && !params.open) report["warnings"] = ordered_json::array({kOpenInputWarning});
-    report["cut"] = planeCutReportJson(r.report, {});
+    report["cut"] = planeCutReportJson(r.report, {}, measured);
     report["cut"]["timings_ms"] = r.report.timingsMs;
     return report;
   }

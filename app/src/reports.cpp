@@ -4,11 +4,13 @@
 
 #include <cmath>
 
+#include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
 
 namespace app {
 
-nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const std::vector<cut::PlaneCutPiece>& pieceList) {
+nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const std::vector<cut::PlaneCutPiece>& pieceList,
+                                          double measuredVolume) {
   nlohmann::ordered_json j;
   j["rho"] = p.rho;
   j["capped"] = p.capped;
@@ -27,12 +29,13 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const st
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;
   j["volume_below"] = p.volumeBelow;
-  j["volume_relative_error"] =
-      p.inputVolume != 0 ? std::abs(p.volumeAbove + p.volumeBelow - p.inputVolume) / std::abs(p.inputVolume) : 0.0;
   j["area_input"] = p.inputArea;
   j["area_cap"] = p.capArea;
+  j["searched_triangles"] = p.searchedTriangles;
+  double measured = pieceList.empty() ? measuredVolume : 0.0;
   nlohmann::ordered_json pieces = nlohmann::ordered_json::array();
   for (const cut::PlaneCutPiece& piece : pieceList) {
+    measured += engine::signedVolume(piece.mesh);
     const engine::MeshAdjacency a(piece.mesh);
     pieces.push_back({{"side", piece.side == cut::Side::Above ? "above" : "below"},
                       {"vertices", piece.mesh.nVertices()},
@@ -42,6 +45,7 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const st
                       {"volume", piece.volume}});
   }
   j["pieces"] = pieces;
+  j["volume_relative_error"] = p.inputVolume != 0 ? std::abs(measured - p.inputVolume) / std::abs(p.inputVolume) : 0.0;
   return j;
 }
 

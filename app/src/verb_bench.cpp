@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "cut/plane_cut.h"
 #include "cut/reference_clip.h"
+#include "engine/aabb_tree.h"
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
 #include "engine/mesh_io.h"
@@ -42,7 +43,8 @@ nlohmann::ordered_json benchPlane(int repetitions) {
     engine::Vec3 normal(0.0);
     normal[axis] = 1.0, normal[(axis + 1) % 3] = 0.1, normal[(axis + 2) % 3] = 0.05;
     const double rho = 1e-4 * glm::length(size);
-    const cut::CutTarget target(m.mesh);
+    const engine::AabbTree tree(m.mesh);  // the fragment's tree, as the scene keeps one
+    const cut::CutTarget target(m.mesh, &tree);
     for (const char* kind : {"middle", "small-piece"}) {
       engine::Vec3 point = box.center();
       if (std::string(kind) == "small-piece") point[axis] = box.hi[axis] - 0.05 * size[axis];
@@ -63,6 +65,9 @@ nlohmann::ordered_json benchPlane(int repetitions) {
                        {"cgal_clip_one_side_ms", cgal},
                        {"cgal_over_ours", cgal / oneShot},
                        {"cgal_over_ours_prepared", cgal / prepared},
+                       {"ours_prepared_phases_ms", result.report.timingsMs},
+                       {"attempts", result.report.attempts},
+                       {"straddling", result.report.straddlingTriangles},
                        {"volume_below_ours", result.report.volumeBelow},
                        {"cgal_triangles", clipped.nTriangles()}});
       progress("bench", m.name + " " + kind + ": ours " + std::to_string(oneShot) + " ms (prepared " +

@@ -21,12 +21,10 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       if (a[i] == b[j]) ++shared, ia = i, ib = j;
-  const K::Triangle_3 ta(point(pos[a[0]]), point(pos[a[1]]), point(pos[a[2]]));
-  const K::Triangle_3 tb(point(pos[b[0]]), point(pos[b[1]]), point(pos[b[2]]));
-  if (ta.is_degenerate() || tb.is_degenerate()) return false;
   if (shared == 1) {
     // A quick float test first: an opposite edge whose ends lie well on one side of the other
-    // triangle's plane cannot meet it; only the rest go to the exact test.
+    // triangle's plane cannot meet it; only the rest go to the exact test. (A degenerate triangle has
+    // a zero normal and never passes it.)
     auto clearOf = [&](const engine::Tri& edgeOf, int corner, const engine::Tri& planeOf) {
       const engine::Vec3 &p0 = pos[planeOf[0]], &p1 = pos[planeOf[1]], &p2 = pos[planeOf[2]];
       const engine::Vec3 nrm = glm::cross(p1 - p0, p2 - p0);
@@ -35,6 +33,11 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
       return (d1 > scale && d2 > scale) || (d1 < -scale && d2 < -scale);
     };
     if (clearOf(b, ib, a) && clearOf(a, ia, b)) return false;
+  }
+  const K::Triangle_3 ta(point(pos[a[0]]), point(pos[a[1]]), point(pos[a[2]]));
+  const K::Triangle_3 tb(point(pos[b[0]]), point(pos[b[1]]), point(pos[b[2]]));
+  if (ta.is_degenerate() || tb.is_degenerate()) return false;
+  if (shared == 1) {
     // Opposite edges against the other triangle.
     const K::Segment_3 ea(point(pos[a[(ia + 1) % 3]]), point(pos[a[(ia + 2) % 3]]));
     const K::Segment_3 eb(point(pos[b[(ib + 1) % 3]]), point(pos[b[(ib + 2) % 3]]));

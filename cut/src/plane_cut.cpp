@@ -1,17 +1,20 @@
 #include "cut/plane_cut.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <functional>
-#include <numeric>
-#include <map>
-#include <optional>
-#include <unordered_set>
-#include <unordered_map>
-
 #include <glm/geometric.hpp>
 #include <glm/vector_relational.hpp>
+#include <map>
+#include <numeric>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "cap_check.h"
 #include "cut/section_cap.h"
@@ -20,10 +23,10 @@
 
 namespace cut {
 
+using engine::Aabb;
 using engine::Tri;
 using engine::TriMesh;
 using engine::Vec3;
-using engine::Aabb;
 
 namespace {
 
@@ -52,24 +55,18 @@ uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32
 
 // The solid each component belongs to: a component facing outward (positive volume) is a solid of its
 // own; a cavity (negative volume) belongs to the smallest solid whose bounding box holds it.
-std::vector<uint32_t> solidOfComponent(const TriMesh& mesh, const engine::Components& components) {
-  std::vector<double> volume(components.count, 0.0);
-  std::vector<engine::Aabb> box(components.count);
-  for (uint32_t t = 0; t < mesh.nTriangles(); ++t) {
-    const Tri& tri = mesh.triangles[t];
-    const uint32_t c = components.ofTriangle[t];
-    volume[c] += glm::dot(mesh.positions[tri[0]], glm::cross(mesh.positions[tri[1]], mesh.positions[tri[2]])) / 6.0;
-    for (uint32_t v : tri) box[c].extend(mesh.positions[v]);
-  }
-  std::vector<uint32_t> solid(components.count);
-  for (uint32_t c = 0; c < components.count; ++c) {
+std::vector<uint32_t> solidOfComponent(const CutTarget& target) {
+  const uint32_t count = target.components().count;
+  std::vector<uint32_t> solid(count);
+  for (uint32_t c = 0; c < count; ++c) {
     solid[c] = c;
-    if (volume[c] >= 0) continue;
+    if (target.componentVolume(c) >= 0) continue;
     double best = 1e300;
-    for (uint32_t o = 0; o < components.count; ++o) {
-      const bool holds = volume[o] > 0 && glm::all(glm::lessThanEqual(box[o].lo, box[c].lo)) &&
-                         glm::all(glm::greaterThanEqual(box[o].hi, box[c].hi));
-      if (holds && volume[o] < best) best = volume[o], solid[c] = o;
+    for (uint32_t o = 0; o < count; ++o) {
+      const Aabb &bo = target.componentBounds(o), &bc = target.componentBounds(c);
+      const bool holds = target.componentVolume(o) > 0 && glm::all(glm::lessThanEqual(bo.lo, bc.lo)) &&
+                         glm::all(glm::greaterThanEqual(bo.hi, bc.hi));
+      if (holds && target.componentVolume(o) < best) best = target.componentVolume(o), solid[c] = o;
     }
   }
   return solid;
@@ -108,19 +105,30 @@ bool insideByParity(const TriMesh& mesh, const Vec3& p) {
 
 // A piece of negative volume is a cavity (the inside of a bone's inner table, an air cell) that no
 // longer touches its solid after the cut: it belongs to the smallest positive piece on its side that
-// encloses it, so every piece is a solid. Merged in place; parent maps follow.
+// encloses it, so every piece is a solid. When one positive piece on its side has a box holding the
+// cavity's box, that is the one (a valid solid nests every cavity in a solid); when several do, the
+// parity of a ray through each (O(#T) of the candidate) decides. Merged in place; parent maps follow.
 void mergeCavitiesIntoTheirSolids(std::vector<PlaneCutPiece>& pieces) {
+  if (std::none_of(pieces.begin(), pieces.end(), [](const PlaneCutPiece& p) { return p.volume < 0.0; })) return;
   std::vector<Aabb> boxes(pieces.size());
   for (size_t i = 0; i < pieces.size(); ++i) boxes[i] = pieces[i].mesh.bounds();
+  auto holds = [](const Aabb& outer, const Aabb& inner) {
+    return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
+  };
   std::vector<int> into(pieces.size(), -1);
   for (size_t c = 0; c < pieces.size(); ++c) {
     if (!(pieces[c].volume < 0.0) || pieces[c].mesh.positions.empty()) continue;
+    std::vector<size_t> candidates;
+    for (size_t s = 0; s < pieces.size(); ++s)
+      if (s != c && pieces[s].volume > 0.0 && pieces[s].side == pieces[c].side && holds(boxes[s], boxes[c]))
+        candidates.push_back(s);
+    if (candidates.size() == 1) {
+      into[c] = int(candidates[0]);
+      continue;
+    }
     const Vec3 p = pieces[c].mesh.positions[pieces[c].mesh.triangles.front()[0]];
     int best = -1;
-    for (size_t s = 0; s < pieces.size(); ++s) {
-      if (s == c || !(pieces[s].volume > 0.0) || pieces[s].side != pieces[c].side) continue;
-      const Aabb& b = boxes[s];
-      if (p.x < b.lo.x || p.y < b.lo.y || p.z < b.lo.z || p.x > b.hi.x || p.y > b.hi.y || p.z > b.hi.z) continue;
+    for (size_t s : candidates) {
       if (best >= 0 && pieces[s].volume >= pieces[size_t(best)].volume) continue;
       if (insideByParity(pieces[s].mesh, p)) best = int(s);
     }
@@ -146,79 +154,92 @@ void mergeCavitiesIntoTheirSolids(std::vector<PlaneCutPiece>& pieces) {
 
 namespace {
 
-// One attempt at the cut. Vertices in released are not snapped to the plane even within rho. When the
-// cap would cross the surface next to it, returns nothing and fills retry with the vertices to release.
-std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, double rho, bool capped,
-                                      const std::vector<double>& dist, const std::vector<uint8_t>& isNear,
-                                      const std::vector<uint32_t>& nearTriangles, std::vector<Vec3>& positions,
-                                      const std::unordered_set<uint32_t>& released, bool releaseAll,
-                                      std::vector<uint32_t>& retry, double t0, size_t attemptNumber) {
-  const double tAttempt = nowMs();
-  const TriMesh& mesh = target.mesh();
-  const engine::MeshAdjacency& adjacency = target.adjacency();
-  const engine::Components& inputComponents = target.components();
-  PlaneCutResult result;
-  PlaneCutReport& report = result.report;
-  report.rho = rho;
-  report.capped = capped;
-  report.releasedVertices = released.size();
+// The triangles within rho of the plane and their vertices, in a local numbering: every attempt at
+// the cut works on this section only. Local vertices [0, nInput) are input vertices (globalOf), the
+// ones an attempt appends are new.
+struct Section {
+  std::vector<uint32_t> triangles;  // input triangles with a corner within rho, or corners on both sides
+  std::vector<Tri> local;           // the same, in local vertex ids
+  std::vector<uint32_t> globalOf;   // local input vertex -> input vertex
+  std::vector<double> dist;         // signed distance of each local input vertex from the plane (mm)
+  std::vector<Vec3> positions;      // local input vertices, then the attempt's new vertices
+  uint32_t nInput = 0;
+};
 
-  // === Find: label every vertex above (+1), below (-1) or on the plane (0).
-  const uint32_t nv = uint32_t(mesh.nVertices());
+// What an attempt made of the section: the local elements (the section's triangles, split), the cap,
+// the border; all in local vertex ids.
+struct SectionCut {
+  std::vector<Tri> tris;
+  std::vector<int8_t> side;      // +1 above, -1 below
+  std::vector<uint32_t> parent;  // input triangle
+  std::vector<char> isNew;       // split sub-triangle
+  std::vector<Tri> cap;          // counter-clockwise seen from +n
+  bool saddle = false;           // the border passes a vertex twice
+};
+
+// One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
+// plane even within rho. When the cap would cross the surface next to it, returns nothing and fills
+// retry with the vertices to release.
+std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec3& n, double rho, bool capped,
+                                  const std::unordered_set<uint32_t>& released, bool releaseAll,
+                                  std::vector<uint32_t>& retry, PlaneCutReport& report,
+                                  std::map<std::string, double>& timings) {
+  const double tAttempt = nowMs();
+  const engine::Components& inputComponents = target.components();
+  SectionCut out;
+  report.releasedVertices = released.size();
+  const uint32_t nv = s.nInput;
+  std::vector<Vec3>& positions = s.positions;
+  const std::vector<double>& dist = s.dist;
+
+  // === Label every section vertex above (+1), below (-1) or on the plane (0).
   std::vector<int8_t> label(nv);
-  size_t nAbove = 0, nBelow = 0;
   for (uint32_t v = 0; v < nv; ++v) {
     label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
     if (label[v] == 0 && dist[v] != 0.0 && (releaseAll || released.count(v))) {
       label[v] = dist[v] > 0 ? 1 : -1;
       report.releasedVertices += releaseAll;
     }
-    if (!target.isReferenced(v)) continue;  // vertices no triangle uses do not make a side
-    nAbove += dist[v] > rho;                // beyond rho, whatever was released
-    nBelow += dist[v] < -rho;
   }
-  if (nAbove == 0 || nBelow == 0)
-    throw CutError(std::string("the plane misses the mesh: every vertex is ") + (nAbove ? "above" : "below") +
-                   " it or within rho of it");
   const double t1 = nowMs();
 
   // === Split: each edge from above to below once, each straddling triangle into two or three.
-  positions.resize(nv);  // the input's positions; an earlier attempt may have appended to them
+  positions.resize(nv);  // an earlier attempt may have appended to them
   std::unordered_map<uint64_t, uint32_t> splitVertex;
   auto splitPoint = [&](uint32_t a, uint32_t b) {
     auto [it, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
     if (inserted) {
-      const uint32_t lo = std::min(a, b), hi = std::max(a, b);  // the same point from both triangles
+      // The same point from both triangles: interpolate from the vertex of smaller input index.
+      const bool aFirst = s.globalOf[a] < s.globalOf[b];
+      const uint32_t lo = aFirst ? a : b, hi = aFirst ? b : a;
       const double t = std::clamp(dist[lo] / (dist[lo] - dist[hi]), 0.0, 1.0);
       positions.push_back(positions[lo] + t * (positions[hi] - positions[lo]));
     }
     return it->second;
   };
-  const size_t nt = mesh.nTriangles();
-  std::vector<Tri> tris;
-  std::vector<int8_t> side;       // +1 above, -1 below
-  std::vector<uint32_t> parent;
-  std::vector<char> isNew;        // split sub-triangle
-  auto emit = [&](const Tri& t, int8_t s, uint32_t from, bool created) {
+  std::vector<Tri>& tris = out.tris;
+  std::vector<int8_t>& side = out.side;
+  std::vector<uint32_t>& parent = out.parent;
+  std::vector<char>& isNew = out.isNew;
+  auto emit = [&](const Tri& t, int8_t sd, uint32_t from, bool created) {
     tris.push_back(t);
-    side.push_back(s);
+    side.push_back(sd);
     parent.push_back(from);
     isNew.push_back(created);
   };
-  // Far triangles (all three corners beyond rho on one side) stay in the input's arrays; only the
-  // near ones (a corner within rho, or corners on both sides) become local elements.
-  for (uint32_t t : nearTriangles) {
-    const Tri& tri = mesh.triangles[t];
+  for (size_t k = 0; k < s.triangles.size(); ++k) {
+    const Tri& tri = s.local[k];
+    const uint32_t t = s.triangles[k];
     const int8_t l[3] = {label[tri[0]], label[tri[1]], label[tri[2]]};
     const bool hasAbove = l[0] > 0 || l[1] > 0 || l[2] > 0, hasBelow = l[0] < 0 || l[1] < 0 || l[2] < 0;
     if (!(hasAbove && hasBelow)) {
-      int8_t s = hasAbove ? 1 : -1;
+      int8_t sd = hasAbove ? 1 : -1;
       if (!hasAbove && !hasBelow) {  // within rho of the plane: the side with more of its area
-        const Vec3 p[3] = {mesh.positions[tri[0]], mesh.positions[tri[1]], mesh.positions[tri[2]]};
-        const double sd[3] = {dist[tri[0]], dist[tri[1]], dist[tri[2]]};
-        s = areaAbove(p, sd) >= 0.5 * engine::triangleArea(mesh, t) ? 1 : -1;
+        const Vec3 p[3] = {positions[tri[0]], positions[tri[1]], positions[tri[2]]};
+        const double d[3] = {dist[tri[0]], dist[tri[1]], dist[tri[2]]};
+        sd = areaAbove(p, d) >= 0.5 * engine::triangleArea(target.mesh(), t) ? 1 : -1;
       }
-      emit(tri, s, t, false);
+      emit(tri, sd, t, false);
       continue;
     }
     ++report.straddlingTriangles;
@@ -251,7 +272,7 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   report.splitEdges = positions.size() - nv;
   const double t2 = nowMs();
 
-  // === Separate: the border edges between the sides, chained into loops.
+  // === The border edges between the sides, chained into loops.
   auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
   struct EdgeUse {
     int above = 0, below = 0;
@@ -278,10 +299,9 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   }
   // The border: edges between an above and a below triangle, as the above side runs them. Where the
   // plane touches a saddle, a vertex carries two passages of the border; that is allowed (each part
-  // gets one copy of the vertex per fan below), but every border vertex must be entered as often as
-  // it is left.
+  // gets one copy of the vertex per fan), but every border vertex must be entered as often as it is left.
   std::vector<std::pair<uint32_t, uint32_t>> border;
-  std::vector<uint32_t> borderComponent;  // the input component each border edge belongs to
+  std::vector<uint32_t> borderComponent;      // the input component each border edge belongs to
   std::unordered_map<uint32_t, int> balance;  // out - in
   for (const auto& [key, e] : bandEdges) {
     if (e.above != 1 || e.below != 1) continue;
@@ -295,6 +315,10 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
       throw CutError("a border of the section does not close near (" + std::to_string(positions[v].x) + ", " +
                      std::to_string(positions[v].y) + ", " + std::to_string(positions[v].z) + ")");
   auto onBorder = [&](uint32_t v) { return balance.count(v) > 0; };
+  {
+    std::unordered_map<uint32_t, int> outDegree;
+    for (const auto& [a, b] : border) out.saddle |= ++outDegree[a] > 1;
+  }
 
   // Chords: an edge inside one side whose two ends are both on the border. The cap may take the same
   // two vertices as one of its edges, which would give that edge three triangles; split each chord at
@@ -348,6 +372,8 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
       const uint32_t ra = find(a), rb = find(b);
       if (ra != rb) root[ra] = rb;
     }
+    report.borderLoops = 0;
+    report.maxBorderDistance = 0;
     for (const auto& [v, r] : root) {
       report.borderLoops += find(v) == v;
       report.maxBorderDistance = std::max(report.maxBorderDistance, v < nv ? std::abs(dist[v]) : 0.0);
@@ -356,15 +382,15 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   const double t3 = nowMs();
 
   // === Cap the section: one triangulation, used by both sides with opposite orientations.
-  std::vector<Tri> cap;
-  if (capped) {
+  std::vector<Tri>& cap = out.cap;
+  if (capped && !border.empty()) {
     // One triangulation of the whole section first: nested loops (outer and inner table) are holes and
     // islands of each other. If the loops cross, the input holds several solids that overlap (separate
     // bones of one segmentation): cap each solid on its own, a cavity going with the solid around it.
     try {
       cap = capSection(positions, border, n);
     } catch (const engine::GeometryError&) {
-      const std::vector<uint32_t> solid = solidOfComponent(mesh, inputComponents);
+      const std::vector<uint32_t> solid = solidOfComponent(target);
       std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> bySolid;
       for (size_t i = 0; i < border.size(); ++i) bySolid[solid[borderComponent[i]]].push_back(border[i]);
       for (const auto& [id, edges] : bySolid) {
@@ -377,6 +403,7 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
       }
     }
   }
+  const double tCapped = nowMs();
   if (!cap.empty()) {
     // A vertex left up to rho off the plane tilts the cap's triangles at it, or dips a surface triangle
     // through the cap; where the surface next to the border is shallow, cap and surface can cross.
@@ -400,214 +427,192 @@ std::optional<PlaneCutResult> attempt(const CutTarget& target, const Vec3& n, do
   }
   report.capTriangles = cap.size();
   const double t4 = nowMs();
-
-  // === Pieces: elements are the far triangles (by input index), the local elements and the cap
-  // triangles once per side; a union-find joins those that share an edge on the same side.
-  const uint32_t nLocal = uint32_t(tris.size()), nCap = uint32_t(cap.size());
-  const uint32_t localBase = uint32_t(nt), capBase = localBase + nLocal;  // cap above, then cap below
-  std::vector<uint32_t> root(capBase + 2 * nCap);
-  std::iota(root.begin(), root.end(), 0u);
-  auto find = [&](uint32_t x) {
-    while (root[x] != x) x = root[x] = root[root[x]];
-    return x;
-  };
-  auto unite = [&](uint32_t a, uint32_t b) {
-    a = find(a), b = find(b);
-    if (a != b) root[std::max(a, b)] = std::min(a, b);
-  };
-  auto sideOfFar = [&](uint32_t t) { return label[mesh.triangles[t][0]]; };
-  for (uint32_t t = 0; t < nt; ++t) {
-    if (isNear[t]) continue;
-    for (uint32_t i = 0; i < 3; ++i) {
-      const uint32_t o = adjacency.opposite(3 * t + i);
-      if (o < engine::kNonManifold && !isNear[engine::triangleOf(o)] && engine::triangleOf(o) > t)
-        unite(t, engine::triangleOf(o));
-    }
-  }
-  // Edge uses of the local elements, the cap copies and the far triangles next to them: they join
-  // elements, and checking that each such edge has two uses of opposite direction per side shows the
-  // pieces are closed and oriented (the far region inherits that from the closed input).
-  struct Use {
-    uint32_t element;
-    int8_t side;
-    bool forward;  // runs the edge from its smaller vertex to its larger
-  };
-  std::vector<std::pair<uint64_t, Use>> uses;  // sorted by edge below: no allocation per edge
-  uses.reserve(3 * (nLocal + 2 * nCap) + 64);
-  auto addUses = [&](const Tri& t, uint32_t element, int8_t s) {
-    for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(t[i], t[(i + 1) % 3]), {element, s, t[i] < t[(i + 1) % 3]}});
-  };
-  for (uint32_t e = 0; e < nLocal; ++e) addUses(tris[e], localBase + e, side[e]);
-  // The cap faces out of each part: the above part's cap faces -n, the below part's +n (capSection gives
-  // +n), or the other way round when the whole input is inside out (negative volume).
-  const bool insideOut = target.volume() < 0;
-  auto capFor = [&](uint32_t c, int8_t s) {
-    return (s > 0) != insideOut ? Tri{cap[c][0], cap[c][2], cap[c][1]} : cap[c];
-  };
-  for (uint32_t c = 0; c < nCap; ++c) {
-    addUses(capFor(c, 1), capBase + c, 1);
-    addUses(capFor(c, -1), capBase + nCap + c, -1);
-  }
-  for (uint32_t t = 0; t < nt; ++t) {
-    if (!isNear[t]) continue;
-    for (uint32_t i = 0; i < 3; ++i) {
-      const uint32_t o = adjacency.opposite(3 * t + i);
-      if (o >= engine::kNonManifold || isNear[engine::triangleOf(o)]) continue;
-      const uint32_t f = engine::triangleOf(o), a = mesh.triangles[t][i], b = mesh.triangles[t][(i + 1) % 3];
-      uses.push_back({edgeKey(a, b), {f, sideOfFar(f), b < a}});  // f runs the shared edge b -> a
-    }
-  }
-  // A saddle touched by the plane: the border passes a vertex twice, and that vertex gets one copy
-  // per fan in its pieces (below).
-  bool saddle = false;
-  {
-    std::unordered_map<uint32_t, int> outDegree;
-    for (const auto& [a, b] : border) saddle |= ++outDegree[a] > 1;
-  }
-  std::sort(uses.begin(), uses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (size_t begin = 0; begin < uses.size();) {
-    const uint64_t key = uses[begin].first;
-    size_t end = begin;
-    while (end < uses.size() && uses[end].first == key) ++end;
-    for (size_t i = begin; i < end; ++i)
-      for (size_t j = i + 1; j < end; ++j)
-        if (uses[i].second.side == uses[j].second.side) unite(uses[i].second.element, uses[j].second.element);
-    const size_t first = begin;
-    begin = end;
-    if (!capped) continue;
-    for (int8_t s : {int8_t(1), int8_t(-1)}) {
-      int count = 0, forward = 0;
-      for (size_t i = first; i < end; ++i)
-        if (uses[i].second.side == s) ++count, forward += uses[i].second.forward;
-      if (count != 0 && (count != 2 || forward != 1)) {
-        throw CutError("the cut would leave a piece that is not a closed, oriented solid near (" +
-                       std::to_string(positions[key >> 32].x) + ", " + std::to_string(positions[key >> 32].y) + ", " +
-                       std::to_string(positions[key >> 32].z) + "); move the plane by more than rho");
-      }
-    }
-  }
-  // Gather the pieces: one output mesh per root, vertices renumbered per piece.
-  std::vector<uint32_t> pieceOfRoot(root.size(), 0xffffffffu);
-  std::vector<PlaneCutPiece> pieces;
-  auto pieceFor = [&](uint32_t element, int8_t s) -> uint32_t {
-    uint32_t& piece = pieceOfRoot[find(element)];
-    if (piece == 0xffffffffu) {
-      piece = uint32_t(pieces.size());
-      pieces.emplace_back();
-      pieces.back().side = s > 0 ? Side::Above : Side::Below;
-    }
-    return piece;
-  };
-  std::vector<uint32_t> stamp(positions.size(), 0xffffffffu), localId(positions.size());
-  auto add = [&](PlaneCutPiece& piece, uint32_t pieceIndex, Tri t, uint32_t from) {
-    for (uint32_t& v : t) {
-      if (stamp[v] != pieceIndex) {
-        stamp[v] = pieceIndex;
-        localId[v] = uint32_t(piece.mesh.positions.size());
-        piece.mesh.positions.push_back(positions[v]);
-      }
-      v = localId[v];
-    }
-    piece.mesh.triangles.push_back(t);
-    piece.parentTriangle.push_back(from);
-  };
-  // Pieces are filled one after the other, so a vertex stamp per piece is enough: bucket first.
-  std::vector<std::vector<std::pair<Tri, uint32_t>>> content;
-  auto put = [&](uint32_t element, int8_t s, const Tri& t, uint32_t from) {
-    const uint32_t index = pieceFor(element, s);
-    if (content.size() <= index) content.resize(index + 1);
-    content[index].emplace_back(t, from);
-  };
-  for (uint32_t t = 0; t < nt; ++t)
-    if (!isNear[t]) put(t, sideOfFar(t), mesh.triangles[t], t);
-  for (uint32_t e = 0; e < nLocal; ++e) put(localBase + e, side[e], tris[e], parent[e]);
-  for (uint32_t c = 0; c < nCap; ++c) {
-    put(capBase + c, 1, capFor(c, 1), kCapTriangle);
-    put(capBase + nCap + c, -1, capFor(c, -1), kCapTriangle);
-  }
-  for (uint32_t i = 0; i < pieces.size(); ++i) {
-    pieces[i].mesh.triangles.reserve(content[i].size());
-    pieces[i].parentTriangle.reserve(content[i].size());
-    for (const auto& [t, from] : content[i]) add(pieces[i], i, t, from);
-    content[i] = {};
-    if (saddle) engine::splitNonManifoldVertices(pieces[i].mesh);  // one copy of a saddle vertex per fan
-    pieces[i].volume = engine::signedVolume(pieces[i].mesh);
-  }
-  if (capped) mergeCavitiesIntoTheirSolids(pieces);
-  std::stable_sort(pieces.begin(), pieces.end(), [](const PlaneCutPiece& a, const PlaneCutPiece& b) {
-    if (a.side != b.side) return a.side == Side::Above;
-    return a.mesh.nTriangles() > b.mesh.nTriangles();
-  });
-  for (PlaneCutPiece& p : pieces) {
-    const bool above = p.side == Side::Above;
-    ++(above ? report.piecesAbove : report.piecesBelow);
-    (above ? report.volumeAbove : report.volumeBelow) += p.volume;
-    result.pieces.push_back(std::move(p));
-  }
-  const double t5 = nowMs();
-
-  // === Measures of what the cut created. A new vertex within rho of an input vertex can only be near
-  // an input vertex that is itself within rho of the plane: look among those, on a grid of cell rho.
-  {
-    std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
-    auto cell = [&](const Vec3& p) {
-      return glm::i64vec3(std::floor(p.x / rho), std::floor(p.y / rho), std::floor(p.z / rho));
-    };
-    auto pack = [](const glm::i64vec3& c) {
-      return uint64_t(c.x & 0x1fffff) | uint64_t(c.y & 0x1fffff) << 21 | uint64_t(c.z & 0x1fffff) << 42;
-    };
-    for (uint32_t v = 0; v < nv; ++v)
-      if (std::abs(dist[v]) <= rho) grid[pack(cell(positions[v]))].push_back(v);
-    for (uint32_t v = nv; v < positions.size(); ++v) {
-      const glm::i64vec3 c = cell(positions[v]);
-      bool near = false;
-      for (int dx = -1; dx <= 1 && !near; ++dx)
-        for (int dy = -1; dy <= 1 && !near; ++dy)
-          for (int dz = -1; dz <= 1 && !near; ++dz) {
-            auto it = grid.find(pack(c + glm::i64vec3(dx, dy, dz)));
-            if (it == grid.end()) continue;
-            for (uint32_t u : it->second) near |= glm::length(positions[u] - positions[v]) < rho;
-          }
-      report.newVerticesNearInput += near;
-    }
-  }
-  report.newTriangles = size_t(std::count(isNew.begin(), isNew.end(), char(1)));
-  double shortest = 1e300, smallest = M_PI;
-  auto measure = [&](const Tri& t, bool capTriangle) {
-    const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
-    smallest = std::min(smallest, triangleMinAngle(a, b, c));
-    for (int i = 0; i < 3; ++i) {
-      const uint32_t u = t[i], w = t[(i + 1) % 3];
-      if (capTriangle || u >= nv || w >= nv) shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
-    }
-  };
-  for (size_t t = 0; t < tris.size(); ++t)
-    if (isNew[t]) measure(tris[t], false);
-  for (const Tri& c : cap) {
-    measure(c, true);
-    report.capArea += 0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
-  }
-  report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
-  report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
-  report.inputVolume = target.volume();
-  report.inputArea = target.area();
-  report.attempts = attemptNumber;
-  report.timingsMs = {{"find", t1 - tAttempt}, {"split", t2 - t1}, {"separate", (t3 - t2) + (t5 - t4)},
-                      {"cap", t4 - t3}, {"retries", tAttempt - t0}, {"cut", t5 - t0}};
-  return result;
+  timings["label"] = t1 - tAttempt;
+  timings["split"] = t2 - t1;
+  timings["border"] = t3 - t2;
+  timings["cap"] = tCapped - t3;
+  timings["cap_check"] = t4 - tCapped;
+  return out;
 }
+
+// Runs first on a thread of its own and second on this one; waits for both, then rethrows what either
+// threw (the first's first).
+template <class First, class Second>
+void runBoth(const First& first, const Second& second) {
+  std::exception_ptr failed;
+  std::thread thread([&] {
+    try {
+      first();
+    } catch (...) {
+      failed = std::current_exception();
+    }
+  });
+  try {
+    second();
+  } catch (...) {
+    thread.join();
+    if (failed) std::rethrow_exception(failed);
+    throw;
+  }
+  thread.join();
+  if (failed) std::rethrow_exception(failed);
+}
+
+// Section 3.3.6's simultaneous breadth-first searches, one per group of section elements, over the
+// triangles away from the plane; searches that meet are one piece and merge. A search ends when its
+// queue is empty; they stop when at most one is still running, which is the largest piece: its
+// triangles are whatever no finished search took. So the work follows every piece but the largest.
+class Floods {
+ public:
+  static constexpr uint32_t kFree = 0xffffffffu, kNear = 0xfffffffeu;
+  Floods(const engine::MeshAdjacency& adjacency, std::vector<uint32_t>& owner, uint32_t count)
+      : adjacency_(adjacency), owner_(owner), root_(count), queue_(count), head_(count, 0), taken_(count) {
+    std::iota(root_.begin(), root_.end(), 0u);
+  }
+  uint32_t find(uint32_t f) {
+    while (root_[f] != f) f = root_[f] = root_[root_[f]];
+    return f;
+  }
+  // Search f starts at (or meets another search at) triangle t.
+  void seed(uint32_t f, uint32_t t) {
+    f = find(f);
+    if (owner_[t] == kFree) {
+      owner_[t] = f;
+      queue_[f].push_back(t);
+      ++seeded_;
+    } else if (owner_[t] != kNear) {
+      merge(f, find(owner_[t]));
+    }
+  }
+  // Runs the searches in turns; returns the search still running, or kFree. side: +1 or -1 per
+  // search. The two sides' searches never meet (no edge joins a triangle beyond rho above to one
+  // beyond rho below), so each side runs on its own thread, neither more than kAhead triangles ahead
+  // of the other while both run: the work stays about twice the smaller side's, whatever the scheduler.
+  uint32_t run(const std::vector<int8_t>& side) {
+    std::vector<uint32_t> running[2];
+    for (uint32_t f = 0; f < root_.size(); ++f)
+      if (find(f) == f && head_[f] < queue_[f].size()) running[side[f] > 0 ? 0 : 1].push_back(f);
+    SideProgress progress[2];
+    for (int s = 0; s < 2; ++s) progress[s].running.store(running[s].size());
+    auto runOne = [&](int s) { runSide(running[s], progress[s], progress[1 - s]); };
+    if (!running[0].empty() && !running[1].empty()) {
+      runBoth([&] { runOne(0); }, [&] { runOne(1); });
+    } else {
+      runOne(running[0].empty() ? 1 : 0);
+    }
+    searched_ = progress[0].taken.load() + progress[1].taken.load() + seeded_;
+    for (const std::vector<uint32_t>& r : running)
+      if (!r.empty()) return r[0];
+    return kFree;
+  }
+  // Every triangle search f (a root) took, when it has finished.
+  template <class Visitor>
+  void forEachTaken(uint32_t f, const Visitor& visit) const {
+    for (uint32_t t : queue_[f]) visit(t);
+    for (const std::vector<uint32_t>& part : taken_[f])
+      for (uint32_t t : part) visit(t);
+  }
+  size_t searched() const { return searched_; }  // triangles taken by all searches
+  size_t size(uint32_t f) const {
+    size_t n = queue_[f].size();
+    for (const std::vector<uint32_t>& part : taken_[f]) n += part.size();
+    return n;
+  }
+
+ private:
+  struct SideProgress {
+    std::atomic<size_t> running{0};  // searches of this side still running
+    std::atomic<size_t> taken{0};    // triangles they took
+  };
+  // One side's searches in turns of kTurn triangles each, until none runs, or one does and the other
+  // side has none (it is the largest piece's).
+  void runSide(std::vector<uint32_t>& running, SideProgress& mine, const SideProgress& other) {
+    constexpr size_t kTurn = 64, kAhead = 4096;
+    size_t taken = 0;
+    while (!running.empty() && !(running.size() == 1 && other.running.load() == 0)) {
+      while (other.running.load() != 0 && taken > other.taken.load() + kAhead) std::this_thread::yield();
+      for (uint32_t& f : running) {
+        if (f == kFree || find(f) != f) {
+          f = kFree;
+          continue;
+        }
+        for (size_t k = 0; k < kTurn && head_[f] < queue_[f].size(); ++k) {
+          const uint32_t t = queue_[f][head_[f]++];
+          for (uint32_t i = 0; i < 3; ++i) {
+            const uint32_t o = adjacency_.opposite(3 * t + i);
+            if (o >= engine::kNonManifold) continue;
+            const uint32_t u = engine::triangleOf(o), w = owner_[u];
+            if (w == kFree) {
+              owner_[u] = f;
+              queue_[f].push_back(u);
+              ++taken;
+            } else if (w != kNear && w != f && find(w) != f) {
+              f = merge(f, find(w));
+            }
+          }
+        }
+        if (head_[f] == queue_[f].size()) f = kFree;
+      }
+      std::erase(running, kFree);
+      std::sort(running.begin(), running.end());
+      running.erase(std::unique(running.begin(), running.end()), running.end());
+      mine.taken.store(taken);
+      mine.running.store(running.size());
+    }
+    mine.taken.store(taken);
+    mine.running.store(running.size());
+  }
+  // One search of two that met: the one with the longer queue goes on, with the other's pending triangles.
+  uint32_t merge(uint32_t a, uint32_t b) {
+    if (a == b) return a;
+    if (queue_[a].size() < queue_[b].size()) std::swap(a, b);
+    root_[b] = a;
+    queue_[a].insert(queue_[a].end(), queue_[b].begin() + long(head_[b]), queue_[b].end());
+    queue_[b].resize(head_[b]);
+    taken_[a].push_back(std::move(queue_[b]));
+    for (std::vector<uint32_t>& part : taken_[b]) taken_[a].push_back(std::move(part));
+    queue_[b] = {};
+    taken_[b] = {};
+    return a;
+  }
+  const engine::MeshAdjacency& adjacency_;
+  std::vector<uint32_t>& owner_;
+  std::vector<uint32_t> root_;
+  std::vector<std::vector<uint32_t>> queue_;  // triangles taken, in order; pending from head_
+  std::vector<size_t> head_;
+  std::vector<std::vector<std::vector<uint32_t>>> taken_;  // triangles of searches merged into this one
+  size_t seeded_ = 0, searched_ = 0;
+};
 
 }  // namespace
 
-CutTarget::CutTarget(const TriMesh& mesh)
+CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
     : mesh_(&mesh),
+      tree_(tree),
       adjacency_(mesh),
       components_(engine::connectedComponents(mesh, adjacency_)),
       volume_(engine::signedVolume(mesh)),
       area_(engine::surfaceArea(mesh)),
-      referenced_(mesh.nVertices(), 0) {
-  for (const Tri& t : mesh.triangles)
-    for (uint32_t v : t) referenced_[v] = 1;
+      referenced_(mesh.nVertices(), 0),
+      componentBegin_(components_.count + 1, 0),
+      componentOrder_(mesh.nTriangles()),
+      componentVolume_(components_.count, 0.0),
+      componentBounds_(components_.count) {
+  if (tree && &tree->mesh() != &mesh) throw std::invalid_argument("CutTarget: the tree is of another mesh");
+  for (uint32_t t = 0; t < mesh.nTriangles(); ++t) {
+    const Tri& tri = mesh.triangles[t];
+    const uint32_t c = components_.ofTriangle[t];
+    ++componentBegin_[c + 1];
+    componentVolume_[c] += glm::dot(mesh.positions[tri[0]], glm::cross(mesh.positions[tri[1]], mesh.positions[tri[2]]));
+    for (uint32_t v : tri) {
+      referenced_[v] = 1;
+      componentBounds_[c].extend(mesh.positions[v]);
+    }
+  }
+  for (double& v : componentVolume_) v /= 6.0;
+  std::partial_sum(componentBegin_.begin(), componentBegin_.end(), componentBegin_.begin());
+  std::vector<uint32_t> next(componentBegin_.begin(), componentBegin_.end() - 1);
+  for (uint32_t t = 0; t < mesh.nTriangles(); ++t) componentOrder_[next[components_.ofTriangle[t]]++] = t;
 }
 
 PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
@@ -637,56 +642,425 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   if (!adjacency.isConsistentlyOriented())
     throw CutError("the mesh is not consistently oriented; repair it first (skullcut repair)");
   const bool capped = adjacency.isClosed() && !params.open;
+  const uint32_t nv = uint32_t(mesh.nVertices()), nt = uint32_t(mesh.nTriangles());
+  auto distanceOf = [&](uint32_t v) { return glm::dot(n, mesh.positions[v]) - offset; };
 
-  // Distances and the near triangles (a corner within rho, or corners on both sides), once for every
-  // attempt; far triangles stay in the input's arrays.
-  std::vector<double> dist(mesh.nVertices());
-  for (size_t v = 0; v < dist.size(); ++v) dist[v] = glm::dot(n, mesh.positions[v]) - offset;
-  std::vector<uint8_t> isNear(mesh.nTriangles(), 0);
-  std::vector<uint32_t> nearTriangles;
-  for (uint32_t t = 0; t < mesh.nTriangles(); ++t) {
-    const Tri& tri = mesh.triangles[t];
-    const double a = dist[tri[0]], b = dist[tri[1]], c = dist[tri[2]];
-    if ((a > rho && b > rho && c > rho) || (a < -rho && b < -rho && c < -rho)) continue;
-    isNear[t] = 1;
-    nearTriangles.push_back(t);
+  // === Find the section: the triangles within rho of the plane (a corner within rho, or corners on
+  // both sides), through the tree when the target has one, and their vertices.
+  Section s;
+  if (target.tree()) {
+    s.triangles = target.tree()->trianglesNearPlane(n, offset, rho);
+    std::sort(s.triangles.begin(), s.triangles.end());
+  } else {
+    std::vector<double> d(nv);
+    for (uint32_t v = 0; v < nv; ++v) d[v] = distanceOf(v);
+    for (uint32_t t = 0; t < nt; ++t) {
+      const Tri& tri = mesh.triangles[t];
+      const double a = d[tri[0]], b = d[tri[1]], c = d[tri[2]];
+      if (!((a > rho && b > rho && c > rho) || (a < -rho && b < -rho && c < -rho))) s.triangles.push_back(t);
+    }
   }
-  size_t attempts = 0;
-  std::vector<Vec3> positions = mesh.positions;  // copied once; each attempt appends its new vertices
-  auto run = [&](const std::unordered_set<uint32_t>& released, bool releaseAll, std::vector<uint32_t>& retry) {
-    return attempt(target, n, rho, capped, dist, isNear, nearTriangles, positions, released, releaseAll, retry, t0,
-                   ++attempts);
-  };
+  std::vector<uint32_t> localOf(nv, Floods::kFree);
+  s.local.reserve(s.triangles.size());
+  for (uint32_t t : s.triangles) {
+    Tri l;
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t v = mesh.triangles[t][i];
+      if (localOf[v] == Floods::kFree) {
+        localOf[v] = uint32_t(s.globalOf.size());
+        s.globalOf.push_back(v);
+        s.dist.push_back(distanceOf(v));
+        s.positions.push_back(mesh.positions[v]);
+      }
+      l[i] = localOf[v];
+    }
+    s.local.push_back(l);
+  }
+  s.nInput = uint32_t(s.globalOf.size());
+  // Components the plane does not reach lie wholly beyond rho on one side: a piece each.
+  std::vector<uint8_t> touched(target.components().count, 0);
+  for (uint32_t t : s.triangles) touched[target.components().ofTriangle[t]] = 1;
+  std::vector<int8_t> componentSide(target.components().count, 0);
+  size_t nAbove = 0, nBelow = 0;
+  for (uint32_t c = 0; c < target.components().count; ++c) {
+    if (touched[c]) continue;
+    componentSide[c] = distanceOf(mesh.triangles[target.componentTriangles(c)[0]][0]) > 0 ? 1 : -1;
+    (componentSide[c] > 0 ? nAbove : nBelow) += 1;
+  }
+  for (double d : s.dist) nAbove += d > rho, nBelow += d < -rho;
+  if (nAbove == 0 || nBelow == 0)
+    throw CutError(std::string("the plane misses the mesh: every vertex is ") + (nAbove ? "above" : "below") +
+                   " it or within rho of it");
+  const double tFound = nowMs();
 
-  // A few attempts at most: each releases the vertices whose tilt made the cap cross the surface.
-  // Should the section still fold within rho (its border crossing itself once projected, or the cap
-  // still crossing the surface), the last attempt releases every vertex off the plane: the border then
-  // runs through points on the plane only and cannot fold, at the price of new vertices near input
-  // ones, which the report counts.
+  // === Cut the section. A few attempts at most: each releases the vertices whose tilt made the cap
+  // cross the surface. Should the section still fold within rho (its border crossing itself once
+  // projected, or the cap still crossing the surface), the last attempt releases every vertex off the
+  // plane: the border then runs through points on the plane only and cannot fold, at the price of new
+  // vertices near input ones, which the report counts.
+  PlaneCutResult result;
+  PlaneCutReport& report = result.report;
+  std::map<std::string, double>& timings = report.timingsMs;
+  std::optional<SectionCut> cutSection;
   std::unordered_set<uint32_t> released;
+  size_t attempts = 0;
+  double tLast = tFound;
+  auto run = [&](bool releaseAll, std::vector<uint32_t>& retry) {
+    report = PlaneCutReport{};
+    tLast = nowMs();
+    ++attempts;
+    return attempt(s, target, n, rho, capped, released, releaseAll, retry, report, timings);
+  };
   try {
-    for (int round = 0; round < 4; ++round) {
+    for (int round = 0; round < 4 && !cutSection; ++round) {
       std::vector<uint32_t> retry;
-      if (std::optional<PlaneCutResult> r = run(released, false, retry))
-        return std::move(*r);
+      cutSection = run(false, retry);
       released.insert(retry.begin(), retry.end());
     }
   } catch (const CutError&) {
     // fall through to the last attempt; a plane that misses fails the same way there
   }
-  std::vector<uint32_t> retry;
-  try {
-    if (std::optional<PlaneCutResult> r = run(released, true, retry))
-      return std::move(*r);
-  } catch (const CutError& e) {
-    // With every vertex off the plane released, the border is the exact section: if it still crosses
-    // itself, the surface does.
-    if (std::string(e.what()).find("crosses itself") != std::string::npos)
-      throw CutError("the section crosses itself: the surface intersects itself at the plane; repair the mesh "
-                     "first (skullcut repair) or move the plane");
-    throw;
+  if (!cutSection) {
+    std::vector<uint32_t> retry;
+    try {
+      cutSection = run(true, retry);
+    } catch (const CutError& e) {
+      // With every vertex off the plane released, the border is the exact section: if it still crosses
+      // itself, the surface does.
+      if (std::string(e.what()).find("crosses itself") != std::string::npos)
+        throw CutError(
+            "the section crosses itself: the surface intersects itself at the plane; repair the mesh "
+            "first (skullcut repair) or move the plane");
+      throw;
+    }
+    if (!cutSection)
+      throw CutError(
+          "the cap keeps crossing the surface next to it (the plane grazes it); move the plane by more "
+          "than rho");
   }
-  throw CutError("the cap keeps crossing the surface next to it (the plane grazes it); move the plane by more than rho");
+  const SectionCut& sc = *cutSection;
+  const std::vector<Vec3>& positions = s.positions;
+  const double tCut = nowMs();
+  report.rho = rho;
+  report.capped = capped;
+  report.attempts = attempts;
+
+  // === Separate. Section elements are the local elements and the cap triangles once per side; a
+  // union-find joins those that share an edge on the same side, and the far triangles next to them
+  // seed one search each (Floods). Checking that each section edge has two uses of opposite direction
+  // per side shows the pieces are closed and oriented (the far region inherits that from the input).
+  const uint32_t nLocal = uint32_t(sc.tris.size()), nCap = uint32_t(sc.cap.size());
+  const uint32_t capBase = nLocal, farBase = nLocal + 2 * nCap;  // cap above, cap below, then far uses
+  struct Use {
+    uint32_t element;
+    int8_t side;
+    bool forward;  // runs the edge from its smaller vertex to its larger
+  };
+  std::vector<std::pair<uint64_t, Use>> uses;  // sorted by edge below: no allocation per edge
+  uses.reserve(3 * (nLocal + 2 * nCap) + 64);
+  auto addUses = [&](const Tri& t, uint32_t element, int8_t sd) {
+    for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(t[i], t[(i + 1) % 3]), {element, sd, t[i] < t[(i + 1) % 3]}});
+  };
+  for (uint32_t e = 0; e < nLocal; ++e) addUses(sc.tris[e], e, sc.side[e]);
+  // The cap faces out of each part: the above part's cap faces -n, the below part's +n (capSection gives
+  // +n), or the other way round when the whole input is inside out (negative volume).
+  const bool insideOut = target.volume() < 0;
+  auto capFor = [&](uint32_t c, int8_t sd) {
+    return (sd > 0) != insideOut ? Tri{sc.cap[c][0], sc.cap[c][2], sc.cap[c][1]} : sc.cap[c];
+  };
+  for (uint32_t c = 0; c < nCap; ++c) {
+    addUses(capFor(c, 1), capBase + c, 1);
+    addUses(capFor(c, -1), capBase + nCap + c, -1);
+  }
+  std::vector<uint32_t> owner(nt, Floods::kFree);  // per input triangle: kNear, or the search that took it
+  for (uint32_t t : s.triangles) owner[t] = Floods::kNear;
+  std::vector<uint32_t> farOfUse;  // the far triangle of each far use
+  std::vector<int8_t> farSide;     // and its side
+  for (size_t k = 0; k < s.triangles.size(); ++k) {
+    const uint32_t t = s.triangles[k];
+    for (uint32_t i = 0; i < 3; ++i) {
+      const uint32_t o = adjacency.opposite(3 * t + i);
+      if (o >= engine::kNonManifold || owner[engine::triangleOf(o)] == Floods::kNear) continue;
+      const uint32_t a = s.local[k][i], b = s.local[k][(i + 1) % 3];
+      // The far triangle runs the shared edge b -> a; a is beyond rho on its side.
+      farSide.push_back(s.dist[a] > 0 ? 1 : -1);
+      uses.push_back({edgeKey(a, b), {farBase + uint32_t(farOfUse.size()), farSide.back(), b < a}});
+      farOfUse.push_back(engine::triangleOf(o));
+    }
+  }
+  const uint32_t nElements = farBase + uint32_t(farOfUse.size());
+  std::vector<uint32_t> root(nElements);
+  std::iota(root.begin(), root.end(), 0u);
+  auto find = [&](uint32_t x) {
+    while (root[x] != x) x = root[x] = root[root[x]];
+    return x;
+  };
+  auto unite = [&](uint32_t a, uint32_t b) {
+    a = find(a), b = find(b);
+    if (a != b) root[std::max(a, b)] = std::min(a, b);
+  };
+  std::sort(uses.begin(), uses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (size_t begin = 0; begin < uses.size();) {
+    const uint64_t key = uses[begin].first;
+    size_t end = begin;
+    while (end < uses.size() && uses[end].first == key) ++end;
+    for (size_t i = begin; i < end; ++i)
+      for (size_t j = i + 1; j < end; ++j)
+        if (uses[i].second.side == uses[j].second.side) unite(uses[i].second.element, uses[j].second.element);
+    const size_t first = begin;
+    begin = end;
+    if (!capped) continue;
+    for (int8_t sd : {int8_t(1), int8_t(-1)}) {
+      int count = 0, forward = 0;
+      for (size_t i = first; i < end; ++i)
+        if (uses[i].second.side == sd) ++count, forward += uses[i].second.forward;
+      if (count != 0 && (count != 2 || forward != 1)) {
+        const Vec3& p = positions[key >> 32];
+        throw CutError("the cut would leave a piece that is not a closed, oriented solid near (" + std::to_string(p.x) +
+                       ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + "); move the plane by more than rho");
+      }
+    }
+  }
+  // One search per group of section elements, seeded by its far neighbours.
+  std::vector<uint32_t> groupOf(nElements);
+  std::vector<uint32_t> groupIndex(nElements, Floods::kFree);
+  std::vector<int8_t> groupSide;
+  for (uint32_t e = 0; e < nElements; ++e) {
+    uint32_t& g = groupIndex[find(e)];
+    if (g == Floods::kFree) {
+      g = uint32_t(groupSide.size());
+      const uint32_t first = find(e);  // the group's smallest element: local, cap above, cap below or far
+      groupSide.push_back(first < nLocal
+                              ? sc.side[first]
+                              : (first < capBase + nCap ? 1 : (first < farBase ? -1 : farSide[first - farBase])));
+    }
+    groupOf[e] = g;
+  }
+  Floods floods(adjacency, owner, uint32_t(groupSide.size()));
+  for (uint32_t e = farBase; e < nElements; ++e) floods.seed(groupOf[e], farOfUse[e - farBase]);
+  const uint32_t largest = floods.run(groupSide);
+  report.searchedTriangles = floods.searched();
+  const double tFlood = nowMs();
+
+  // === The pieces: one per search (and per component the plane does not reach), vertices renumbered
+  // per piece in order of first use. Input vertices keep their ids, new ones follow from nv.
+  auto globalId = [&](uint32_t l) { return l < s.nInput ? s.globalOf[l] : nv + (l - s.nInput); };
+  auto positionOf = [&](uint32_t g) -> const Vec3& {
+    return g < nv ? mesh.positions[g] : positions[s.nInput + g - nv];
+  };
+  std::vector<PlaneCutPiece> pieces;
+  std::vector<uint32_t> pieceOfSearch(groupSide.size(), Floods::kFree);
+  std::vector<std::vector<uint32_t>> sectionElements;  // per piece: local and cap elements
+  auto pieceOf = [&](uint32_t search) {
+    uint32_t& p = pieceOfSearch[floods.find(search)];
+    if (p == Floods::kFree) {
+      p = uint32_t(pieces.size());
+      pieces.emplace_back().side = groupSide[search] > 0 ? Side::Above : Side::Below;
+      sectionElements.emplace_back();
+    }
+    return p;
+  };
+  for (uint32_t e = 0; e < farBase; ++e) sectionElements[pieceOf(groupOf[e])].push_back(e);
+  for (uint32_t e = farBase; e < nElements; ++e) pieceOf(groupOf[e]);
+  std::vector<uint32_t> stamp(nv + (positions.size() - s.nInput), Floods::kFree), newId(stamp.size());
+  auto add = [&](PlaneCutPiece& piece, uint32_t pieceIndex, Tri t, uint32_t from) {
+    for (uint32_t& v : t) {
+      if (stamp[v] != pieceIndex) {
+        stamp[v] = pieceIndex;
+        newId[v] = uint32_t(piece.mesh.positions.size());
+        piece.mesh.positions.push_back(positionOf(v));
+      }
+      v = newId[v];
+    }
+    piece.mesh.triangles.push_back(t);
+    piece.parentTriangle.push_back(from);
+  };
+  auto addSection = [&](PlaneCutPiece& piece, uint32_t pieceIndex) {
+    for (uint32_t e : sectionElements[pieceIndex]) {
+      if (e < nLocal) {
+        const Tri& t = sc.tris[e];
+        add(piece, pieceIndex, {globalId(t[0]), globalId(t[1]), globalId(t[2])}, sc.parent[e]);
+      } else {
+        const uint32_t c = e - capBase < nCap ? e - capBase : e - capBase - nCap;
+        const Tri t = capFor(c, e - capBase < nCap ? 1 : -1);
+        add(piece, pieceIndex, {globalId(t[0]), globalId(t[1]), globalId(t[2])}, kCapTriangle);
+      }
+    }
+  };
+  const uint32_t largestPiece = largest == Floods::kFree ? Floods::kFree : pieceOfSearch[floods.find(largest)];
+  std::vector<uint32_t> searchRoot(groupSide.size());  // found before the threads: find() compresses paths
+  for (uint32_t f = 0; f < groupSide.size(); ++f) searchRoot[f] = floods.find(f);
+  // Pieces of the components the plane does not reach, made before any piece is filled.
+  std::vector<uint32_t> untouchedComponent;
+  for (uint32_t c = 0; c < target.components().count; ++c) {
+    if (touched[c]) continue;
+    pieces.emplace_back().side = componentSide[c] > 0 ? Side::Above : Side::Below;
+    untouchedComponent.push_back(c);
+  }
+  const uint32_t firstUntouched = uint32_t(pieces.size() - untouchedComponent.size());
+  // The largest piece, on a thread of its own while this one fills the others.
+  auto fillLargest = [&] {
+    // Every far triangle of a component the plane reaches that no finished search took, in input order,
+    // its vertices compacted in input order: streaming passes, no search.
+    PlaneCutPiece& piece = pieces[largestPiece];
+    const std::vector<uint32_t>& componentOf = target.components().ofTriangle;
+    const bool allTouched = std::all_of(touched.begin(), touched.end(), [](uint8_t t) { return t != 0; });
+    std::vector<uint8_t> keepSearch(groupSide.size());
+    for (uint32_t f = 0; f < groupSide.size(); ++f) keepSearch[f] = pieceOfSearch[searchRoot[f]] == largestPiece;
+    auto keep = [&](uint32_t t) {
+      const uint32_t w = owner[t];
+      return w != Floods::kNear && (w == Floods::kFree || keepSearch[w]) && (allTouched || touched[componentOf[t]]);
+    };
+    // Far triangles with their input ids first, then renumbered in place.
+    std::vector<uint8_t> used(stamp.size(), 0);
+    // Room for the section and for cavities the plane does not reach, merged into it later.
+    size_t cavityTriangles = 0;
+    for (uint32_t c : untouchedComponent)
+      if (target.componentVolume(c) < 0 && (componentSide[c] > 0) == (piece.side == Side::Above))
+        cavityTriangles += target.componentTriangles(c).size();
+    piece.mesh.triangles.reserve(nt + 3 * s.triangles.size());
+    piece.parentTriangle.reserve(nt + 3 * s.triangles.size());
+    piece.mesh.triangles.resize(nt);
+    piece.parentTriangle.resize(nt);
+    size_t nKept = 0;
+    for (uint32_t t = 0; t < nt; ++t) {
+      if (!keep(t)) continue;
+      const Tri& tri = mesh.triangles[t];
+      used[tri[0]] = used[tri[1]] = used[tri[2]] = 1;
+      piece.mesh.triangles[nKept] = tri;
+      piece.parentTriangle[nKept++] = t;
+    }
+    std::vector<Tri> section;
+    std::vector<uint32_t> sectionParent;
+    for (uint32_t e : sectionElements[largestPiece]) {
+      const bool local = e < nLocal;
+      const uint32_t c = e - capBase < nCap ? e - capBase : e - capBase - nCap;
+      const Tri t = local ? sc.tris[e] : capFor(c, e - capBase < nCap ? 1 : -1);
+      section.push_back({globalId(t[0]), globalId(t[1]), globalId(t[2])});
+      sectionParent.push_back(local ? sc.parent[e] : kCapTriangle);
+      for (uint32_t v : section.back()) used[v] = 1;
+    }
+    std::vector<uint32_t> remap(used.size());
+    uint32_t count = 0;
+    for (uint32_t v = 0; v < used.size(); ++v)
+      if (used[v]) remap[v] = count++;
+    piece.mesh.positions.reserve(count + cavityTriangles / 2 + 2 * untouchedComponent.size());
+    piece.mesh.positions.resize(count);
+    for (uint32_t v = 0; v < used.size(); ++v)
+      if (used[v]) piece.mesh.positions[remap[v]] = positionOf(v);
+    piece.mesh.triangles.resize(nKept + section.size());
+    piece.parentTriangle.resize(nKept + section.size());
+    for (size_t k = 0; k < nKept; ++k)
+      for (uint32_t& v : piece.mesh.triangles[k]) v = remap[v];
+    for (size_t i = 0; i < section.size(); ++i) {
+      piece.mesh.triangles[nKept + i] = {remap[section[i][0]], remap[section[i][1]], remap[section[i][2]]};
+      piece.parentTriangle[nKept + i] = sectionParent[i];
+    }
+  };
+  auto fillOthers = [&] {
+    for (uint32_t p = 0; p < pieces.size(); ++p) {
+      if (p == largestPiece) continue;
+      PlaneCutPiece& piece = pieces[p];
+      if (p >= firstUntouched) {
+        for (uint32_t t : target.componentTriangles(untouchedComponent[p - firstUntouched]))
+          add(piece, p, mesh.triangles[t], t);
+        continue;
+      }
+      for (uint32_t f = 0; f < groupSide.size(); ++f) {
+        if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
+        piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
+        floods.forEachTaken(f, [&](uint32_t t) { add(piece, p, mesh.triangles[t], t); });
+      }
+      addSection(piece, p);
+    }
+  };
+  if (largestPiece != Floods::kFree)
+    runBoth(fillLargest, fillOthers);
+  else
+    fillOthers();
+  const double tBuilt = nowMs();
+  // The largest piece's volume is the input's less the others' (the pieces partition the solid):
+  // one pass over the smaller pieces only.
+  double othersVolume = 0.0;
+  for (uint32_t p = 0; p < pieces.size(); ++p) {
+    PlaneCutPiece& piece = pieces[p];
+    if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);  // one copy of a saddle vertex per fan
+    if (p == largestPiece) continue;
+    piece.volume = engine::signedVolume(piece.mesh);
+    othersVolume += piece.volume;
+  }
+  if (largestPiece != Floods::kFree) pieces[largestPiece].volume = target.volume() - othersVolume;
+  const double tVolumes = nowMs();
+  if (capped) mergeCavitiesIntoTheirSolids(pieces);
+  std::stable_sort(pieces.begin(), pieces.end(), [](const PlaneCutPiece& a, const PlaneCutPiece& b) {
+    if (a.side != b.side) return a.side == Side::Above;
+    return a.mesh.nTriangles() > b.mesh.nTriangles();
+  });
+  for (PlaneCutPiece& p : pieces) {
+    const bool above = p.side == Side::Above;
+    ++(above ? report.piecesAbove : report.piecesBelow);
+    (above ? report.volumeAbove : report.volumeBelow) += p.volume;
+    result.pieces.push_back(std::move(p));
+  }
+  const double tPieces = nowMs();
+
+  // === Measures of what the cut created. A new vertex within rho of an input vertex can only be near
+  // an input vertex that is itself within rho of the plane: look among those, on a grid of cell rho.
+  {
+    std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
+    auto cell = [&](const Vec3& p) {
+      return glm::i64vec3(std::floor(p.x / rho), std::floor(p.y / rho), std::floor(p.z / rho));
+    };
+    auto pack = [](const glm::i64vec3& c) {
+      return uint64_t(c.x & 0x1fffff) | uint64_t(c.y & 0x1fffff) << 21 | uint64_t(c.z & 0x1fffff) << 42;
+    };
+    for (uint32_t v = 0; v < s.nInput; ++v)
+      if (std::abs(s.dist[v]) <= rho) grid[pack(cell(positions[v]))].push_back(v);
+    for (uint32_t v = s.nInput; v < positions.size(); ++v) {
+      const glm::i64vec3 c = cell(positions[v]);
+      bool near = false;
+      for (int dx = -1; dx <= 1 && !near; ++dx)
+        for (int dy = -1; dy <= 1 && !near; ++dy)
+          for (int dz = -1; dz <= 1 && !near; ++dz) {
+            auto it = grid.find(pack(c + glm::i64vec3(dx, dy, dz)));
+            if (it == grid.end()) continue;
+            for (uint32_t u : it->second) near |= glm::length(positions[u] - positions[v]) < rho;
+          }
+      report.newVerticesNearInput += near;
+    }
+  }
+  report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
+  double shortest = 1e300, smallest = M_PI;
+  auto measure = [&](const Tri& t, bool capTriangle) {
+    const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
+    smallest = std::min(smallest, triangleMinAngle(a, b, c));
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t u = t[i], w = t[(i + 1) % 3];
+      if (capTriangle || u >= s.nInput || w >= s.nInput)
+        shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
+    }
+  };
+  for (size_t t = 0; t < sc.tris.size(); ++t)
+    if (sc.isNew[t]) measure(sc.tris[t], false);
+  for (const Tri& c : sc.cap) {
+    measure(c, true);
+    report.capArea +=
+        0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
+  }
+  report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
+  report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
+  report.inputVolume = target.volume();
+  report.inputArea = target.area();
+  const double tEnd = nowMs();
+  timings["find"] = tFound - t0;
+  timings["retries"] = tLast - tFound;
+  timings["separate"] = tFlood - tCut;
+  timings["pieces"] = tBuilt - tFlood;
+  timings["volumes"] = tVolumes - tBuilt;
+  timings["cavities"] = tPieces - tVolumes;
+  timings["measure"] = tEnd - tPieces;
+  timings["cut"] = tEnd - t0;
+  return result;
 }
 
 TriMesh mergePieces(const PlaneCutResult& result, Side side) {

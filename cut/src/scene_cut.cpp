@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include <glm/gtc/quaternion.hpp>
 
@@ -20,11 +21,41 @@ std::string uniqueFragmentName(const engine::SceneSnapshot& snapshot, const std:
   }
 }
 
+std::shared_ptr<const CutTarget> cutTargetFor(const std::shared_ptr<const engine::FragmentGeometry>& geometry) {
+  // A few recent geometries (the fragments being worked on): an entry whose geometry has gone is
+  // dropped, so its target, which refers to the geometry's mesh and tree, is never used after it.
+  struct Entry {
+    std::weak_ptr<const engine::FragmentGeometry> geometry;
+    std::shared_ptr<const CutTarget> target;
+  };
+  constexpr size_t kKept = 8;
+  static std::mutex mutex;
+  static std::vector<Entry> entries;  // most recent last
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    std::erase_if(entries, [](const Entry& e) { return e.geometry.expired(); });
+    for (size_t i = 0; i < entries.size(); ++i) {
+      if (entries[i].geometry.lock() != geometry) continue;
+      std::rotate(entries.begin() + long(i), entries.begin() + long(i) + 1, entries.end());
+      return entries.back().target;
+    }
+  }
+  // Built outside the lock: two threads may both build it; the second keeps the first's.
+  auto target = std::make_shared<const CutTarget>(geometry->mesh(), &geometry->tree());
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (const Entry& e : entries)
+    if (e.geometry.lock() == geometry) return e.target;
+  if (entries.size() >= kKept) entries.erase(entries.begin());
+  entries.push_back({geometry, target});
+  return target;
+}
+
 SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, const Plane& worldPlane,
                                   const PlaneCutParams& params, PieceGrouping grouping,
                                   const std::map<std::string, std::string>& names) {
   const engine::FragmentState& fragment = scene.fragment(id);
-  const PlaneCutResult result = cutByPlane(fragment.geometry->mesh(), planeInLocalFrame(worldPlane, fragment.pose), params);
+  const std::shared_ptr<const engine::FragmentGeometry> geometry = fragment.geometry;  // alive through the cut
+  const PlaneCutResult result = cutByPlane(*cutTargetFor(geometry), planeInLocalFrame(worldPlane, fragment.pose), params);
 
   struct Made {
     std::string name;
@@ -118,8 +149,8 @@ SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::Fragmen
   ContourCutParams localParams = params;
   localParams.direction = inv.applyVector(params.direction);
   const engine::FragmentGeometry& g = *fragment.geometry;
-  const CutTarget target(g.mesh());
-  ContourCutResult r = cutByContour(target, g.tree(), local, localParams);
+  const std::shared_ptr<const CutTarget> target = cutTargetFor(fragment.geometry);
+  ContourCutResult r = cutByContour(*target, g.tree(), local, localParams);
 
   for (const auto& [key, name] : names)
     if (key != "fragment" && key != "remainder")

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "cut/plane_cut.h"
+#include "engine/aabb_tree.h"
 #include "engine/isosurface.h"
 #include "engine/mesh_io.h"
 #include "engine/mesh_subdivide.h"
@@ -179,13 +180,17 @@ struct Case {
   }
 };
 
-// prepared: the fragment's CutTarget (adjacency, components) is built once, outside the timing, as
-// the app does when a fragment is created; otherwise each cut is one-shot from the bare mesh.
+// prepared: the fragment's CutTarget (adjacency, components, with the fragment's AabbTree) is built
+// once, outside the timing, as the scene keeps one per fragment (cut::cutTargetFor); otherwise each cut
+// is one-shot from the bare mesh.
 void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
   c->prepare();
   const cut::PlaneCutParams& params = c->params[rhoIndex];
   std::optional<cut::PlaneCutResult> result;
-  const std::optional<cut::CutTarget> target = prepared ? std::optional<cut::CutTarget>(c->mesh->mesh) : std::nullopt;
+  const std::optional<engine::AabbTree> tree =
+      prepared ? std::optional<engine::AabbTree>(c->mesh->mesh) : std::nullopt;
+  const std::optional<cut::CutTarget> target =
+      prepared ? std::optional<cut::CutTarget>(std::in_place, c->mesh->mesh, &*tree) : std::nullopt;
   for (auto _ : state) {
     result = prepared ? cut::cutByPlane(*target, c->plane, params) : cut::cutByPlane(c->mesh->mesh, c->plane, params);
     benchmark::DoNotOptimize(result->pieces.data());
@@ -193,12 +198,15 @@ void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
     result.reset();
     state.ResumeTiming();
   }
-  result = cut::cutByPlane(c->mesh->mesh, c->plane, params);  // for the counters, untimed
+  result = prepared ? cut::cutByPlane(*target, c->plane, params)
+                    : cut::cutByPlane(c->mesh->mesh, c->plane, params);  // for the counters, untimed
   state.counters["triangles"] = double(c->mesh->mesh.nTriangles());
   state.counters["rho_mm"] = params.rho;
   state.counters["pieces"] = double(result->pieces.size());
   state.counters["straddling"] = double(result->report.straddlingTriangles);
-  for (const char* phase : {"find", "split", "separate", "cap"}) {
+  state.counters["searched"] = double(result->report.searchedTriangles);
+  state.counters["attempts"] = double(result->report.attempts);
+  for (const char* phase : {"find", "split", "cap", "cap_check", "retries", "separate", "pieces", "volumes", "cavities"}) {
     auto it = result->report.timingsMs.find(phase);
     if (it != result->report.timingsMs.end()) state.counters[std::string(phase) + "_ms"] = it->second;
   }

@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "engine/aabb_tree.h"
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
 #include "engine/mesh_io.h"
@@ -98,6 +99,8 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
     EXPECT_EQ(piece.parentTriangle.size(), piece.mesh.nTriangles());
     volume += signedVolume(piece.mesh);
     area += surfaceArea(piece.mesh);
+    // The largest piece's volume is computed as the input's less the others'; it must be its own.
+    EXPECT_NEAR(piece.volume, signedVolume(piece.mesh), 1e-9 * std::abs(signedVolume(input)));
     // Separated: every vertex of a piece is on its side, or within rho of the plane.
     const double sign = piece.side == cut::Side::Above ? 1.0 : -1.0;
     for (const Vec3& p : piece.mesh.positions) EXPECT_GE(sign * (glm::dot(n, p) - offset), -rho);
@@ -379,4 +382,52 @@ TEST(PlaneCut, ACavityThePlaneMissesStaysWithItsSolid) {
   const MeshAdjacency a(r.pieces[0].mesh);
   EXPECT_TRUE(a.isClosed());
   EXPECT_EQ(connectedComponents(r.pieces[0].mesh, a).count, 2u);
+}
+
+// A target with the fragment's tree finds the section through the tree instead of a scan of every
+// vertex: the cut must come out the same, bit for bit, whichever way the section was found.
+TEST(PlaneCut, TheTreeFindsTheSameSectionAsAScan) {
+  const TriMesh skull = defaultSkullMesh();
+  const AabbTree tree(skull);
+  const cut::CutTarget target(skull, &tree);
+  const Aabb box = skull.bounds();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.2, 0.8);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int i = 0; i < 8; ++i) {
+    const Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+    SCOPED_TRACE(i);
+    const PlaneCutResult scanned = cut::cutByPlane(skull, plane, {0.05});
+    const PlaneCutResult viaTree = cut::cutByPlane(target, plane, {0.05});
+    ASSERT_EQ(scanned.pieces.size(), viaTree.pieces.size());
+    EXPECT_EQ(scanned.report.straddlingTriangles, viaTree.report.straddlingTriangles);
+    for (size_t p = 0; p < scanned.pieces.size(); ++p) {
+      EXPECT_EQ(scanned.pieces[p].mesh, viaTree.pieces[p].mesh);
+      EXPECT_EQ(scanned.pieces[p].parentTriangle, viaTree.pieces[p].parentTriangle);
+      EXPECT_EQ(scanned.pieces[p].volume, viaTree.pieces[p].volume);
+    }
+  }
+}
+
+// Section 3.3.6: the searches from both sides run in turns and stop when only the largest piece's is
+// left, so a cut taking a small piece off searches about twice that piece, not the whole skull.
+TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
+  const TriMesh skull = defaultSkullMesh();
+  const Aabb box = skull.bounds();
+  for (double height : {0.93, 0.85, 0.5}) {
+    SCOPED_TRACE(height);
+    const Plane plane{box.lo + Vec3(0.5, 0.5, height) * box.size(), Vec3(0.1, 0.05, 1.0)};
+    const PlaneCutResult r = cut::cutByPlane(skull, plane, {0.05});
+    expectPromises(skull, plane, 0.05, r);
+    size_t largest = 0;
+    for (const cut::PlaneCutPiece& p : r.pieces) largest = std::max(largest, p.mesh.nTriangles());
+    const size_t others = skull.nTriangles() - std::min(skull.nTriangles(), largest);
+    std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n",
+                height, r.report.searchedTriangles, skull.nTriangles(), others);
+    // why: the two sides search on two threads, neither more than 4096 triangles ahead of the other
+    // while both run, in turns of at most 64 triangles per search; so the largest piece's side takes
+    // at most what the others took plus that lead, never the whole mesh.
+    EXPECT_LE(r.report.searchedTriangles, 2 * others + 2 * 4096 + 64 * (r.pieces.size() + 2 * r.report.borderLoops));
+    if (height > 0.9) EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
+  }
 }

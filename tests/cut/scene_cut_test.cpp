@@ -77,4 +77,26 @@ TEST(SceneCut, SeparatePiecesGetUniqueNamesAcrossRepeatedCuts) {
   EXPECT_EQ(cut::uniqueFragmentName(scene.current(), "pair.below.1"), "pair.below.1.2");
 }
 
+
+// The scene's fragments keep one cut target each, with their geometry's tree, so a second cut of the
+// same fragment does not rebuild adjacency and components; a target never outlives its geometry.
+TEST(SceneCut, EachGeometryKeepsOneCutTargetWithItsTree) {
+  std::shared_ptr<const FragmentGeometry> geometry = FragmentGeometry::make(test::box(Vec3(0.0), Vec3(2.0)));
+  std::shared_ptr<const cut::CutTarget> first = cut::cutTargetFor(geometry);
+  EXPECT_EQ(cut::cutTargetFor(geometry), first);
+  EXPECT_EQ(first->tree(), &geometry->tree());
+  EXPECT_EQ(&first->mesh(), &geometry->mesh());
+  const std::shared_ptr<const FragmentGeometry> other = FragmentGeometry::make(test::box(Vec3(0.0), Vec3(3.0)));
+  EXPECT_NE(cut::cutTargetFor(other), first);
+  // A new geometry at the address of one that has gone gets a target of its own.
+  std::weak_ptr<const cut::CutTarget> old = first;
+  first.reset();
+  geometry.reset();
+  const std::shared_ptr<const FragmentGeometry> again = FragmentGeometry::make(test::box(Vec3(0.0), Vec3(4.0)));
+  const std::shared_ptr<const cut::CutTarget> fresh = cut::cutTargetFor(again);
+  EXPECT_EQ(&fresh->mesh(), &again->mesh());
+  EXPECT_NEAR(fresh->volume(), 64.0, 1e-12);
+  EXPECT_TRUE(old.expired());  // the gone geometry's target was dropped, not kept
+}
+
 }  // namespace

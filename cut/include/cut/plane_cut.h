@@ -22,9 +22,11 @@
 
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "engine/aabb_tree.h"
 #include "engine/error.h"
 #include "engine/mesh.h"
 #include "engine/mesh_topology.h"
@@ -39,13 +41,13 @@ class CutError : public engine::GeometryError {
 };
 
 struct Plane {
-  engine::Vec3 point{0.0};                // mm, any point of the plane
-  engine::Vec3 normal{0.0, 0.0, 1.0};     // points to the "above" side; need not be unit length
+  engine::Vec3 point{0.0};             // mm, any point of the plane
+  engine::Vec3 normal{0.0, 0.0, 1.0};  // points to the "above" side; need not be unit length
 };
 
 struct PlaneCutParams {
-  double rho = 0.05;   // mm: tolerance of the cut; vertices this close to the plane count as on it
-  bool open = false;   // cut a closed mesh as a surface, without caps (open input is never capped)
+  double rho = 0.05;  // mm: tolerance of the cut; vertices this close to the plane count as on it
+  bool open = false;  // cut a closed mesh as a surface, without caps (open input is never capped)
 };
 
 enum class Side { Above, Below };
@@ -73,14 +75,18 @@ struct PlaneCutReport {
   // Vertices within rho that were not snapped to the plane, because their tilt made the cap cross the
   // shallow surface next to it; their edges are split at the plane instead (counted above if near).
   size_t releasedVertices = 0;
-  double maxBorderDistance = 0;      // mm, largest distance of a border vertex from the plane
-  double shortestNewEdge = 0;        // mm, over edges with a new vertex (0 when there is none)
-  double smallestNewAngleDeg = 0;    // over the new triangles (split and cap)
+  double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
+  double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
+  double smallestNewAngleDeg = 0;                            // over the new triangles (split and cap)
   double inputVolume = 0, volumeAbove = 0, volumeBelow = 0;  // mm^3
   double inputArea = 0, capArea = 0;                         // mm^2
-  size_t attempts = 1;                       // cuts made: more than one when vertices were released
-  // find, split, separate, cap of the last attempt; retries (the attempts before it); prepare (the
-  // CutTarget, one-shot calls only); cut (the whole call)
+  // Far triangles the breadth-first searches took: the smaller pieces whole, and of the largest only
+  // as many as the searches took in turn before the others ended (section 3.3.6).
+  size_t searchedTriangles = 0;
+  size_t attempts = 1;  // cuts made: more than one when vertices were released
+  // find (the section), label, split, border, cap, cap_check (of the last attempt), retries (the
+  // attempts before it), separate (the searches), pieces, volumes, cavities, measure, prepare (the
+  // CutTarget, one-shot calls only), cut (the whole call), in ms
   std::map<std::string, double> timingsMs;
 };
 
@@ -89,31 +95,46 @@ struct PlaneCutResult {
   PlaneCutReport report;
 };
 
-// A mesh prepared for cutting: its adjacency, connected components, volume and area, built once in O(#T) and
-// reused by every cut of the same fragment (the app builds it when a fragment is created). Holds a
-// reference: the mesh must outlive it unchanged.
+// A mesh prepared for cutting: its adjacency, connected components (with each one's triangles, volume
+// and bounds), volume and area, built once in O(#T) and reused by every cut of the same fragment (the
+// scene keeps one per fragment geometry, cut::cutTargetFor). tree: the fragment's AabbTree over the
+// same mesh, if it has one; the cut then finds the triangles near the plane through it instead of
+// visiting every vertex. Holds references: the mesh (and the tree) must outlive it unchanged.
 class CutTarget {
  public:
-  explicit CutTarget(const engine::TriMesh& mesh);
+  explicit CutTarget(const engine::TriMesh& mesh, const engine::AabbTree* tree = nullptr);
   const engine::TriMesh& mesh() const { return *mesh_; }
+  const engine::AabbTree* tree() const { return tree_; }
   const engine::MeshAdjacency& adjacency() const { return adjacency_; }
   const engine::Components& components() const { return components_; }
-  double volume() const { return volume_; }  // mm^3
-  double area() const { return area_; }      // mm^2
+  double volume() const { return volume_; }                            // mm^3
+  double area() const { return area_; }                                // mm^2
   bool isReferenced(uint32_t v) const { return referenced_[v] != 0; }  // used by a triangle
+  // Component c's triangles (input indices, ascending), signed volume (mm^3) and bounds.
+  std::span<const uint32_t> componentTriangles(uint32_t c) const {
+    return {componentOrder_.data() + componentBegin_[c], componentBegin_[c + 1] - componentBegin_[c]};
+  }
+  double componentVolume(uint32_t c) const { return componentVolume_[c]; }
+  const engine::Aabb& componentBounds(uint32_t c) const { return componentBounds_[c]; }
 
  private:
   const engine::TriMesh* mesh_;
+  const engine::AabbTree* tree_;
   engine::MeshAdjacency adjacency_;
   engine::Components components_;
   double volume_, area_;
   std::vector<uint8_t> referenced_;
+  std::vector<uint32_t> componentBegin_, componentOrder_;
+  std::vector<double> componentVolume_;
+  std::vector<engine::Aabb> componentBounds_;
 };
 
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
 // plane misses the mesh or the cut cannot keep its promises; the input is never modified.
-// Cost: O(#T) with small constants (a label per vertex, a union-find over the far triangles), plus
-// work in proportion to the section.
+// Cost: the section's work (the triangles within rho of the plane, found through the target's tree)
+// plus the two simultaneous breadth-first searches of section 3.3.6, which stop as soon as every piece
+// but the largest is found, so they follow the smaller side; the largest piece is then copied from the
+// input's arrays in one streaming pass (no search).
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params = {});
 // One-shot: prepares the target (adjacency, components) and cuts.
 PlaneCutResult cutByPlane(const engine::TriMesh& mesh, const Plane& plane, const PlaneCutParams& params = {});

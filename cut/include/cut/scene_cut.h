@@ -5,6 +5,7 @@
 // misses) the scene is exactly as before: nothing is committed until every piece is made.
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,12 @@ SceneContourCutResult cutFragmentByContour(engine::Scene& scene, engine::Fragmen
 // Throws GeometryError for a fragment without triangles.
 std::vector<engine::Vec3> circleOnSurface(const engine::FragmentState& fragment, const engine::Vec3& around,
                                           double radius, int points, engine::Vec3* inward = nullptr);
+
+// The cut target (plane_cut.h) of a fragment's geometry, with the geometry's tree: built on first use
+// (O(#T), about 0.15 s at 1M triangles) and kept while the geometry lives, so every later cut of the
+// same fragment pays only for its section and its smaller side. Thread-safe; the app may call it in
+// the background to have the target ready before the first cut.
+std::shared_ptr<const CutTarget> cutTargetFor(const std::shared_ptr<const engine::FragmentGeometry>& geometry);
 
 // The plane in a fragment's own frame, given the plane in the world and the fragment's pose.
 Plane planeInLocalFrame(const Plane& worldPlane, const engine::Pose& pose);
