@@ -5,6 +5,8 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <exception>
+#include <thread>
 
 #include <glm/geometric.hpp>
 
@@ -68,19 +70,44 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
   for (uint32_t t = 0; t < surface.size(); ++t)
     for (uint32_t v : surface[t]) at.emplace_back(v, t);
   std::sort(at.begin(), at.end());
-  std::vector<std::pair<uint32_t, uint32_t>> crossing;
-  std::vector<uint32_t> seen;
-  for (uint32_t c = 0; c < cap.size(); ++c) {
-    seen.clear();
-    for (uint32_t v : cap[c]) {
-      auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(v, 0u));
-      for (; it != at.end() && it->first == v; ++it) {
-        const uint32_t t = it->second;
-        if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
-        seen.push_back(t);
-        if (cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);
+  // The cap in two halves, one on a thread of its own (each pair is tested once, independently).
+  auto check = [&](uint32_t begin, uint32_t end, std::vector<std::pair<uint32_t, uint32_t>>& crossing) {
+    std::vector<uint32_t> seen;
+    for (uint32_t c = begin; c < end; ++c) {
+      seen.clear();
+      for (uint32_t v : cap[c]) {
+        auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(v, 0u));
+        for (; it != at.end() && it->first == v; ++it) {
+          const uint32_t t = it->second;
+          if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
+          seen.push_back(t);
+          if (cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);
+        }
       }
     }
+  };
+  std::vector<std::pair<uint32_t, uint32_t>> crossing, second;
+  const uint32_t half = uint32_t(cap.size() / 2);
+  if (cap.size() < 2048) {
+    check(0, uint32_t(cap.size()), crossing);
+  } else {
+    std::exception_ptr failed;
+    std::thread thread([&] {
+      try {
+        check(half, uint32_t(cap.size()), second);
+      } catch (...) {
+        failed = std::current_exception();
+      }
+    });
+    try {
+      check(0, half, crossing);
+    } catch (...) {
+      thread.join();
+      throw;
+    }
+    thread.join();
+    if (failed) std::rethrow_exception(failed);
+    crossing.insert(crossing.end(), second.begin(), second.end());
   }
   return crossing;
 }

@@ -957,6 +957,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       piece.parentTriangle[nKept + i] = sectionParent[i];
     }
   };
+  // The other pieces, with their volumes (the largest's is the input's less theirs: the pieces
+  // partition the solid), so that no pass goes over the largest piece again.
   auto fillOthers = [&] {
     for (uint32_t p = 0; p < pieces.size(); ++p) {
       if (p == largestPiece) continue;
@@ -964,31 +966,31 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (p >= firstUntouched) {
         for (uint32_t t : target.componentTriangles(untouchedComponent[p - firstUntouched]))
           add(piece, p, mesh.triangles[t], t);
-        continue;
+      } else {
+        for (uint32_t f = 0; f < groupSide.size(); ++f) {
+          if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
+          piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
+          floods.forEachTaken(f, [&](uint32_t t) { add(piece, p, mesh.triangles[t], t); });
+        }
+        addSection(piece, p);
       }
-      for (uint32_t f = 0; f < groupSide.size(); ++f) {
-        if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
-        piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
-        floods.forEachTaken(f, [&](uint32_t t) { add(piece, p, mesh.triangles[t], t); });
-      }
-      addSection(piece, p);
+      if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);  // one copy of a saddle vertex per fan
+      piece.volume = engine::signedVolume(piece.mesh);
     }
   };
   if (largestPiece != Floods::kFree)
-    runBoth(fillLargest, fillOthers);
+    runBoth(
+        [&] {
+          fillLargest();
+          if (sc.saddle) engine::splitNonManifoldVertices(pieces[largestPiece].mesh);
+        },
+        fillOthers);
   else
     fillOthers();
   const double tBuilt = nowMs();
-  // The largest piece's volume is the input's less the others' (the pieces partition the solid):
-  // one pass over the smaller pieces only.
   double othersVolume = 0.0;
-  for (uint32_t p = 0; p < pieces.size(); ++p) {
-    PlaneCutPiece& piece = pieces[p];
-    if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);  // one copy of a saddle vertex per fan
-    if (p == largestPiece) continue;
-    piece.volume = engine::signedVolume(piece.mesh);
-    othersVolume += piece.volume;
-  }
+  for (uint32_t p = 0; p < pieces.size(); ++p)
+    if (p != largestPiece) othersVolume += pieces[p].volume;
   if (largestPiece != Floods::kFree) pieces[largestPiece].volume = target.volume() - othersVolume;
   const double tVolumes = nowMs();
   if (capped) mergeCavitiesIntoTheirSolids(pieces);

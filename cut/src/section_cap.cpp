@@ -8,8 +8,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 #include <cmath>
-#include <list>
-#include <unordered_map>
+#include <algorithm>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -34,19 +33,17 @@ using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_con
 // Nesting levels by flood fill from the infinite face, crossing one constraint per level.
 void markNesting(Cdt& cdt) {
   for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
-  std::list<Cdt::Face_handle> border{cdt.infinite_face()};
+  std::vector<Cdt::Face_handle> border{cdt.infinite_face()}, next, queue;
   int level = 0;
   while (!border.empty()) {
-    std::list<Cdt::Face_handle> next;
-    while (!border.empty()) {
-      Cdt::Face_handle start = border.front();
-      border.pop_front();
+    next.clear();
+    for (Cdt::Face_handle start : border) {
       if (start->info().nesting != -1) continue;
-      std::list<Cdt::Face_handle> queue{start};
+      queue.assign(1, start);
       start->info().nesting = level;
       while (!queue.empty()) {
-        Cdt::Face_handle f = queue.front();
-        queue.pop_front();
+        Cdt::Face_handle f = queue.back();
+        queue.pop_back();
         for (int i = 0; i < 3; ++i) {
           Cdt::Face_handle n = f->neighbor(i);
           if (n->info().nesting != -1) continue;
@@ -73,23 +70,25 @@ std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
   // An orthonormal basis (u, v) of the plane with u x v = normal.
   const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
   const engine::Vec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
+  // All border vertices at once: CGAL sorts them along a space-filling curve before inserting.
+  std::vector<uint32_t> ids;
+  ids.reserve(2 * border.size());
+  for (const auto& [a, b] : border) ids.push_back(a), ids.push_back(b);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  std::vector<std::pair<Kernel::Point_2, uint32_t>> points;
+  points.reserve(ids.size());
+  for (uint32_t id : ids) points.emplace_back(Kernel::Point_2(glm::dot(positions[id], u), glm::dot(positions[id], v)), id);
   Cdt cdt;
-  std::unordered_map<uint32_t, Cdt::Vertex_handle> handles;
-  auto handle = [&](uint32_t id) {
-    auto it = handles.find(id);
-    if (it != handles.end()) return it->second;
-    const size_t before = cdt.number_of_vertices();
-    const engine::Vec3& p = positions[id];
-    Cdt::Vertex_handle h = cdt.insert(Kernel::Point_2(glm::dot(p, u), glm::dot(p, v)));
-    if (cdt.number_of_vertices() == before)
-      throw engine::GeometryError("two border vertices of the section project to the same point");
-    h->info() = id;
-    return handles[id] = h;
-  };
+  cdt.insert(points.begin(), points.end());
+  if (cdt.number_of_vertices() != ids.size())
+    throw engine::GeometryError("two border vertices of the section project to the same point");
+  std::vector<Cdt::Vertex_handle> handles(ids.size());
+  for (auto h = cdt.finite_vertices_begin(); h != cdt.finite_vertices_end(); ++h)
+    handles[size_t(std::lower_bound(ids.begin(), ids.end(), h->info()) - ids.begin())] = h;
+  auto handle = [&](uint32_t id) { return handles[size_t(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin())]; };
   try {
     for (const auto& [a, b] : border) cdt.insert_constraint(handle(a), handle(b));
-  } catch (const engine::GeometryError&) {
-    throw;
   } catch (const std::exception&) {  // CGAL's Intersection_of_constraints_exception
     throw engine::GeometryError("the section's border crosses itself once projected on the plane");
   }
