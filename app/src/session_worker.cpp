@@ -1,7 +1,9 @@
 #include "session_worker.h"
 
+#include <atomic>
 #include <filesystem>
 
+#include "cut/scene_cut.h"
 #include "engine/file_write.h"
 #include "engine/mesh_topology.h"
 #include "engine/scene_io.h"
@@ -19,6 +21,9 @@ struct SessionWorker::Impl {
   std::deque<std::function<void()>> queue;
   bool stopping = false;
   Status status;
+  // Builds cut targets in the background (warmCutTargets); never waited for by the worker.
+  std::thread warmer;
+  std::atomic<bool> warming{false};
 };
 
 SessionWorker::SessionWorker(engine::SnapshotChannel& channel, std::string outputDir, std::string autosavePath,
@@ -37,6 +42,7 @@ SessionWorker::~SessionWorker() {
   }
   impl_->wake.notify_all();
   thread_.join();
+  if (impl_->warmer.joinable()) impl_->warmer.join();
   delete impl_;
 }
 
@@ -60,10 +66,44 @@ void SessionWorker::loop() {
       impl_->queue.pop_front();
     }
     job();
-    std::lock_guard<std::mutex> lock(impl_->mutex);
-    impl_->status.busy = !impl_->queue.empty();
-    impl_->status.working.clear();
+    {
+      std::lock_guard<std::mutex> lock(impl_->mutex);
+      impl_->status.busy = !impl_->queue.empty();
+      impl_->status.working.clear();
+    }
+    warmCutTargets();
   }
+}
+
+// After each command, the cut targets of the selected fragment and then the other visible ones are
+// built on a background thread (cut::cutTargetFor keeps them), so the first cut of a fragment pays
+// only for its section: about 0.15 s at 1M triangles each. The worker never waits for it; a command
+// that comes first builds its own. At most one warmer runs; it stops at the worker's end.
+void SessionWorker::warmCutTargets() {
+  if (impl_->warming.load()) return;
+  if (impl_->warmer.joinable()) impl_->warmer.join();  // finished
+  const engine::SceneSnapshot scene = impl_->session.scene().current();
+  const engine::FragmentId selected = impl_->session.scene().selected();
+  std::vector<std::shared_ptr<const engine::FragmentGeometry>> order;
+  for (const engine::FragmentState& f : scene.fragments)
+    if (f.id == selected) order.push_back(f.geometry);
+  for (const engine::FragmentState& f : scene.fragments)
+    if (f.id != selected && f.visible && order.size() < 4) order.push_back(f.geometry);
+  impl_->warming.store(true);
+  impl_->warmer = std::thread([this, order] {
+    for (const std::shared_ptr<const engine::FragmentGeometry>& g : order) {
+      {
+        std::lock_guard<std::mutex> lock(impl_->mutex);
+        if (impl_->stopping) break;
+      }
+      try {
+        cut::cutTargetFor(g);
+      } catch (const std::exception&) {
+        break;  // only a head start: the cut itself reports what is wrong
+      }
+    }
+    impl_->warming.store(false);
+  });
 }
 
 // Called on the worker thread after a command: history and files follow the scene.

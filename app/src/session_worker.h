@@ -54,6 +54,7 @@ class SessionWorker {
   void enqueue(std::function<void()> job);
   void loop();
   void afterChange();
+  void warmCutTargets();
 
   struct Impl;
   Impl* impl_;
