@@ -1,6 +1,7 @@
 #include "cut/contour_cut.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -314,13 +315,19 @@ struct ContourCutSession::Impl {
     for (int guard = 0; guard < 64; ++guard) {
       const uint32_t t = track.triangle[pi];
       if (work.area(t) <= delta) return;
-      int best = 0;
+      int best = -1;
       double shortest = 1e300;
       for (int i = 0; i < 3; ++i) {
-        const double l =
-            glm::length(work.corner(t, (i + 2) % 3) - 0.5 * (work.corner(t, i) + work.corner(t, (i + 1) % 3)));
+        const Vec3 mid = 0.5 * (work.corner(t, i) + work.corner(t, (i + 1) % 3));
+        const double l = glm::length(work.corner(t, (i + 2) % 3) - mid);
+        // No split that makes an edge shorter than tau: the halves, the median, the neighbour's median.
+        if (glm::length(work.corner(t, i) - mid) < tau || l < tau) continue;
+        const uint32_t o = work.opp[3 * t + uint32_t(i)];
+        if (o < engine::kNonManifold && glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - mid) < tau)
+          continue;
         if (l < shortest) shortest = l, best = i;
       }
+      if (best < 0) return;
       split(t, best);
     }
   }
@@ -828,6 +835,350 @@ struct ContourCutSession::Impl {
     report.tracedPoints += n;
   }
 
+  // === Short segments: no new edge shorter than tau (DESIGN.md). Where two consecutive nodes of a vertex
+  // contour come closer than tau (crossings of two edges near a thin corner that lies farther than tau
+  // from the traced contour), or a new node lies within tau of a corner or node next to it, the pair is
+  // re-routed locally: each crossing may slide along its edge or move onto one of its ends, and two
+  // crossings of edges sharing a corner may merge into that corner, as long as the vertex contour stays
+  // within tau of the traced one and every new edge around the pair is tau long at least. Of the
+  // configurations that do, the one closest to the traced contour is taken. Cost: a few hundred
+  // configurations per short pair, checked against a window of the traced contour.
+  size_t rerouted = 0;       // stretches of the vertex contour re-routed
+  bool insertApplied = false;  // insert() has begun to change the working mesh
+
+  // Corners of the triangles on node k's edge (Edge nodes) or holding it (Inside nodes).
+  void nodeCorners(const Track& track, size_t k, std::vector<uint32_t>& out) const {
+    out.clear();
+    const Node& node = track.nodes[k];
+    const size_t nG = track.gaps.size();
+    for (size_t g : {k < nG ? k : nG - 1, k > 0 ? k - 1 : (track.closed ? nG - 1 : 0)}) {
+      const uint32_t t = track.gaps[g].triangle;
+      if (node.kind == NodeKind::Edge) {
+        for (int i = 0; i < 3; ++i) {
+          const uint32_t x = work.tri[t][i], y = work.tri[t][(i + 1) % 3];
+          if (!((x == node.a && y == node.b) || (x == node.b && y == node.a))) continue;
+          for (uint32_t v : work.tri[t]) out.push_back(v);
+          const uint32_t o = work.opp[3 * t + uint32_t(i)];
+          if (o < engine::kNonManifold)
+            for (uint32_t v : work.tri[engine::triangleOf(o)]) out.push_back(v);
+          return;
+        }
+      } else if (node.kind == NodeKind::Inside) {
+        for (uint32_t v : work.tri[t]) out.push_back(v);
+      }
+    }
+  }
+
+  // Re-routes nodes [from, from + count) of the track (the others stay) by dynamic programming over
+  // their options (stay, slide along the edge, move onto an end of it; consecutive crossings that move
+  // onto the same corner merge into it): each chord tau long at least and within tau of the traced
+  // contour, each new vertex tau from the corners and nodes around it; the route of least deviation.
+  bool rerouteStretch(Track& track, size_t from, size_t count, const std::unordered_set<uint32_t>& usedVertices) {
+    const size_t m = track.nodes.size();
+    const bool closed = track.closed;
+    const uint32_t nT = uint32_t(track.points.size()), nSeg = closed ? nT : nT - 1;
+    if (count == 0 || count + 2 > m) return false;
+    if (!closed && (from == 0 || from + count >= m)) return false;  // an open contour's ends stay on the border
+    if (closed && (from == 0 || from + count + 1 > m)) {  // no wrap: rotate the start (gaps follow their nodes)
+      const size_t r = (from + m - 1) % m;
+      std::rotate(track.nodes.begin(), track.nodes.begin() + long(r), track.nodes.end());
+      std::rotate(track.gaps.begin(), track.gaps.begin() + long(r), track.gaps.end());
+      from = 1;
+    }
+    const bool hasLeft = from > 0, hasRight = from + count < m;
+    const Node* left = hasLeft ? &track.nodes[from - 1] : nullptr;
+    const Node* right = hasRight ? &track.nodes[from + count] : nullptr;
+    // Traced segments around the stretch, in order along the contour.
+    std::vector<uint32_t> segs;
+    {
+      const long lo = long((left ? *left : track.nodes[from]).seg) - 3;
+      long hi = long((right ? *right : track.nodes[from + count - 1]).seg) + 3;
+      if (closed && hi < lo + 3) hi += nT;
+      for (long s = lo; s <= hi && segs.size() < nSeg; ++s) {
+        if (closed) {
+          segs.push_back(uint32_t(((s % long(nT)) + long(nT)) % long(nT)));
+        } else if (s >= 0 && s < long(nSeg)) {
+          segs.push_back(uint32_t(s));
+        }
+      }
+    }
+    const double limit = tau * (1 - 1e-6);
+    auto tracedDistance = [&](const Vec3& x) {
+      double best = 1e300;
+      for (uint32_t s : segs) best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
+      return best;
+    };
+    auto chordDeviation = [&](const Vec3& a, const Vec3& b) {
+      double worst = 0;
+      for (int j : {4, 2, 6, 1, 3, 5, 7}) {  // the ends are within tau already (options)
+        worst = std::max(worst, tracedDistance(a + (j / 8.0) * (b - a)));
+        if (worst > limit) break;
+      }
+      return worst;
+    };
+    // Nodes outside the stretch near it, to keep clear of.
+    std::vector<Vec3> others;
+    {
+      engine::Aabb box;
+      for (size_t i = from; i < from + count; ++i) box.extend(track.nodes[i].p);
+      box.lo -= Vec3(6 * tau), box.hi += Vec3(6 * tau);
+      auto inBox = [&](const Vec3& q) { return glm::all(glm::lessThanEqual(box.lo, q)) && glm::all(glm::lessThanEqual(q, box.hi)); };
+      for (int t = 0; t < nTracks; ++t)
+        for (size_t i = 0; i < tracks[t].nodes.size(); ++i) {
+          if (&tracks[t] == &track && i >= from && i < from + count) continue;
+          if (inBox(tracks[t].nodes[i].p)) others.push_back(tracks[t].nodes[i].p);
+        }
+    }
+    std::vector<uint32_t> corners;
+    std::vector<std::vector<Node>> options(count);
+    for (size_t i = 0; i < count; ++i) {
+      const Node& n = track.nodes[from + i];
+      nodeCorners(track, from + i, corners);
+      std::vector<Node> all{n};
+      if (n.kind == NodeKind::Edge) {
+        for (uint32_t w : {n.a, n.b})
+          if (!usedVertices.count(w)) all.push_back({NodeKind::Vertex, w, 0, work.pos[w], n.seg, kNone});
+        // Slides every tau/8 along the edge (at most 64), tau from its ends at least.
+        const Vec3 x = work.pos[n.a], y = work.pos[n.b];
+        const double len = glm::length(y - x);
+        const int slides = len < 2 * tau ? 0 : std::min(64, int(std::floor((len - 2 * tau) / (tau / 8))) + 1);
+        for (int j = 0; j < slides; ++j) {
+          const double s = slides == 1 ? 0.5 : (tau + (len - 2 * tau) * j / (slides - 1)) / len;
+          all.push_back({NodeKind::Edge, n.a, n.b, x + s * (y - x), n.seg, kNone});
+        }
+      }
+      for (const Node& o : all) {
+        bool ok = true;
+        if (o.kind != NodeKind::Vertex)
+          for (uint32_t c : corners) ok = ok && glm::length(work.pos[c] - o.p) >= tau;
+        for (const Vec3& q : others) ok = ok && glm::length(q - o.p) >= tau;
+        if (ok && tracedDistance(o.p) <= limit) options[i].push_back(o);
+      }
+      if (options[i].empty()) return false;
+    }
+    auto same = [](const Node& x, const Node& y) {
+      return x.kind == NodeKind::Vertex && y.kind == NodeKind::Vertex && x.a == y.a;
+    };
+    // Transition x -> y: a merge (the same corner) or a chord; returns its deviation, or inf.
+    const double inf = 1e300;
+    // Whether x lies on y's edge (or y on x's): a chord between them runs along that edge.
+    auto onEdgeOf = [](const Node& x, const Node& y) {
+      if (y.kind != NodeKind::Edge) return false;
+      if (x.kind == NodeKind::Vertex) return x.a == y.a || x.a == y.b;
+      return x.kind == NodeKind::Edge && std::minmax(x.a, x.b) == std::minmax(y.a, y.b);
+    };
+    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy) {
+      if (same(x, y)) return 0.0;
+      if (glm::length(y.p - x.p) < tau) return inf;
+      // Along an edge the contour keeps its direction (else it would fold back over itself).
+      if ((onEdgeOf(x, y) || onEdgeOf(y, x)) && glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
+      const double d = chordDeviation(x.p, y.p);
+      return d <= limit ? d : inf;
+    };
+    std::vector<std::vector<double>> cost(count);
+    std::vector<std::vector<int>> back(count);
+    std::vector<size_t> order;  // options of node i - 1 by their cost
+    for (size_t i = 0; i < count; ++i) {
+      cost[i].assign(options[i].size(), inf);
+      back[i].assign(options[i].size(), -1);
+      if (i > 0) {
+        order.resize(options[i - 1].size());
+        std::iota(order.begin(), order.end(), size_t(0));
+        std::sort(order.begin(), order.end(), [&](size_t x, size_t y) { return cost[i - 1][x] < cost[i - 1][y]; });
+      }
+      for (size_t b = 0; b < options[i].size(); ++b) {
+        const Node& y = options[i][b];
+        if (i == 0) {
+          if (!left) {
+            cost[i][b] = 0;
+          } else if (!same(*left, y)) {
+            cost[i][b] = step(*left, y, *left, track.nodes[from]);
+          }
+          continue;
+        }
+        for (size_t a : order) {  // the cheapest routes first: the rest cannot do better once bound >= best
+          const double bound = cost[i - 1][a];
+          if (bound >= inf || bound >= cost[i][b]) break;
+          const double s = step(options[i - 1][a], y, track.nodes[from + i - 1], track.nodes[from + i]);
+          const double c = std::max(bound, s);
+          if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
+        }
+      }
+    }
+    int at = -1;
+    double bestCost = inf;
+    for (size_t b = 0; b < options[count - 1].size(); ++b) {
+      double c = cost[count - 1][b];
+      if (c >= inf) continue;
+      if (right) {
+        if (same(options[count - 1][b], *right)) continue;
+        c = std::max(c, step(options[count - 1][b], *right, track.nodes[from + count - 1], *right));
+      }
+      if (c < bestCost) bestCost = c, at = int(b);
+    }
+    if (at < 0) return false;
+    std::vector<Node> chosen(count);
+    for (size_t i = count; i-- > 0;) {
+      chosen[i] = options[i][size_t(at)];
+      at = back[i][size_t(at)];
+    }
+    // The new stretch: merged corners once; the gap between two merged nodes goes.
+    std::vector<Node> nodes;
+    std::vector<Gap> gaps;
+    for (size_t i = 0; i < count; ++i) {
+      if (!nodes.empty() && same(nodes.back(), chosen[i])) continue;
+      nodes.push_back(chosen[i]);
+      gaps.push_back(track.gaps[std::min(from + i, track.gaps.size() - 1)]);
+    }
+    // A node's gap is the stretch after it: after a merge, the one after the last merged node.
+    for (size_t i = 0, j = 0; i < count; ++i) {
+      if (i > 0 && same(chosen[i - 1], chosen[i])) {
+        gaps[j - 1] = track.gaps[std::min(from + i, track.gaps.size() - 1)];
+        continue;
+      }
+      ++j;
+    }
+    // Checks over the whole new stretch: no vertex twice, no two nodes closer than tau, and the traced
+    // contour within tau of the new vertex contour.
+    std::vector<Vec3> chain;
+    if (left) chain.push_back(left->p);
+    for (const Node& n : nodes) chain.push_back(n.p);
+    if (right) chain.push_back(right->p);
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (nodes[i].kind == NodeKind::Vertex) {
+        for (size_t j = i + 1; j < nodes.size(); ++j)
+          if (same(nodes[i], nodes[j])) return false;
+        if ((left && same(*left, nodes[i])) || (right && same(*right, nodes[i]))) return false;
+      }
+    }
+    {
+      std::vector<std::pair<Vec3, Vec3>> oldChords, newChords;
+      for (size_t i = from > 0 ? from - 1 : 0; i + 1 <= std::min(from + count, m - 1); ++i)
+        oldChords.push_back({track.nodes[i].p, track.nodes[i + 1].p});
+      for (size_t i = 0; i + 1 < chain.size(); ++i) newChords.push_back({chain[i], chain[i + 1]});
+      std::vector<std::pair<Vec3, Vec3>> around;  // chords beyond the stretch, four each way
+      for (long d = 1; d <= 4; ++d) {
+        const long lo = long(from) - 1 - d, hi = long(from + count) + d;
+        if (lo >= 0 || closed)
+          around.push_back({track.nodes[size_t((lo % long(m) + long(m)) % long(m))].p,
+                            track.nodes[size_t(((lo + 1) % long(m) + long(m)) % long(m))].p});
+        if (hi < long(m) || closed)
+          around.push_back({track.nodes[size_t((hi - 1) % long(m))].p, track.nodes[size_t(hi % long(m))].p});
+      }
+      for (uint32_t s : segs)
+        for (int i = 0; i <= 4; ++i) {
+          const Vec3 x = track.points[s] + (i / 4.0) * (track.points[(s + 1) % nT] - track.points[s]);
+          double was = 1e300, now = 1e300;
+          for (const auto& [a, b] : around) was = std::min(was, pointSegmentDistance(x, a, b));
+          now = was;
+          for (const auto& [a, b] : oldChords) was = std::min(was, pointSegmentDistance(x, a, b));
+          if (was > tau) continue;  // served by chords farther off
+          for (const auto& [a, b] : newChords) now = std::min(now, pointSegmentDistance(x, a, b));
+          if (now > limit) return false;
+        }
+    }
+    // The nearest traced segment of each node, in order along the contour (for the deviation measure).
+    size_t lo = 0;
+    for (Node& n : nodes) {
+      size_t best = lo;
+      double d = 1e300;
+      for (size_t i = lo; i < segs.size(); ++i) {
+        const double e = pointSegmentDistance(n.p, track.points[segs[i]], track.points[(segs[i] + 1) % nT]);
+        if (e < d) d = e, best = i;
+      }
+      n.seg = segs[best];
+      lo = best;
+    }
+    bool changed = nodes.size() != count;
+    for (size_t i = 0; i < nodes.size() && !changed; ++i) changed = nodes[i].p != track.nodes[from + i].p;
+    if (!changed) return false;
+    const bool lastGap = !closed && from + count == m;  // an open contour's last node has no gap after it
+    track.nodes.erase(track.nodes.begin() + long(from), track.nodes.begin() + long(from + count));
+    track.nodes.insert(track.nodes.begin() + long(from), nodes.begin(), nodes.end());
+    const size_t gapEnd = std::min(from + count, track.gaps.size());
+    if (lastGap) gaps.pop_back();
+    track.gaps.erase(track.gaps.begin() + long(from), track.gaps.begin() + long(gapEnd));
+    track.gaps.insert(track.gaps.begin() + long(from), gaps.begin(), gaps.end());
+    ++rerouted;
+    return true;
+  }
+
+  // Re-routes every stretch of nodes that would give a new edge shorter than tau (see above).
+  void rerouteShortSegments() {
+    std::vector<uint32_t> corners;
+    for (int t = 0; t < nTracks; ++t) {
+      Track& track = tracks[t];
+      for (int pass = 0; pass < 4; ++pass) {
+        std::unordered_set<uint32_t> used;
+        for (int u = 0; u < nTracks; ++u)
+          for (const Node& n : tracks[u].nodes)
+            if (n.kind == NodeKind::Vertex) used.insert(n.a);
+        const size_t m = track.nodes.size();
+        std::vector<uint8_t> bad(m, 0);
+        for (size_t k = 0; k < m; ++k) {
+          if (!track.closed && k + 1 >= m) break;
+          const size_t k1 = (k + 1) % m;
+          if (glm::length(track.nodes[k1].p - track.nodes[k].p) < tau) bad[k] = bad[k1] = 1;
+        }
+        for (size_t k = 0; k < m; ++k) {
+          if (track.nodes[k].kind == NodeKind::Vertex) continue;
+          nodeCorners(track, k, corners);
+          for (uint32_t c : corners)
+            if (glm::length(work.pos[c] - track.nodes[k].p) < tau) bad[k] = 1;
+        }
+        // Stretches: the bad nodes and one more on each side (free to move too), in runs.
+        const size_t widen = 1 + size_t(pass);
+        std::vector<uint8_t> free(m, 0);
+        for (size_t k = 0; k < m; ++k)
+          if (bad[k])
+            for (long d = -long(widen); d <= long(widen); ++d) {
+              const long j = long(k) + d;
+              if (track.closed) {
+                free[size_t((j % long(m) + long(m)) % long(m))] = 1;
+              } else if (j >= 0 && j < long(m)) {
+                free[size_t(j)] = 1;
+              }
+            }
+        if (!track.closed) free.front() = free.back() = 0;
+        if (std::find(bad.begin(), bad.end(), 1) == bad.end()) break;
+        std::vector<std::pair<size_t, size_t>> runs;  // (from, count)
+        size_t start = 0;
+        if (track.closed) {
+          while (start < m && free[start]) ++start;
+          if (start == m) break;  // the whole contour: leave it
+        }
+        for (size_t i = 0; i < m; ++i) {
+          const size_t k = (start + i) % m;
+          if (!free[k]) continue;
+          if (!runs.empty() && (runs.back().first + runs.back().second) % m == k) {
+            ++runs.back().second;
+          } else {
+            runs.push_back({k, 1});
+          }
+        }
+        bool changed = false;
+        // Back to front so that the indices of the runs not yet done stay valid (a closed contour may
+        // rotate: then the rest waits for the next pass).
+        std::sort(runs.begin(), runs.end(), [](auto x, auto y) { return x.first > y.first; });
+        for (auto [from, count] : runs) {
+          if (count > 48) continue;
+          const bool wraps = track.closed && (from == 0 || from + count + 1 > track.nodes.size());
+          if (rerouteStretch(track, from, count, used)) {
+            changed = true;
+            used.clear();
+            for (int u = 0; u < nTracks; ++u)
+              for (const Node& n : tracks[u].nodes)
+                if (n.kind == NodeKind::Vertex) used.insert(n.a);
+            if (wraps) break;
+          } else if (wraps) {
+            break;
+          }
+        }
+        if (!changed && pass > 0) break;
+      }
+    }
+  }
+
   // === Insertion (3.3.5): constrained Delaunay of every affected triangle.
   std::unordered_map<uint64_t, uint32_t> directed;  // new triangles' half-edges, (from << 32 | to) -> half-edge
   std::vector<uint32_t> newTriangles;
@@ -977,6 +1328,7 @@ struct ContourCutSession::Impl {
       }
     }
     report.affectedTriangles = affected.size();
+    insertApplied = true;  // from here on the working mesh changes
     // Apply: the half-edges on the affected region's border keep their outside partners.
     std::unordered_map<uint64_t, uint32_t> outside;
     for (uint32_t t : affected)
@@ -1069,7 +1421,7 @@ struct ContourCutSession::Impl {
       long sB = sB0;
       if (track.closed && sB < sA) sB += long(nT);
       if (track.closed && k + 1 == nN && sB == sA) sB += long(nT) - 1;  // back round to the start
-      for (long s = sA - 1; s <= sB + 1 && s - sA < long(nSeg) + 1; ++s) {
+      for (long s = sA - 8; s <= sB + 8 && s - sA < long(nSeg) + 1; ++s) {
         long w = s;
         if (track.closed) {
           w = ((w % long(nT)) + long(nT)) % long(nT);
@@ -1108,6 +1460,83 @@ struct ContourCutSession::Impl {
     return worst;
   }
 
+  // The surface triangles (working, both sides of the cut) whose box meets box [lo, hi].
+  void trianglesNear(const Vec3& lo, const Vec3& hi, std::vector<uint32_t>& out) const {
+    out.clear();
+    auto meets = [&](const Vec3& a, const Vec3& b) {
+      return glm::all(glm::lessThanEqual(a, hi)) && glm::all(glm::lessThanEqual(lo, b));
+    };
+    auto add = [&](uint32_t t) {
+      Vec3 a = work.corner(t, 0), b = a;
+      for (int i = 1; i < 3; ++i) a = glm::min(a, work.corner(t, i)), b = glm::max(b, work.corner(t, i));
+      if (meets(a, b)) out.push_back(t);
+    };
+    tree.visit([&](const Vec3& a, const Vec3& b) { return meets(a, b); },
+               [&](uint32_t t) {
+                 add(t);
+                 if (auto it = work.children.find(t); it != work.children.end())
+                   for (uint32_t c : it->second) add(c);
+               });
+  }
+
+  // === The gap (4.3): the minimum-area strip between the loops that crosses neither the surface nor
+  // itself. A strip triangle found crossing (exact test, contour_gap.h) is forbidden and the strip is
+  // found again, a few times; a strip that still crosses is refused (the part would intersect itself).
+  std::vector<Tri> closingStrip(const std::vector<uint32_t>& outerLoop, const std::vector<uint32_t>& inner) {
+    std::set<std::array<uint32_t, 3>> forbidden;
+    constexpr int kAttempts = 6;
+    constexpr int kStarts = 4;
+    std::vector<uint32_t> near, outer = outerLoop;
+    int start = 0;
+    for (int attempt = 0;; ++attempt) {
+      std::vector<Tri> strip = minimumAreaStrip(work.pos, outer, inner, forbidden);
+      if (strip.empty() || attempt >= kAttempts) {
+        if (++start < kStarts) {  // another start pair (p0 and its closest q) gives another strip
+          outer = outerLoop;
+          std::rotate(outer.begin(), outer.begin() + long(start * outer.size() / size_t(kStarts)), outer.end());
+          forbidden.clear();
+          attempt = -1;
+          continue;
+        }
+        if (strip.empty())
+          throw CutError("the solid cut's gap cannot be closed without crossing the bone surface near " +
+                         at(work.pos[outer[0]]) + "; refused (try another place or direction)");
+      }
+      // The surface near each strip triangle (1e-6 of its size around it).
+      std::vector<Tri> surface;
+      std::vector<std::vector<uint32_t>> candidates(strip.size());
+      std::unordered_map<uint32_t, uint32_t> index;
+      constexpr size_t kChunk = 8;  // consecutive strip triangles, queried together (they lie side by side)
+      for (size_t k0 = 0; k0 < strip.size(); k0 += kChunk) {
+        const size_t k1 = std::min(strip.size(), k0 + kChunk);
+        Vec3 lo = work.pos[strip[k0][0]], hi = lo;
+        for (size_t k = k0; k < k1; ++k)
+          for (uint32_t v : strip[k]) lo = glm::min(lo, work.pos[v]), hi = glm::max(hi, work.pos[v]);
+        const Vec3 pad(1e-6 * (1.0 + glm::length(hi - lo)));
+        trianglesNear(lo - pad, hi + pad, near);
+        for (uint32_t t : near) {
+          auto [it, added] = index.emplace(t, uint32_t(surface.size()));
+          if (added) surface.push_back(work.tri[t]);
+          for (size_t k = k0; k < k1; ++k) candidates[k].push_back(it->second);
+        }
+      }
+      const std::vector<uint32_t> crossing = crossingStripTriangles(work.pos, strip, surface, candidates);
+      if (crossing.empty()) return strip;
+      if (attempt >= kAttempts) {
+        const Tri& t = strip[crossing[0]];
+        throw CutError("the solid cut's gap strip would cross the bone surface near " +
+                       at((work.pos[t[0]] + work.pos[t[1]] + work.pos[t[2]]) / 3.0) + " (" +
+                       std::to_string(crossing.size()) + " strip triangles); refused (try another place or direction)");
+      }
+      ++report.stripReroutes;
+      for (uint32_t k : crossing) {
+        std::array<uint32_t, 3> key{strip[k][0], strip[k][1], strip[k][2]};
+        std::sort(key.begin(), key.end());
+        forbidden.insert(key);
+      }
+    }
+  }
+
   ContourCutResult finish() {
     if (finished) throw CutError("the contour cut is already finished");
     finished = true;
@@ -1128,8 +1557,25 @@ struct ContourCutSession::Impl {
       if (closed) storeWalk(track, uint32_t(track.points.size() - 1), walk(track, uint32_t(track.points.size() - 1)));
       sample(track);
     }
+    // Re-routed nodes that make the contour cross or touch itself (found by the triangulation, before
+    // anything changes) give way to the contour as sampled.
+    std::vector<Node> sampledNodes[2];
+    std::vector<Gap> sampledGaps[2];
+    for (int k = 0; k < nTracks; ++k) sampledNodes[k] = tracks[k].nodes, sampledGaps[k] = tracks[k].gaps;
+    const size_t nPositions = work.pos.size();
+    const ContourCutReport sampledReport = report;
+    rerouteShortSegments();
     const double t1 = nowMs();
-    insert();
+    try {
+      insert();
+    } catch (const CutError&) {
+      if (rerouted == 0 || insertApplied) throw;
+      for (int k = 0; k < nTracks; ++k) tracks[k].nodes = sampledNodes[k], tracks[k].gaps = sampledGaps[k];
+      work.pos.resize(nPositions);
+      report = sampledReport;
+      rerouted = 0;
+      insert();
+    }
     const double t2 = nowMs();
     bool separated = true;
     for (int k = 0; k < nTracks; ++k) separated = separate(tracks[k]) && separated;
@@ -1155,7 +1601,7 @@ struct ContourCutSession::Impl {
         // p must run against the outer disk, q along the inner disk.
         if ((k == 0) == forward) std::reverse(loops[k].begin(), loops[k].end());
       }
-      strip = minimumAreaStrip(work.pos, loops[0], loops[1]);
+      strip = closingStrip(loops[0], loops[1]);
       report.stripTriangles = strip.size();
       // The remainder is closed when the input was and the reversed strip covers, in the opposite
       // direction, each contour half-edge the fragment's removal leaves open.

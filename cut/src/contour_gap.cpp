@@ -1,15 +1,32 @@
+// The gap strip of a solid contour cut and its exact test against the surface (CGAL's 3D kernel).
 #include "cut/contour_gap.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
 
+#include "cap_check.h"
 #include "engine/error.h"
 
 namespace cut {
 
+namespace {
+
+std::array<uint32_t, 3> sorted(const engine::Tri& t) {
+  std::array<uint32_t, 3> s{t[0], t[1], t[2]};
+  std::sort(s.begin(), s.end());
+  return s;
+}
+
+}  // namespace
+
 std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& positions, const std::vector<uint32_t>& p,
-                                          const std::vector<uint32_t>& q) {
+                                          const std::vector<uint32_t>& q,
+                                          const std::set<std::array<uint32_t, 3>>& forbidden) {
   const size_t n = p.size(), m = q.size();
   if (n < 3 || m < 3) throw engine::GeometryError("a gap needs two loops of at least three points");
   size_t start = 0;
@@ -20,12 +37,13 @@ std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& posit
   }
   auto P = [&](size_t i) { return p[i % n]; };
   auto Q = [&](size_t j) { return q[(j + start) % m]; };
+  const double inf = std::numeric_limits<double>::infinity();
   auto area = [&](uint32_t a, uint32_t b, uint32_t c) {
+    if (!forbidden.empty() && forbidden.count(sorted({a, b, c}))) return inf;
     return 0.5 * glm::length(glm::cross(positions[b] - positions[a], positions[c] - positions[a]));
   };
   // cost(i, j): the least area of a strip from (p0, q0) to (pi, qj); a step advances i (triangle
   // p_i p_i+1 q_j) or j (triangle p_i q_j+1 q_j).
-  const double inf = std::numeric_limits<double>::infinity();
   std::vector<double> cost((n + 1) * (m + 1), inf);
   std::vector<uint8_t> fromI((n + 1) * (m + 1), 0);
   auto at = [&](size_t i, size_t j) { return i * (m + 1) + j; };
@@ -43,6 +61,7 @@ std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& posit
         if (v < cost[at(i, j + 1)]) cost[at(i, j + 1)] = v, fromI[at(i, j + 1)] = 0;
       }
     }
+  if (cost[at(n, m)] == inf) return {};
   std::vector<engine::Tri> strip;
   strip.reserve(n + m);
   for (size_t i = n, j = m; i > 0 || j > 0;) {
@@ -55,6 +74,55 @@ std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& posit
     }
   }
   return strip;
+}
+
+std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& positions,
+                                             const std::vector<engine::Tri>& strip,
+                                             const std::vector<engine::Tri>& surface,
+                                             const std::vector<std::vector<uint32_t>>& candidates) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  auto point = [&](uint32_t v) { return K::Point_3(positions[v].x, positions[v].y, positions[v].z); };
+  auto triangle = [&](const engine::Tri& t) { return K::Triangle_3(point(t[0]), point(t[1]), point(t[2])); };
+  auto shares = [](const engine::Tri& a, const engine::Tri& b) {
+    for (uint32_t x : a)
+      if (x == b[0] || x == b[1] || x == b[2]) return true;
+    return false;
+  };
+  struct Box {
+    engine::Vec3 lo, hi;
+  };
+  auto box = [&](const engine::Tri& t) {
+    Box b{positions[t[0]], positions[t[0]]};
+    for (uint32_t v : t) b.lo = glm::min(b.lo, positions[v]), b.hi = glm::max(b.hi, positions[v]);
+    return b;
+  };
+  auto overlap = [](const Box& a, const Box& b) {
+    return glm::all(glm::lessThanEqual(a.lo, b.hi)) && glm::all(glm::lessThanEqual(b.lo, a.hi));
+  };
+  std::vector<uint8_t> bad(strip.size(), 0);
+  // Neighbours (a common vertex or edge): the plane cut's cap test, as it is.
+  for (const auto& [s, f] : detail::crossingCapTriangles(positions, surface, strip)) bad[s] = 1;
+  std::vector<Box> boxes(strip.size());
+  for (size_t s = 0; s < strip.size(); ++s) boxes[s] = box(strip[s]);
+  for (size_t s = 0; s < strip.size(); ++s) {
+    const K::Triangle_3 ts = triangle(strip[s]);
+    if (ts.is_degenerate()) continue;
+    for (uint32_t f : candidates[s]) {
+      if (bad[s]) break;
+      if (shares(strip[s], surface[f]) || !overlap(boxes[s], box(surface[f]))) continue;
+      const K::Triangle_3 tf = triangle(surface[f]);
+      if (!tf.is_degenerate() && CGAL::do_intersect(ts, tf)) bad[s] = 1;
+    }
+    for (size_t o = s + 1; o < strip.size(); ++o) {  // the strip against itself
+      if (shares(strip[s], strip[o]) || !overlap(boxes[s], boxes[o])) continue;
+      const K::Triangle_3 to = triangle(strip[o]);
+      if (!to.is_degenerate() && CGAL::do_intersect(ts, to)) bad[s] = bad[o] = 1;
+    }
+  }
+  std::vector<uint32_t> out;
+  for (uint32_t s = 0; s < strip.size(); ++s)
+    if (bad[s]) out.push_back(s);
+  return out;
 }
 
 }  // namespace cut

@@ -248,7 +248,7 @@ void expectPromises(const TriMesh& input, const ContourCutResult& r, double tau,
       shortest = std::min(shortest, l);
       shortCount += l < tau;
     }
-  EXPECT_EQ(shortCount == 0, rep.newEdgesShorterThanTau == 0) << shortCount << " vs " << rep.newEdgesShorterThanTau;
+  EXPECT_EQ(shortCount, rep.newEdgesShorterThanTau);
   if (newCount > 0) {
     EXPECT_NEAR(shortest, rep.shortestNewEdge, 1e-12 * (1 + shortest));
   }
@@ -310,6 +310,10 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
       EXPECT_EQ(refused, 0u);
     }
     EXPECT_GE(stats.cuts, 2u);
+    // New edges shorter than tau: re-routed where the contour allows it (none in the thin-corner case
+    // below); what is left are corners no route within tau can pass (docs/contour-cut.md, known
+    // weaknesses). Before the re-routing 3-4 % of new edges were that short; now under 2.5 %.
+    EXPECT_LE(40 * stats.shortEdges, stats.newEdges) << stats.shortEdges << " of " << stats.newEdges;
   }
 }
 
@@ -396,6 +400,7 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
   }
   print("open meshes", stats);
   EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti today
+  EXPECT_LE(40 * stats.shortEdges, stats.newEdges) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, ContoursOnAnOpenHalfTubeSeparateFromBorderToBorderOnly) {
@@ -547,6 +552,7 @@ TEST(ContourCut, SolidCutsThroughTheBoneWallGiveTwoClosedParts) {
                                    {&phantom, pc + Vec3(0, -150, 80), 12.0},
                                    {&skull, sc + Vec3(0, 0, 200), 9.5},
                                    {&skull, sc + Vec3(40, 10, 200), 7.0}};
+  PromiseStats stats;
   for (const Case& c : cases) {
     SCOPED_TRACE(c.mesh->name + " at " + std::to_string(c.from.x) + "," + std::to_string(c.from.y));
     const AabbTree tree(c.mesh->mesh);
@@ -558,7 +564,7 @@ TEST(ContourCut, SolidCutsThroughTheBoneWallGiveTwoClosedParts) {
     params.direction = -n;
     params.maxOffSurface = 5;
     const ContourCutResult r = cut::cutByContour(c.mesh->mesh, path, params);
-    expectPromises(c.mesh->mesh, r, params.tau, true);
+    expectPromises(c.mesh->mesh, r, params.tau, true, &stats);
     // why: the plug is a disc of the wall: its volume is its area times a thickness of 1 to 12 mm
     const double disc = M_PI * c.radius * c.radius;
     EXPECT_GT(r.report.fragmentVolume, 1.0 * disc);
@@ -569,6 +575,8 @@ TEST(ContourCut, SolidCutsThroughTheBoneWallGiveTwoClosedParts) {
                 c.mesh->name.c_str(), c.radius, r.report.fragmentVolume, r.report.fragmentVolume / disc,
                 r.report.stripTriangles, r.report.fragmentTriangles, r.report.shortestNewEdge);
   }
+  print("solid cuts", stats);
+  EXPECT_LE(40 * stats.shortEdges, stats.newEdges) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, SolidCutsAreRefusedWhenTheyCannotCloseThePart) {
@@ -607,4 +615,28 @@ TEST(ContourGap, TheMinimumAreaStripBetweenTwoSquaresIsTheirFrustum) {
     EXPECT_TRUE(directed.count({p[i], p[(i + 1) % 4]}));
     EXPECT_TRUE(directed.count({q[(i + 1) % 4], q[i]}));
   }
+}
+
+TEST(ContourCut, CrossingsNearAThinCornerAreReroutedSoThatNoNewEdgeIsShorterThanTau) {
+  // why: a flat fan round B = (0, 0, 0) whose wedge along +x is 10 degrees wide, and a straight cut
+  // along x = 1.3 tau: it crosses the wedge's two edges 0.23 tau apart, and B lies 1.3 tau from it, so
+  // neither the crossings (a 0.23 tau edge) nor B (beyond tau) will do. Sliding the crossings along
+  // their edges (one near B, one farther, across the wedge) gives edges of tau at least within tau.
+  const double tau = 1.0, R = 12.0, half = 5.0 * M_PI / 180;
+  TriMesh fan;
+  fan.positions.push_back({0, 0, 0});
+  const std::vector<double> angles = {-half, half, 0.5 * M_PI, M_PI, 1.5 * M_PI};
+  for (double a : angles) fan.positions.push_back({R * std::cos(a), R * std::sin(a), 0});
+  for (uint32_t i = 0; i < angles.size(); ++i)
+    fan.triangles.push_back({0, 1 + i, 1 + (i + 1) % uint32_t(angles.size())});
+  ASSERT_GT(surfaceArea(fan), 0);
+  std::vector<Vec3> path;  // traced every tau/2, never inside the wedge (its width there is 0.23 tau)
+  for (double y = -5.25; y <= 5.25; y += 0.5) path.push_back({1.3 * tau, y, 0});
+  ContourCutParams params;
+  params.tau = tau;
+  params.closeDistance = 0;
+  const ContourCutResult r = cut::cutByContour(fan, path, params);
+  expectPromises(fan, r, tau, false);
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u) << "shortest " << r.report.shortestNewEdge;
+  EXPECT_GE(r.report.shortestNewEdge, tau);
 }

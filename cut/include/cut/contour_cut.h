@@ -57,6 +57,7 @@ struct ContourCutReport {
   size_t newEdgesShorterThanTau = 0;
   double smallestNewAngleDeg = 0;  // over the triangles the cut created
   size_t fragmentTriangles = 0, remainderTriangles = 0, stripTriangles = 0;
+  size_t stripReroutes = 0;  // times the gap strip was found again, avoiding triangles that crossed the surface
   bool fragmentClosed = false, remainderClosed = false;
   double inputVolume = 0, fragmentVolume = 0, remainderVolume = 0;  // mm^3 (signed; open meshes too)
   // project, refine, intersect (accumulated over addPoint), sample, insert, separate, gap, assemble,
