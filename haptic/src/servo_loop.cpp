@@ -2,6 +2,8 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
 #include <time.h>
 
 #include <cerrno>
@@ -30,6 +32,27 @@ inline void cpuRelax() noexcept {
 
 }  // namespace
 
+ServoLoopParams recommendedServoParams() {
+  ServoLoopParams p;
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) == 0 && CPU_COUNT(&allowed) >= 2)
+    for (int c = CPU_SETSIZE - 1; c >= 0; --c)
+      if (CPU_ISSET(c, &allowed)) {
+        p.cpu = c;
+        break;
+      }
+  return p;
+}
+
+bool keepCurrentThreadOffCpu(int cpu) {
+  if (cpu < 0 || cpu >= CPU_SETSIZE) return false;
+  cpu_set_t set;
+  if (pthread_getaffinity_np(pthread_self(), sizeof(set), &set) != 0) return false;
+  CPU_CLR(cpu, &set);
+  if (CPU_COUNT(&set) == 0) return false;
+  return pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0;
+}
+
 ServoLoop::ServoLoop(ServoClient& client, ServoLoopParams params) : client_(client), params_(params) {}
 
 ServoLoop::~ServoLoop() { stop(); }
@@ -48,28 +71,47 @@ void ServoLoop::stop() {
 }
 
 void ServoLoop::run() noexcept {
-  if (params_.cpu >= 0) {
+  int pinned = -1;
+  if (params_.cpu >= 0 && params_.cpu < CPU_SETSIZE) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(params_.cpu, &set);
-    (void)pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    if (pthread_setaffinity_np(pthread_self(), sizeof(set), &set) == 0) pinned = params_.cpu;
   }
+  if (params_.timerSlack1ns) (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL);
+  const bool locked = params_.lockMemory && mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   bool realtime = false;
   if (params_.tryRealtime) {
     sched_param sp{};
     sp.sched_priority = params_.realtimePriority;
     realtime = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
   }
-  stats_.setRealtime(realtime);
+  stats_.setSetup(realtime, pinned, locked);
+  const bool busy = params_.wait == ServoLoopParams::Wait::BusyWait;
   const int64_t period = int64_t(1e9 / (params_.rateHz > 0.0 ? params_.rateHz : kServoRateHz));
   const int64_t spin = int64_t(params_.spinUs * 1000.0);
   int64_t next = nowNs() + period;
+  if (params_.phaseUs >= 0.0) {  // the next whole millisecond but one, plus the phase
+    const int64_t ms = 1000000, phase = int64_t(params_.phaseUs * 1000.0) % ms;
+    next = (nowNs() / ms + 1) * ms + phase;
+    if (next - nowNs() < period / 2) next += ms;
+  }
   int64_t lastStart = -1;
   bool overrun = false;
   while (!stop_.load(std::memory_order_acquire)) {
-    if (next - spin > nowNs()) sleepUntil(next - spin);
-    while (nowNs() < next) cpuRelax();
+    if (!busy && next - spin > nowNs()) {
+      sleepUntil(next - spin);
+      stats_.recordWake(nowNs() - (next - spin));
+    }
+    // The spin; its longest gap between two clock reads is time the thread did not run although it was
+    // the one running (an interrupt, or the hypervisor running something else on this vCPU).
+    int64_t gap = 0;
+    for (int64_t prev = nowNs(), t = prev; t < next; prev = t, t = nowNs()) {
+      if (t - prev > gap) gap = t - prev;
+      cpuRelax();
+    }
     const int64_t start = nowNs();
+    stats_.recordSpinGap(gap);
     if (lastStart >= 0) stats_.recordPeriod(start - lastStart, period);
     const double dt = lastStart >= 0 ? double(start - lastStart) * 1e-9 : double(period) * 1e-9;
     lastStart = start;

@@ -1,7 +1,12 @@
 #include "haptic/servo_loop.h"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <time.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <thread>
 
@@ -76,6 +81,142 @@ TEST(ServoStats, PercentilesFromTheHistogram) {
   EXPECT_DOUBLE_EQ(s.periodErrorMaxUs, 40.0);
   stats.reset();
   EXPECT_EQ(stats.summary().cycles, 0u);
+}
+
+TEST(ServoStats, WakeUpLatencyHasItsOwnHistogram) {
+  ServoStats stats;
+  // 99 wake-ups 40 us late, one 250 us late (a spin of 200 us would not have hidden it); one negative
+  // (a clock read racing the deadline) counts as 0.
+  for (int i = 0; i < 98; ++i) stats.recordWake(40000);
+  stats.recordWake(250000);
+  stats.recordWake(-5);
+  const ServoStats::Summary s = stats.summary();
+  EXPECT_EQ(s.wakes, 100u);
+  EXPECT_EQ(s.cycles, 0u);  // the period histogram is another one
+  EXPECT_DOUBLE_EQ(s.wakeLateP50Us, 41.0);
+  EXPECT_DOUBLE_EQ(s.wakeLateP99Us, 41.0);  // the 99th of 100 sorted is still a 40 us one
+  EXPECT_DOUBLE_EQ(s.wakeLateMaxUs, 250.0);
+  // The spin gaps: one histogram more, read out the same way.
+  for (int i = 0; i < 100; ++i) stats.recordSpinGap(i < 99 ? 2000 : 90000);
+  EXPECT_DOUBLE_EQ(stats.summary().spinGapP99Us, 3.0);
+  EXPECT_DOUBLE_EQ(stats.summary().spinGapMaxUs, 90.0);
+  stats.reset();
+  EXPECT_EQ(stats.summary().wakes, 0u);
+  EXPECT_EQ(stats.summary().spinGapMaxUs, 0.0);
+  EXPECT_EQ(stats.summary().wakeLateMaxUs, 0.0);
+}
+
+int allowedCpus(cpu_set_t& set) {
+  CPU_ZERO(&set);
+  EXPECT_EQ(pthread_getaffinity_np(pthread_self(), sizeof(set), &set), 0);
+  return CPU_COUNT(&set);
+}
+
+int lastAllowedCpu() {
+  cpu_set_t set;
+  allowedCpus(set);
+  for (int c = CPU_SETSIZE - 1; c >= 0; --c)
+    if (CPU_ISSET(c, &set)) return c;
+  return -1;
+}
+
+TEST(ServoLoop, RecommendedSettingsPinToTheLastCpuWhenThereAreTwo) {
+  cpu_set_t set;
+  const int n = allowedCpus(set);
+  const ServoLoopParams p = recommendedServoParams();
+  EXPECT_EQ(p.wait, ServoLoopParams::Wait::SleepThenSpin);
+  EXPECT_TRUE(p.tryRealtime);
+  EXPECT_TRUE(p.timerSlack1ns);
+  EXPECT_FALSE(p.lockMemory);
+  EXPECT_GT(p.spinUs, 0.0);
+  EXPECT_LT(p.spinUs, 1e6 / p.rateHz);
+  if (n >= 2) {
+    EXPECT_EQ(p.cpu, lastAllowedCpu());
+  } else {
+    EXPECT_EQ(p.cpu, -1);  // one CPU: pinning would only take it from everything else
+  }
+}
+
+TEST(ServoLoop, KeepingAThreadOffTheServoCpu) {
+  std::thread([] {
+    cpu_set_t before;
+    const int n = allowedCpus(before);
+    EXPECT_FALSE(keepCurrentThreadOffCpu(-1));
+    const int cpu = lastAllowedCpu();
+    if (n < 2) {
+      EXPECT_FALSE(keepCurrentThreadOffCpu(cpu));  // nowhere else to go: left as it was
+      return;
+    }
+    ASSERT_TRUE(keepCurrentThreadOffCpu(cpu));
+    cpu_set_t after;
+    EXPECT_EQ(allowedCpus(after), n - 1);
+    EXPECT_FALSE(CPU_ISSET(cpu, &after));
+  }).join();
+}
+
+// The setup the servo thread got is reported: pinned where asked, and in the busy-wait mode it never
+// sleeps, so no wake-up is recorded; the sleeping mode records one per tick.
+TEST(ServoLoop, ReportsItsPinningAndWakeUpsByMode) {
+  const int cpu = lastAllowedCpu();
+  for (const auto wait : {ServoLoopParams::Wait::SleepThenSpin, ServoLoopParams::Wait::BusyWait}) {
+    SlowEveryTenth client;
+    ServoLoopParams params;
+    params.wait = wait;
+    params.cpu = cpu;
+    params.tryRealtime = false;  // a busy-waiting SCHED_FIFO thread would take the CPU from the test
+    ServoLoop loop(client, params);
+    loop.start();
+    std::this_thread::sleep_for(std::chrono::milliseconds(60));
+    loop.stop();
+    const ServoStats::Summary s = loop.stats().summary();
+    EXPECT_EQ(s.cpu, cpu);
+    EXPECT_FALSE(s.realtime);
+    EXPECT_GT(s.cycles, 5u);
+    if (wait == ServoLoopParams::Wait::BusyWait) {
+      EXPECT_EQ(s.wakes, 0u);
+    } else {
+      // A tick whose deadline was already too near to sleep (an overrun, a late start) has no wake-up.
+      EXPECT_GT(s.wakes, 0u);
+      EXPECT_LE(s.wakes, s.cycles + 1);
+    }
+  }
+}
+
+// Records where in its millisecond (CLOCK_MONOTONIC) each tick started.
+class PhaseRecorder final : public ServoClient {
+ public:
+  ServoStatus servoTick(double, bool) noexcept override {
+    timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const size_t i = n.load(std::memory_order_relaxed);
+    if (i < phasesUs.size()) {
+      phasesUs[i] = int((ts.tv_nsec % 1000000) / 1000);
+      n.store(i + 1, std::memory_order_release);
+    }
+    return ServoStatus::Ok;
+  }
+  std::array<int, 256> phasesUs{};
+  std::atomic<size_t> n{0};
+};
+
+// The deadlines sit at whole milliseconds plus phaseUs (off the kernel's tick); a tick starts at its
+// deadline or just after it, so the typical start is within a few us past the phase. Without the
+// alignment the phase would be anywhere: a 50 us window would hold it one time in twenty.
+TEST(ServoLoop, DeadlinesSitAtTheChosenPhaseOfTheMillisecond) {
+  PhaseRecorder client;
+  ServoLoopParams params;
+  params.phaseUs = 250.0;
+  ServoLoop loop(client, params);
+  loop.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  loop.stop();
+  const size_t n = client.n.load(std::memory_order_acquire);
+  ASSERT_GT(n, 20u);
+  std::array<int, 256> sorted = client.phasesUs;
+  std::sort(sorted.begin(), sorted.begin() + long(n));
+  const int median = sorted[n / 2];
+  EXPECT_GE(median, 250);
+  EXPECT_LT(median, 300);
 }
 
 }  // namespace
