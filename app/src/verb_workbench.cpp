@@ -1,9 +1,11 @@
 // skullcut [FILE] and skullcut workbench [FILE] [options]: the interactive workbench (needs a display).
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
 #include "cli.h"
+#include "haptic/device_registry.h"
 #include "workbench.h"
 
 namespace app {
@@ -11,7 +13,7 @@ namespace {
 
 const char* kUsage =
     "usage: skullcut workbench [INPUT] [--iso V] [--size WxH] [--autosave PLAN] [--restore|--fresh]\n"
-    "                          [--status JSON] [--screenshots DIR] [--frames N]\n"
+    "                          [--status JSON] [--screenshots DIR] [--frames N] [--device NAME]\n"
     "  The interactive workbench: grab, plane and blade tools, the scene, the last cut's report, undo and\n"
     "  redo, plans, glTF and STL export. `skullcut` alone opens it on the default skull, `skullcut FILE` on\n"
     "  a mesh, a CT volume (with --iso), a plan (.json) or a scene (.glb). F1 in the window lists the keys.\n"
@@ -20,10 +22,15 @@ const char* kUsage =
     "  --restore, --fresh  answer that question in advance\n"
     "  --status JSON     write the fragments after every step (for scripts)\n"
     "  --screenshots DIR where F12 writes screenshot-N.png (default .)\n"
-    "  --frames N        draw N frames, then exit (prints the median frame time)\n";
+    "  --frames N        draw N frames, then exit (prints the median frame time and the servo's figures)\n"
+    "  --device NAME     the haptic device the 1 kHz servo loop runs on: mouse (default: the cursor is the\n"
+    "                    device point), null (no device), spacemouse (3Dconnexion, hidapi), touch (3D Systems\n"
+    "                    Touch), falcon (Novint Falcon). One that is not there (not plugged in, or not in this\n"
+    "                    build) falls back to the mouse; the status line and stderr say so\n";
 
 int run(const std::vector<std::string>& argv) {
-  const Args args("workbench", argv, {"--iso", "--size", "--autosave", "--status", "--screenshots", "--frames"},
+  const Args args("workbench", argv,
+                  {"--iso", "--size", "--autosave", "--status", "--screenshots", "--frames", "--device"},
                   {"--restore", "--fresh"});
   WorkbenchOptions o;
   if (!args.positionals().empty()) o.input = args.positional(0, "INPUT");
@@ -40,6 +47,13 @@ int run(const std::vector<std::string>& argv) {
   o.screenshotDir = args.value("--screenshots").value_or(".");
   o.frames = args.integer("--frames", 0);
   if (o.frames < 0) throw UsageError("workbench: --frames wants a count");
+  o.device = args.value("--device").value_or("mouse");
+  const std::vector<std::string> devices = haptic::deviceNames();
+  if (std::find(devices.begin(), devices.end(), o.device) == devices.end()) {
+    std::string names;
+    for (const std::string& d : devices) names += (names.empty() ? "" : ", ") + d;
+    throw UsageError("workbench: unknown --device '" + o.device + "' (" + names + ")");
+  }
   if (args.flag("--restore") && args.flag("--fresh")) throw UsageError("workbench: --restore or --fresh, not both");
   if (args.flag("--restore")) o.restore = WorkbenchOptions::Restore::Yes;
   if (args.flag("--fresh")) o.restore = WorkbenchOptions::Restore::No;

@@ -24,6 +24,7 @@
 #include "engine/renderer.h"
 #include "engine/volume_io.h"
 #include "haptic/collision.h"
+#include "haptic/device_registry.h"
 #include "haptic/model_cache.h"
 #include "haptic/mouse_device.h"
 #include "haptic/servo_controller.h"
@@ -101,11 +102,42 @@ class Workbench {
     ImGui_ImplOpenGL3_Init("#version 330 core");
     glfwSwapInterval(o.frames > 0 ? 0 : 1);
     models_.start(channel_);  // collision models of every fragment, built in the background
-    // The 1 kHz servo loop on the mouse proxy device: the mouse is the haptic device of a laptop.
-    servo_ = std::make_unique<haptic::ServoController>(mouse_, channel_, models_);
-    servoLoop_ = std::make_unique<haptic::ServoLoop>(*servo_);
+    // The 1 kHz servo loop on the chosen device (the mouse proxy by default: the mouse is the haptic
+    // device of a laptop), with the settings the servo benchmark measured best (servo_loop.h).
+    haptic::Device& device = openServoDevice();
+    servo_ = std::make_unique<haptic::ServoController>(device, channel_, models_);
+    servoLoop_ = std::make_unique<haptic::ServoLoop>(*servo_, haptic::recommendedServoParams());
     servoLoop_->start();
     start();
+  }
+
+  // The device named by --device, opened; one that is not there leaves the mouse proxy in its place
+  // (a surgeon can plan with the mouse; the status line says what happened and how to get the device).
+  haptic::Device& openServoDevice() {
+    deviceName_ = options_.device;
+    if (options_.device != "mouse") {
+      haptic::OpenedDevice opened = haptic::openDevice(options_.device);
+      if (opened.status == haptic::DeviceStatus::Ok) {
+        device_ = std::move(opened.device);
+        deviceMessage_ = "haptic device: " + options_.device + " (" + opened.message + ")";
+      } else {
+        deviceName_ = "mouse";
+        deviceMessage_ = "haptic device " + options_.device + " not available (" + opened.message +
+                         "): the mouse drives the servo loop; restart with --device " + options_.device +
+                         " once it is there";
+      }
+    } else {
+      deviceMessage_ = "haptic device: mouse (the cursor is the device point)";
+    }
+    std::fprintf(stderr, "skullcut workbench: %s\n", deviceMessage_.c_str());
+    // A fallback stays on the status line (in the error colour, short; stderr has the reason) until
+    // something else goes wrong.
+    if (deviceName_ == options_.device) {
+      message_ = deviceMessage_;
+    } else {
+      localError_ = "haptic device " + options_.device + " not available: the mouse drives the servo loop";
+    }
+    return device_ ? *device_ : static_cast<haptic::Device&>(mouse_);
   }
 
   ~Workbench() {
@@ -132,6 +164,11 @@ class Workbench {
       std::fprintf(stderr, "skullcut workbench: %zu frames, median %.1f ms, p90 %.1f ms\n", sorted.size(),
                    sorted[sorted.size() / 2], sorted[sorted.size() * 9 / 10]);
     }
+    const haptic::ServoStats::Summary servo = servoLoop_->stats().summary();
+    std::fprintf(stderr,
+                 "skullcut workbench: servo on %s: %llu cycles, status %s, p99 period error %.0f us, %llu overruns%s\n",
+                 deviceName_.c_str(), (unsigned long long)servo.cycles, haptic::toString(servo_->output().status),
+                 servo.periodErrorP99Us, (unsigned long long)servo.overruns, servo.realtime ? ", SCHED_FIFO" : "");
     return 0;
   }
 
@@ -207,6 +244,10 @@ class Workbench {
   void frame() {
     snapshot_ = channel_.acquire();
     status_ = worker_.status();
+    if (status_.lastMessage != lastWorkerMessage_) {  // a newer message of the worker replaces ours
+      lastWorkerMessage_ = status_.lastMessage;
+      message_.clear();
+    }
     if (!framed_ && !snapshot_->fragments.empty()) {
       camera_ = engine::Camera::framing(snapshot_->worldBounds(), engine::ViewPreset::Iso);
       planePoint_ = snapshot_->worldBounds().center();
@@ -654,7 +695,7 @@ class Workbench {
     ImGui::End();
 
     ImGui::SetNextWindowPos(ImVec2(right, 266), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(310, 140), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(310, 160), ImGuiCond_Always);
     ImGui::Begin("Forces", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
     forceHistory_.push_back(contact_ ? float(glm::length(contact_->force)) : 0.0f);
     torqueHistory_.push_back(contact_ ? float(glm::length(contact_->torque)) : 0.0f);
@@ -669,11 +710,12 @@ class Workbench {
     }
     const haptic::ServoOutput servo = servo_->output();
     const haptic::ServoStats::Summary stats = servoLoop_->stats().summary();
-    ImGui::Text("servo %s: |F| %.2f N, p99 period error %.0f us", haptic::toString(servo.status),
-                glm::length(servo.force), stats.periodErrorP99Us);
+    ImGui::Text("servo on %s, %s: |F| %.2f N", deviceName_.c_str(), haptic::toString(servo.status),
+                glm::length(servo.force));
+    ImGui::Text("p99 period error %.0f us, %llu overruns", stats.periodErrorP99Us, (unsigned long long)stats.overruns);
     ImGui::End();
 
-    ImGui::SetNextWindowPos(ImVec2(right, 414), ImGuiCond_Always);
+    ImGui::SetNextWindowPos(ImVec2(right, 434), ImGuiCond_Always);
     ImGui::SetNextWindowSize(ImVec2(310, 230), ImGuiCond_Always);
     ImGui::Begin("History and files", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
     ImGui::BeginDisabled(status_.undoLabels.empty());
@@ -786,7 +828,7 @@ class Workbench {
   bool askRestore_ = false, restoreOpen_ = false, showHelp_ = false, screenshotWanted_ = false;
   int screenshots_ = 0;
   std::string planPath_ = "plan.json", exportPath_ = "scene.glb";
-  std::string message_, localError_, lastShownError_;
+  std::string message_, localError_, lastShownError_, lastWorkerMessage_;
   std::vector<float> forceHistory_, torqueHistory_, recentMs_;
   haptic::ModelCache models_;
   haptic::CollisionSolver solver_;
@@ -800,6 +842,8 @@ class Workbench {
   std::map<const engine::FragmentGeometry*, bool> isSolid_;  // closed, manifold, oriented; by geometry
   // Declared last, stopped first: the servo thread reads the channel and the models.
   haptic::MouseProxyDevice mouse_;
+  std::unique_ptr<haptic::Device> device_;  // the --device one when it is not the mouse and was opened
+  std::string deviceName_, deviceMessage_;  // the device the servo runs on; what the start said of it
   std::unique_ptr<haptic::ServoController> servo_;
   std::unique_ptr<haptic::ServoLoop> servoLoop_;
   std::map<engine::FragmentId, glm::vec3> editingColour_;

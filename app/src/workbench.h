@@ -17,9 +17,14 @@ struct WorkbenchOptions {
   enum class Restore { Ask, Yes, No } restore = Restore::Ask;
   std::string status;           // a JSON of the fragments after every change ("" none)
   std::string screenshotDir = ".";  // where F12 writes screenshot-N.png
+  // The haptic device the servo loop runs on, by name (haptic/device_registry.h): mouse (the proxy the
+  // cursor drives), null, spacemouse, touch, falcon. One that is not available (not plugged in, or its
+  // backend not in this build) falls back to the mouse, saying so on the status line and on stderr.
+  std::string device = "mouse";
 };
 
-// Returns the exit code. Throws std::runtime_error when no window can be opened.
+// Returns the exit code. Throws std::runtime_error when no window can be opened. options.device must be
+// one of haptic::deviceNames() (the verb checks it).
 int runWorkbench(const WorkbenchOptions& options);
 
 }  // namespace app

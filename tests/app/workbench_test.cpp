@@ -1,12 +1,16 @@
 // The real workbench under Xvfb, driven by synthetic input (tests/app/workbench_drive.sh): choose the
 // plane tool, click the bone, cut, screenshot; kill it and start again to restore the autosaved plan.
+// And its --device option: an unknown name is a usage error; the servo loop runs on the device named,
+// or on the mouse when the named one is not there.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
+#include "app_support.h"
 #include "engine/image.h"
 #include "engine/mesh_measures.h"
 #include "engine/phantom.h"
@@ -19,6 +23,26 @@ using nlohmann::json;
 json readJson(const std::string& path) {
   std::ifstream in(path);
   return json::parse(in);
+}
+
+bool haveXvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+
+// The workbench on the phantom under Xvfb for a few frames with extra args; its exit code and stderr.
+test::Result workbenchFrames(const std::string& dir, const std::string& args) {
+  const std::string err = dir + "/stderr.txt";
+  const std::string cmd = "cd " + dir + " && timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' " + SKULLCUT_EXE +
+                          " workbench phantom --size 800x600 --fresh --autosave " + dir +
+                          "/autosave.json --frames 30 " + args + " >" + dir + "/stdout.txt 2>" + err;
+  const int status = std::system(cmd.c_str());
+  std::ifstream f(err);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, {}, std::string((std::istreambuf_iterator<char>(f)), {})};
+}
+
+// "servo on NAME: N cycles", the line the workbench prints on exit; N or -1 when it is missing.
+long servoCycles(const std::string& err, const std::string& device) {
+  std::smatch m;
+  if (!std::regex_search(err, m, std::regex("servo on " + device + ": ([0-9]+) cycles"))) return -1;
+  return std::stol(m[1]);
 }
 
 TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
@@ -86,6 +110,46 @@ TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
       if (p[0] > 200 && p[1] < 90 && p[2] < 90) ++red;
     }
   EXPECT_GT(red, 40u) << "no contact points drawn while pressing";
+}
+
+// Checked before any window opens: no display needed. The line names the devices there are.
+TEST(Workbench, AnUnknownDeviceIsAOneLineErrorAndANonZeroExit) {
+  const std::string dir = test::scratchDir("workbench-unknown-device");
+  const test::Result r = test::skullcut("workbench phantom --device phantom-arm", dir);
+  EXPECT_EQ(r.code, 2) << r.err;
+  const std::vector<std::string> errors = test::errorLines(r.err);
+  ASSERT_EQ(errors.size(), 1u) << r.err;
+  EXPECT_NE(errors[0].find("unknown --device 'phantom-arm'"), std::string::npos) << errors[0];
+  for (const char* name : {"mouse", "null", "spacemouse", "touch", "falcon"})
+    EXPECT_NE(errors[0].find(name), std::string::npos) << errors[0];
+  EXPECT_FALSE(std::filesystem::exists(dir + "/autosave.json"));
+}
+
+TEST(Workbench, TheServoLoopRunsOnTheNullDevice) {
+  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  const std::string dir = test::scratchDir("workbench-null-device");
+  const test::Result r = workbenchFrames(dir, "--device null");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("skullcut workbench: haptic device: null ("), std::string::npos) << r.err;
+  // It ticked on that device (not on the mouse), and the null device answers Ok.
+  EXPECT_GT(servoCycles(r.err, "null"), 0) << r.err;
+  EXPECT_EQ(servoCycles(r.err, "mouse"), -1) << r.err;
+  EXPECT_EQ(r.err.find("not available"), std::string::npos) << r.err;
+}
+
+// This build has no OpenHaptics backend, so a Touch is never there: the mouse takes its place, and
+// the start says so (the same path as a SpaceMouse that is not plugged in).
+TEST(Workbench, ADeviceThatIsNotThereFallsBackToTheMouseAndSaysSo) {
+  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  const std::string dir = test::scratchDir("workbench-missing-device");
+  const test::Result r = workbenchFrames(dir, "--device touch");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("haptic device touch not available (3D Systems Touch: this build has no OpenHaptics"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the mouse drives the servo loop"), std::string::npos) << r.err;
+  EXPECT_GT(servoCycles(r.err, "mouse"), 0) << r.err;
+  EXPECT_EQ(servoCycles(r.err, "touch"), -1) << r.err;
 }
 
 }  // namespace
