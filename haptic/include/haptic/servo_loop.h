@@ -26,13 +26,13 @@ struct ServoLoopParams {
   Wait wait = Wait::SleepThenSpin;
   double spinUs = 600.0;      // [us] spun before each deadline: the sleep's wake-up comes 20-50 us late
                               // typically, 60-180 us at the 99th percentile, and in bursts of a few seconds
-                              // (load 5, PREEMPT_NONE guest, host steal) 300-700 us at p99. Of 25 runs at
-                              // 600 none had a p99 period error over 15 us; of 35 at 300, three 108-150 us.
+                              // (load 5, PREEMPT_NONE guest, host steal) 300-700 us at p99. Of 40 runs at
+                              // 600 none had a p99 period error over 22 us; of 35 at 300, three 108-150 us.
                               // The cost: the thread holds its CPU ~75 % of the time (spin + tick)
   double phaseUs = 500.0;     // [us] deadlines at whole milliseconds of CLOCK_MONOTONIC plus this (< 0: at
                               // start + k periods). The kernel's tick fires at multiples of its period
                               // (tick-sched aligns it; 4 ms here, HZ 250; all CPUs at once), and a deadline
-                              // on a tick waits for its handler: 16 us at the median, 35-64 at p99. Half a
+                              // on a tick waits for its handler: a p99 period error of 60-86 us. Half a
                               // millisecond off, a tick falls in the spin or the sleep, never on a deadline
   bool tryRealtime = true;    // ask for SCHED_FIFO
   int realtimePriority = 80;  // 1..99; above the kernel's threaded IRQ handlers (50)
