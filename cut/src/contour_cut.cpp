@@ -1564,6 +1564,7 @@ struct ContourCutSession::Impl {
     for (int k = 0; k < nTracks; ++k) sampledNodes[k] = tracks[k].nodes, sampledGaps[k] = tracks[k].gaps;
     const size_t nPositions = work.pos.size();
     const ContourCutReport sampledReport = report;
+    const double tReroute0 = nowMs();
     rerouteShortSegments();
     const double t1 = nowMs();
     try {
@@ -1737,6 +1738,7 @@ struct ContourCutSession::Impl {
                         {"refine", tRefine},
                         {"intersect", tIntersect},
                         {"sample", t1 - t0},
+                        {"reroute", t1 - tReroute0},
                         {"insert", t2 - t1},
                         {"separate", t3 - t2},
                         {"gap", t4 - t3},

@@ -15,10 +15,13 @@
 // Promises, checked by the tests on every cut: the vertex contour stays within tau of the traced one;
 // every contour segment is an edge; fragment and remainder share the contour as border (surface cut)
 // or are both closed, manifold and oriented (solid cut); their volumes add up to the input's. New edges
-// shorter than tau are not always avoided, only counted in the report (mostly two crossings of adjacent
-// edges near a corner that lies farther than tau from the traced contour; see docs/contour-cut.md). A contour that does
-// not separate is returned as an incision (separated = false). A contour that crosses itself, leaves the surface, or
-// cannot give a closed solid throws CutError; the input is never modified.
+// shorter than tau are avoided where a route within tau allows it (refinement never makes one; short
+// stretches of the vertex contour are re-routed: crossings slide along their edges, move onto an end or
+// merge into a shared corner); the rest (runs of thin corners passed at tau to 2 tau) are counted in the
+// report, see docs/contour-cut.md. A solid cut's gap strip is tested exactly against the surface and
+// found again without the crossing triangles, or refused. A contour that does not separate is returned
+// as an incision (separated = false). A contour that crosses itself, leaves the surface, or cannot give
+// a closed solid whose parts are free of crossings at the strip throws CutError; the input is never modified.
 
 #include <cstdint>
 #include <map>
@@ -60,8 +63,9 @@ struct ContourCutReport {
   size_t stripReroutes = 0;  // times the gap strip was found again, avoiding triangles that crossed the surface
   bool fragmentClosed = false, remainderClosed = false;
   double inputVolume = 0, fragmentVolume = 0, remainderVolume = 0;  // mm^3 (signed; open meshes too)
-  // project, refine, intersect (accumulated over addPoint), sample, insert, separate, gap, assemble,
-  // measure; finish (the work after the blade lifts); cut (the whole cut, points included)
+  // project, refine, intersect (accumulated over addPoint), sample (with reroute, the re-routing of
+  // short stretches), insert, separate, gap (with the strip's test), assemble, measure; finish (the work
+  // after the blade lifts); cut (the whole cut, points included)
   std::map<std::string, double> timingsMs;
 };
 
