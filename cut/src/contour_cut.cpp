@@ -837,13 +837,12 @@ struct ContourCutSession::Impl {
 
   // === Short segments: no new edge shorter than tau (DESIGN.md). Where two consecutive nodes of a vertex
   // contour come closer than tau (crossings of two edges near a thin corner that lies farther than tau
-  // from the traced contour), or a new node lies within tau of a corner or node next to it, the pair is
-  // re-routed locally: each crossing may slide along its edge or move onto one of its ends, and two
-  // crossings of edges sharing a corner may merge into that corner, as long as the vertex contour stays
-  // within tau of the traced one and every new edge around the pair is tau long at least. Of the
-  // configurations that do, the one closest to the traced contour is taken. Cost: a few hundred
-  // configurations per short pair, checked against a window of the traced contour.
-  size_t rerouted = 0;       // stretches of the vertex contour re-routed
+  // from the traced contour), or a new node lies within tau of a corner of its triangles, the stretch
+  // around them is re-routed: each crossing may slide along its edge or move onto one of its ends, and
+  // consecutive crossings of edges sharing a corner may merge into it, as long as the vertex contour stays
+  // within tau of the traced one and every new edge there is tau long at least (rerouteStretch). Cost: a
+  // dynamic programme over at most 67 options a node, for the short stretches only.
+  size_t rerouted = 0;         // stretches of the vertex contour re-routed
   bool insertApplied = false;  // insert() has begun to change the working mesh
 
   // Corners of the triangles on node k's edge (Edge nodes) or holding it (Inside nodes).
@@ -1126,7 +1125,8 @@ struct ContourCutSession::Impl {
           for (uint32_t c : corners)
             if (glm::length(work.pos[c] - track.nodes[k].p) < tau) bad[k] = 1;
         }
-        // Stretches: the bad nodes and one more on each side (free to move too), in runs.
+        // Stretches: the bad nodes and pass + 1 more on each side (free to move too), in runs; a stretch
+        // that found no route is tried again wider in the next pass.
         const size_t widen = 1 + size_t(pass);
         std::vector<uint8_t> free(m, 0);
         for (size_t k = 0; k < m; ++k)
