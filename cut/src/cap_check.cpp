@@ -24,9 +24,10 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
     for (int j = 0; j < 3; ++j)
       if (a[i] == b[j]) ++shared, ia = i, ib = j;
   if (shared == 1) {
-    // A quick float test first: an opposite edge whose ends lie well on one side of the other
-    // triangle's plane cannot meet it; only the rest go to the exact test. (A degenerate triangle has
-    // a zero normal and never passes it.)
+    // A quick float test first: when one triangle's opposite edge lies well on one side of the other
+    // triangle's plane, that triangle meets the plane in the shared vertex only, so the two meet
+    // there only; only the rest go to the exact test. (A degenerate triangle has a zero normal and
+    // never passes it.)
     auto clearOf = [&](const engine::Tri& edgeOf, int corner, const engine::Tri& planeOf) {
       const engine::Vec3 &p0 = pos[planeOf[0]], &p1 = pos[planeOf[1]], &p2 = pos[planeOf[2]];
       const engine::Vec3 nrm = glm::cross(p1 - p0, p2 - p0);
@@ -34,7 +35,24 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
       const double d1 = glm::dot(nrm, pos[edgeOf[(corner + 1) % 3]] - p0), d2 = glm::dot(nrm, pos[edgeOf[(corner + 2) % 3]] - p0);
       return (d1 > scale && d2 > scale) || (d1 < -scale && d2 < -scale);
     };
-    if (clearOf(b, ib, a) && clearOf(a, ia, b)) return false;
+    if (clearOf(b, ib, a) || clearOf(a, ia, b)) return false;
+  }
+  if (shared == 2) {
+    // Only coplanar pairs can fold onto each other: a clearly non-zero orientation of the shared
+    // edge and both third corners settles it in floating point.
+    engine::Vec3 ends[2], third[2];
+    int k = 0;
+    for (int i = 0; i < 3; ++i) {
+      if (std::find(b.begin(), b.end(), a[i]) == b.end())
+        third[0] = pos[a[i]];
+      else if (k < 2)
+        ends[k++] = pos[a[i]];
+    }
+    for (int i = 0; i < 3; ++i)
+      if (std::find(a.begin(), a.end(), b[i]) == a.end()) third[1] = pos[b[i]];
+    const engine::Vec3 e = ends[1] - ends[0], fa = third[0] - ends[0], fb = third[1] - ends[0];
+    const double det = glm::dot(glm::cross(e, fa), fb);
+    if (std::abs(det) > 1e-9 * glm::length(e) * glm::length(fa) * glm::length(fb)) return false;
   }
   const K::Triangle_3 ta(point(pos[a[0]]), point(pos[a[1]]), point(pos[a[2]]));
   const K::Triangle_3 tb(point(pos[b[0]]), point(pos[b[1]]), point(pos[b[2]]));

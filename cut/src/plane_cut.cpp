@@ -715,7 +715,18 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     for (int round = 0; round < 4 && !cutSection; ++round) {
       std::vector<uint32_t> retry;
       cutSection = run(false, retry);
+      // Release the vertices of the crossing pairs and their neighbours in the band: the surface next
+      // to a crossing is shallow there, and releasing only the pair's corners tends to move the
+      // crossing one vertex over (the 1M skull's middle plane: two attempts instead of three, with 27
+      // vertices released instead of 25).
       released.insert(retry.begin(), retry.end());
+      if (!retry.empty()) {
+        const std::unordered_set<uint32_t> crossingCorners(retry.begin(), retry.end());
+        for (const Tri& t : s.local)
+          if (crossingCorners.count(t[0]) || crossingCorners.count(t[1]) || crossingCorners.count(t[2]))
+            for (uint32_t v : t)
+              if (s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho) released.insert(v);
+      }
     }
   } catch (const CutError&) {
     // fall through to the last attempt; a plane that misses fails the same way there
