@@ -945,6 +945,25 @@ struct ContourCutSession::Impl {
           const double s = slides == 1 ? 0.5 : (tau + (len - 2 * tau) * j / (slides - 1)) / len;
           all.push_back({NodeKind::Edge, n.a, n.b, x + s * (y - x), n.seg, kNone});
         }
+      } else if (n.kind == NodeKind::Vertex && from + i > 0 && from + i < track.gaps.size()) {
+        // A vertex the walk took, where the contour passes between two triangles sharing an edge at it,
+        // may give way to a crossing of that edge (slides as above).
+        const uint32_t t1 = track.gaps[from + i - 1].triangle, t2 = track.gaps[from + i].triangle, w = n.a;
+        uint32_t z = kNone;
+        if (t1 != t2 && work.cornerOf(t1, w) >= 0 && work.cornerOf(t2, w) >= 0)
+          for (uint32_t c : work.tri[t1])
+            if (c != w && work.cornerOf(t2, c) >= 0) z = c;
+        if (z != kNone) {
+          for (uint32_t t : {t1, t2})
+            for (uint32_t c : work.tri[t]) corners.push_back(c);
+          const Vec3 x = work.pos[w], y = work.pos[z];
+          const double len = glm::length(y - x);
+          const int slides = len < 2 * tau ? 0 : std::min(64, int(std::floor((len - 2 * tau) / (tau / 8))) + 1);
+          for (int j = 0; j < slides; ++j) {
+            const double s = slides == 1 ? 0.5 : (tau + (len - 2 * tau) * j / (slides - 1)) / len;
+            all.push_back({NodeKind::Edge, w, z, x + s * (y - x), n.seg, kNone});
+          }
+        }
       }
       for (const Node& o : all) {
         bool ok = true;
@@ -1098,6 +1117,12 @@ struct ContourCutSession::Impl {
     if (lastGap) gaps.pop_back();
     track.gaps.erase(track.gaps.begin() + long(from), track.gaps.begin() + long(gapEnd));
     track.gaps.insert(track.gaps.begin() + long(from), gaps.begin(), gaps.end());
+    // A crossing (maybe where a vertex was) never has a stretch along an edge next to it.
+    for (size_t j = 0; j < nodes.size(); ++j)
+      if (nodes[j].kind == NodeKind::Edge) {
+        track.gaps[from + j - 1].alongEdge = false;
+        if (from + j < track.gaps.size()) track.gaps[from + j].alongEdge = false;
+      }
     ++rerouted;
     return true;
   }
