@@ -1,5 +1,8 @@
 #include "session_worker.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <atomic>
 #include <filesystem>
 
@@ -77,8 +80,9 @@ void SessionWorker::loop() {
 
 // After each command, the cut targets of the selected fragment and then the other visible ones are
 // built on a background thread (cut::cutTargetFor keeps them), so the first cut of a fragment pays
-// only for its section: about 0.15 s at 1M triangles each. The worker never waits for it; a command
-// that comes first builds its own. At most one warmer runs; it stops at the worker's end.
+// only for its section: about 0.15 s at 1M triangles each, at the idle scheduling class. The worker
+// never waits for it; a command that comes first builds its own. At most one warmer runs; it stops at
+// the worker's end.
 void SessionWorker::warmCutTargets() {
   if (impl_->warming.load()) return;
   if (impl_->warmer.joinable()) impl_->warmer.join();  // finished
@@ -91,6 +95,10 @@ void SessionWorker::warmCutTargets() {
     if (f.id != selected && f.visible && order.size() < 4) order.push_back(f.geometry);
   impl_->warming.store(true);
   impl_->warmer = std::thread([this, order] {
+    // Only on time nobody else wants: the window's frames and the servo loop come first (a busy UI
+    // thread lets a click and the key after it arrive in the wrong order).
+    sched_param idle{};
+    pthread_setschedparam(pthread_self(), SCHED_IDLE, &idle);
     for (const std::shared_ptr<const engine::FragmentGeometry>& g : order) {
       {
         std::lock_guard<std::mutex> lock(impl_->mutex);

@@ -428,6 +428,8 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
     // while both run, in turns of at most 64 triangles per search; so the largest piece's side takes
     // at most what the others took plus that lead, never the whole mesh.
     EXPECT_LE(r.report.searchedTriangles, 2 * others + 2 * 4096 + 64 * (r.pieces.size() + 2 * r.report.borderLoops));
-    if (height > 0.9) EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
+    if (height > 0.9) {
+      EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
+    }
   }
 }
