@@ -783,8 +783,13 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     addUses(capFor(c, 1), capBase + c, 1);
     addUses(capFor(c, -1), capBase + nCap + c, -1);
   }
-  std::vector<uint32_t> owner(nt, Floods::kFree);  // per input triangle: kNear, or the search that took it
+  // Per input triangle: the search that took it, or kNear for the section's triangles and those of
+  // the components the plane does not reach (no search goes there).
+  std::vector<uint32_t> owner(nt, Floods::kFree);
   for (uint32_t t : s.triangles) owner[t] = Floods::kNear;
+  for (uint32_t c = 0; c < target.components().count; ++c)
+    if (!touched[c])
+      for (uint32_t t : target.componentTriangles(c)) owner[t] = Floods::kNear;
   std::vector<uint32_t> farOfUse;  // the far triangle of each far use
   std::vector<int8_t> farSide;     // and its side
   for (size_t k = 0; k < s.triangles.size(); ++k) {
@@ -910,37 +915,55 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   }
   const uint32_t firstUntouched = uint32_t(pieces.size() - untouchedComponent.size());
   // The largest piece, on a thread of its own while this one fills the others.
-  auto fillLargest = [&] {
+  // halves: 2 when the other pieces are small, so that both threads stream the largest one.
+  auto fillLargest = [&](int halves) {
     // Every far triangle of a component the plane reaches that no finished search took, in input order,
     // its vertices compacted in input order: streaming passes, no search.
     PlaneCutPiece& piece = pieces[largestPiece];
-    const std::vector<uint32_t>& componentOf = target.components().ofTriangle;
-    const bool allTouched = std::all_of(touched.begin(), touched.end(), [](uint8_t t) { return t != 0; });
     std::vector<uint8_t> keepSearch(groupSide.size());
     for (uint32_t f = 0; f < groupSide.size(); ++f) keepSearch[f] = pieceOfSearch[searchRoot[f]] == largestPiece;
+    // (Triangles of the components the plane does not reach are marked kNear in owner too.)
     auto keep = [&](uint32_t t) {
       const uint32_t w = owner[t];
-      return w != Floods::kNear && (w == Floods::kFree || keepSearch[w]) && (allTouched || touched[componentOf[t]]);
+      return w != Floods::kNear && (w == Floods::kFree || keepSearch[w]);
     };
-    // Far triangles with their input ids first, then renumbered in place.
-    std::vector<uint8_t> used(stamp.size(), 0);
+    // [begin, end) of part i of n of a range.
+    auto part = [&](size_t size, int i) { return std::pair<size_t, size_t>(size * i / halves, size * (i + 1) / halves); };
+    auto inParts = [&](const auto& work) {  // work(i) for every part, the parts on two threads
+      if (halves == 1)
+        work(0);
+      else
+        runBoth([&] { work(1); }, [&] { work(0); });
+    };
     // Room for the section and for cavities the plane does not reach, merged into it later.
     size_t cavityTriangles = 0;
     for (uint32_t c : untouchedComponent)
       if (target.componentVolume(c) < 0 && (componentSide[c] > 0) == (piece.side == Side::Above))
         cavityTriangles += target.componentTriangles(c).size();
-    piece.mesh.triangles.reserve(nt + 3 * s.triangles.size());
-    piece.parentTriangle.reserve(nt + 3 * s.triangles.size());
-    piece.mesh.triangles.resize(nt);
-    piece.parentTriangle.resize(nt);
-    size_t nKept = 0;
-    for (uint32_t t = 0; t < nt; ++t) {
-      if (!keep(t)) continue;
-      const Tri& tri = mesh.triangles[t];
-      used[tri[0]] = used[tri[1]] = used[tri[2]] = 1;
-      piece.mesh.triangles[nKept] = tri;
-      piece.parentTriangle[nKept++] = t;
-    }
+    // Far triangles with their input ids first (each part counted, then written at its offset),
+    // then renumbered in place. Vertices used are marked with relaxed atomic stores of 1.
+    std::vector<uint8_t> used(stamp.size(), 0);
+    size_t kept[2] = {0, 0};
+    inParts([&](int i) {
+      const auto [begin, end] = part(nt, i);
+      for (size_t t = begin; t < end; ++t) kept[i] += keep(uint32_t(t));
+    });
+    const size_t nKept = kept[0] + kept[1];
+    piece.mesh.triangles.reserve(nKept + 3 * s.triangles.size() + cavityTriangles);
+    piece.parentTriangle.reserve(nKept + 3 * s.triangles.size() + cavityTriangles);
+    piece.mesh.triangles.resize(nKept);
+    piece.parentTriangle.resize(nKept);
+    inParts([&](int i) {
+      const auto [begin, end] = part(nt, i);
+      size_t k = i == 0 ? 0 : kept[0];
+      for (size_t t = begin; t < end; ++t) {
+        if (!keep(uint32_t(t))) continue;
+        const Tri& tri = mesh.triangles[t];
+        for (uint32_t v : tri) std::atomic_ref<uint8_t>(used[v]).store(1, std::memory_order_relaxed);
+        piece.mesh.triangles[k] = tri;
+        piece.parentTriangle[k++] = uint32_t(t);
+      }
+    });
     std::vector<Tri> section;
     std::vector<uint32_t> sectionParent;
     for (uint32_t e : sectionElements[largestPiece]) {
@@ -957,16 +980,19 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (used[v]) remap[v] = count++;
     piece.mesh.positions.reserve(count + cavityTriangles / 2 + 2 * untouchedComponent.size());
     piece.mesh.positions.resize(count);
-    for (uint32_t v = 0; v < used.size(); ++v)
-      if (used[v]) piece.mesh.positions[remap[v]] = positionOf(v);
-    piece.mesh.triangles.resize(nKept + section.size());
-    piece.parentTriangle.resize(nKept + section.size());
-    for (size_t k = 0; k < nKept; ++k)
-      for (uint32_t& v : piece.mesh.triangles[k]) v = remap[v];
+    inParts([&](int i) {
+      const auto [begin, end] = part(used.size(), i);
+      for (size_t v = begin; v < end; ++v)
+        if (used[v]) piece.mesh.positions[remap[v]] = positionOf(uint32_t(v));
+      const auto [first, last] = part(nKept, i);
+      for (size_t k = first; k < last; ++k)
+        for (uint32_t& v : piece.mesh.triangles[k]) v = remap[v];
+    });
     for (size_t i = 0; i < section.size(); ++i) {
-      piece.mesh.triangles[nKept + i] = {remap[section[i][0]], remap[section[i][1]], remap[section[i][2]]};
-      piece.parentTriangle[nKept + i] = sectionParent[i];
+      piece.mesh.triangles.push_back({remap[section[i][0]], remap[section[i][1]], remap[section[i][2]]});
+      piece.parentTriangle.push_back(sectionParent[i]);
     }
+    if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);
   };
   // The other pieces, with their volumes (the largest's is the input's less theirs: the pieces
   // partition the solid), so that no pass goes over the largest piece again.
@@ -989,15 +1015,19 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       piece.volume = engine::signedVolume(piece.mesh);
     }
   };
-  if (largestPiece != Floods::kFree)
-    runBoth(
-        [&] {
-          fillLargest();
-          if (sc.saddle) engine::splitNonManifoldVertices(pieces[largestPiece].mesh);
-        },
-        fillOthers);
-  else
+  // The largest piece beside the others, or on both threads after them when they are small.
+  size_t othersSize = 0;
+  for (uint32_t f = 0; f < groupSide.size(); ++f)
+    if (searchRoot[f] == f && pieceOfSearch[f] != largestPiece) othersSize += floods.size(f);
+  for (uint32_t c : untouchedComponent) othersSize += target.componentTriangles(c).size();
+  if (largestPiece == Floods::kFree) {
     fillOthers();
+  } else if (othersSize < nt / 8) {
+    fillOthers();
+    fillLargest(2);
+  } else {
+    runBoth([&] { fillLargest(1); }, fillOthers);
+  }
   const double tBuilt = nowMs();
   double othersVolume = 0.0;
   for (uint32_t p = 0; p < pieces.size(); ++p)
