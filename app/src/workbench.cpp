@@ -527,6 +527,12 @@ class Workbench {
   // === Keys
 
   void handleKeys() {
+    // Keys wait while a left click in the view is still undecided (pressed this frame, or pressed and
+    // not moved, its release not handled yet): in a slow frame a click and the key after it (place
+    // the plane, then Return to cut) arrive together, and the key must not act before the click.
+    // Once the press moves it is a drag, and keys act at once (a screenshot while pressing).
+    const bool clickPending = (dragging_ && !moved_) || ImGui::IsMouseClicked(ImGuiMouseButton_Left);
+    if (!restoreOpen_ && !askRestore_ && clickPending) return;
     const std::vector<KeyPress> keys = std::move(keys_);
     keys_.clear();
     if (restoreOpen_ || askRestore_) {  // the restore question comes first

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 #include "app_support.h"
 #include "engine/image.h"
 #include "engine/mesh_io.h"
@@ -26,11 +28,13 @@ json readJson(const std::string& path) {
 
 void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-// The demo runs once for all the tests that look at what it wrote.
+// The demo runs once for all the tests that look at what it wrote, in each test process: CTest runs
+// every test in a process of its own, in parallel, so each writes to a folder named by its process
+// (a shared one was emptied by one test while another read it).
 class Demo : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("demo");
+    dir_ = test::scratchDir("demo-" + std::to_string(getpid()));
     result_ = test::skullcut("demo -o " + dir_, dir_);
   }
   void SetUp() override { ASSERT_EQ(result_.code, 0) << result_.err; }
