@@ -56,7 +56,7 @@ struct PlaneCutPiece {
   Side side;
   engine::TriMesh mesh;
   std::vector<uint32_t> parentTriangle;  // #T of mesh: the input triangle each came from; cap: kCapTriangle
-  double volume = 0;                     // mm^3 (meaningful when capped)
+  double volume = 0;  // mm^3 (meaningful when capped); the largest piece's: the input's less the others'
 };
 constexpr uint32_t kCapTriangle = 0xffffffffu;
 
@@ -132,9 +132,9 @@ class CutTarget {
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
 // plane misses the mesh or the cut cannot keep its promises; the input is never modified.
 // Cost: the section's work (the triangles within rho of the plane, found through the target's tree)
-// plus the two simultaneous breadth-first searches of section 3.3.6, which stop as soon as every piece
+// plus the simultaneous breadth-first searches of section 3.3.6, which stop as soon as every piece
 // but the largest is found, so they follow the smaller side; the largest piece is then copied from the
-// input's arrays in one streaming pass (no search).
+// input's arrays in streaming passes (no search). Uses two threads (one per side, one per piece).
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params = {});
 // One-shot: prepares the target (adjacency, components) and cuts.
 PlaneCutResult cutByPlane(const engine::TriMesh& mesh, const Plane& plane, const PlaneCutParams& params = {});
