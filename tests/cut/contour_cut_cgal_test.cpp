@@ -13,28 +13,11 @@
 #include "cut/contour_cut.h"
 #include "engine/aabb_tree.h"
 #include "engine/default_data.h"
+#include "engine/mesh_topology.h"
 #include "engine/phantom.h"
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 using namespace engine;
-
-namespace {
-
-// The triangles of m with a corner within radius of c (the surroundings of a cut), as their own mesh.
-TriMesh near(const TriMesh& m, const Vec3& c, double radius) {
-  TriMesh out;
-  out.positions = m.positions;
-  for (const Tri& t : m.triangles)
-    for (uint32_t v : t)
-      if (glm::length(m.positions[v] - c) < radius) {
-        out.triangles.push_back(t);
-        break;
-      }
-  cut::compactMesh(out);
-  return out;
-}
-
-}  // namespace
 
 TEST(ContourCutCgal, SolidCutPartsDoNotSelfIntersectAndCgalAgreesOnTheirVolumes) {
   struct Case {
@@ -79,6 +62,6 @@ TEST(ContourCutCgal, SolidCutPartsDoNotSelfIntersectAndCgalAgreesOnTheirVolumes)
     EXPECT_NEAR(volume, v0, 1e-9 * v0);
     // Self-intersections: the whole plug, and the skull within 10 mm of the hole (the rest is the input's).
     EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(r.fragment)));
-    EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(near(r.remainder, centre, c.radius + 10.0))));
+    EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(engine::trianglesAround(r.remainder, centre, c.radius + 10.0))));
   }
 }

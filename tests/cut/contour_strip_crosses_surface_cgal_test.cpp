@@ -15,29 +15,12 @@
 #include "cut/scene_cut.h"
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
+#include "engine/mesh_topology.h"
 #include "engine/volume_io.h"
 #include "test_support.h"
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 using namespace engine;
-
-namespace {
-
-// The triangles of m with a corner within radius of c, as their own mesh.
-TriMesh near(const TriMesh& m, const Vec3& c, double radius) {
-  TriMesh out;
-  out.positions = m.positions;
-  for (const Tri& t : m.triangles)
-    for (uint32_t v : t)
-      if (glm::length(m.positions[v] - c) < radius) {
-        out.triangles.push_back(t);
-        break;
-      }
-  cut::compactMesh(out);
-  return out;
-}
-
-}  // namespace
 
 TEST(ContourStripCrossesSurface, SolidBladeCutsOnTheCtSkullGivePartsFreeOfSelfIntersection) {
   // The mixed sequences' blade: circles of 6-12 mm traced at 96 points, tau = 0.5 mm, through the wall
@@ -77,7 +60,8 @@ TEST(ContourStripCrossesSurface, SolidBladeCutsOnTheCtSkullGivePartsFreeOfSelfIn
     Vec3 centre(0.0);
     for (const Vec3& p : circle) centre += p / double(circle.size());
     cut::compactMesh(r.remainder);
-    EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(near(r.remainder, centre, 2 * radius + 10.0))));
+    const TriMesh rim = engine::trianglesAround(r.remainder, centre, 2 * radius + 10.0);
+    EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(rim)));
   }
   std::printf("  %zu solid cuts (%zu with a re-routed strip), %zu refused for the strip\n", cuts, rerouted,
               stripRefused);
