@@ -7,8 +7,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
-
 #include "app_support.h"
 #include "engine/image.h"
 #include "engine/mesh_io.h"
@@ -28,13 +26,12 @@ json readJson(const std::string& path) {
 
 void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
-// The demo runs once for all the tests that look at what it wrote, in each test process: CTest runs
-// every test in a process of its own, in parallel, so each writes to a folder named by its process
-// (a shared one was emptied by one test while another read it).
+// The demo runs once for all the tests that look at what it wrote (once in each test process: CTest
+// runs every test in a process of its own).
 class Demo : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = test::scratchDir("demo-" + std::to_string(getpid()));
+    dir_ = test::scratchDir("demo");
     result_ = test::skullcut("demo -o " + dir_, dir_);
   }
   void SetUp() override { ASSERT_EQ(result_.code, 0) << result_.err; }

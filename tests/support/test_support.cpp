@@ -2,16 +2,26 @@
 
 #include <filesystem>
 
+#include <unistd.h>
+
 namespace test {
 
 std::string testDataDir() { return SKULLCUT_TEST_DATA_DIR; }
 std::string cgalDataDir() { return SKULLCUT_CGAL_DATA_DIR; }
 std::string skullCtPath() { return cgalDataDir() + "/images/skull_2.9.inr"; }
 
+// CTest runs every test in a process of its own, several at once: tests with the same folder name
+// (the tests of one fixture) must not empty each other's folder, so the folder is NAME/PID, and the
+// folders of processes that have ended are removed.
 std::string scratchDir(const std::string& name) {
-  std::filesystem::path dir = std::filesystem::path(SKULLCUT_BINARY_DIR) / "test-scratch" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  namespace fs = std::filesystem;
+  const fs::path parent = fs::path(SKULLCUT_BINARY_DIR) / "test-scratch" / name;
+  std::error_code ignored;
+  for (const fs::directory_entry& e : fs::directory_iterator(parent, ignored))
+    if (!fs::exists(fs::path("/proc") / e.path().filename(), ignored)) fs::remove_all(e.path(), ignored);
+  const fs::path dir = parent / std::to_string(getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
   return dir.string();
 }
 
