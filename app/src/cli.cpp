@@ -113,6 +113,12 @@ void progress(const std::string& verb, const std::string& message) {
   std::fflush(stderr);
 }
 
+engine::MeshFormat outputFormat(const Args& args, const std::string& input) {
+  if (args.value("--format")) return engine::parseMeshFormat(*args.value("--format"));
+  if (std::filesystem::exists(input)) return engine::meshFormatFromPath(input);
+  return engine::MeshFormat::Ply;
+}
+
 void writeMeshesAsOne(const std::vector<std::pair<std::string, const engine::TriMesh*>>& outputs,
                       engine::MeshFormat format) {
   std::vector<std::string> temporaries;

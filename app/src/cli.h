@@ -60,6 +60,10 @@ struct RegisterVerb {
   explicit RegisterVerb(Verb v) { verbs().push_back(std::move(v)); }
 };
 
+// The format of the meshes a cut verb writes: --format when given, else the input file's, else PLY
+// (a named input such as "skull" has no file).
+engine::MeshFormat outputFormat(const Args& args, const std::string& input);
+
 // Writes every mesh to its path, all or none: each goes to PATH.partial first, and only when all are
 // written are they renamed into place. On failure the partial files are removed and the error rethrown.
 void writeMeshesAsOne(const std::vector<std::pair<std::string, const engine::TriMesh*>>& outputs,

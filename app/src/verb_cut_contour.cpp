@@ -74,12 +74,7 @@ int run(const std::vector<std::string>& argv) {
   } else if (args.value("--direction")) {
     throw UsageError("cut-contour: --direction goes with --solid");
   }
-  engine::MeshFormat format = engine::MeshFormat::Ply;
-  if (args.value("--format")) {
-    format = engine::parseMeshFormat(*args.value("--format"));
-  } else if (fs::exists(input)) {
-    format = engine::meshFormatFromPath(input);
-  }
+  const engine::MeshFormat format = outputFormat(args, input);
   Stopwatch clock;
   const std::vector<engine::Vec3> polyline = readPolyline(polylinePath);
   const engine::TriMesh mesh = engine::loadMeshInput(input);

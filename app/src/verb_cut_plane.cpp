@@ -37,12 +37,7 @@ int run(const std::vector<std::string>& argv) {
   params.rho = args.number("--rho", params.rho);
   params.open = args.flag("--open");
   if (!(params.rho > 0)) throw UsageError("cut-plane: --rho must be positive");
-  engine::MeshFormat format = engine::MeshFormat::Ply;
-  if (args.value("--format")) {
-    format = engine::parseMeshFormat(*args.value("--format"));
-  } else if (fs::exists(input)) {
-    format = engine::meshFormatFromPath(input);
-  }
+  const engine::MeshFormat format = outputFormat(args, input);
   Stopwatch clock;
   const engine::TriMesh mesh = engine::loadMeshInput(input);
   const double readMs = clock.ms();
