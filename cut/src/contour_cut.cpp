@@ -843,6 +843,9 @@ struct ContourCutSession::Impl {
   // within tau of the traced one and every new edge there is tau long at least (rerouteStretch). Cost: a
   // dynamic programme over at most 67 options a node, for the short stretches only.
   size_t rerouted = 0;         // stretches of the vertex contour re-routed
+  // Where a re-routed contour failed to insert (it crossed or touched itself): left as sampled, not taken.
+  std::unordered_set<uint32_t> frozenTriangles, frozenVertices;
+  uint32_t failedTriangle = kNone, failedVertex = kNone;
   bool insertApplied = false;  // insert() has begun to change the working mesh
 
   // Corners of the triangles on node k's edge (Edge nodes) or holding it (Inside nodes).
@@ -868,6 +871,43 @@ struct ContourCutSession::Impl {
     }
   }
 
+  // The working triangles (one or two) that node n (node k of the track, or an option for it) lies in:
+  // both triangles of its edge, or the one it is inside. None for a vertex.
+  std::array<uint32_t, 2> nodeTriangles(const Track& track, size_t k, const Node& n) const {
+    std::array<uint32_t, 2> out{kNone, kNone};
+    if (n.kind == NodeKind::Vertex) return out;
+    const size_t nG = track.gaps.size();
+    for (size_t g : {k < nG ? k : nG - 1, k > 0 ? k - 1 : (track.closed ? nG - 1 : 0)}) {
+      const uint32_t t = track.gaps[g].triangle;
+      if (n.kind == NodeKind::Inside) return {t, kNone};
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t x = work.tri[t][i], y = work.tri[t][(i + 1) % 3];
+        if (!((x == n.a && y == n.b) || (x == n.b && y == n.a))) continue;
+        const uint32_t o = work.opp[3 * t + uint32_t(i)];
+        return {t, o < engine::kNonManifold ? engine::triangleOf(o) : kNone};
+      }
+    }
+    return out;
+  }
+  // Whether the insertion may join node o (lying in triangles ot) and a new node lying in triangles qt:
+  // they share a triangle, or o is a vertex of one of qt.
+  bool shareTriangle(const Node& o, const std::array<uint32_t, 2>& ot, const std::array<uint32_t, 2>& qt) const {
+    for (uint32_t q : qt) {
+      if (q == kNone) continue;
+      if (o.kind == NodeKind::Vertex ? work.cornerOf(q, o.a) >= 0 : (q == ot[0] || q == ot[1])) return true;
+    }
+    return false;
+  }
+  // Whether a chord between nodes x and y is an edge of the input (between two of its vertices: the
+  // chord of two corners is an edge of their triangle), so not a new edge however short.
+  bool inputEdge(const Node& x, const Node& y) const {
+    return x.kind == NodeKind::Vertex && y.kind == NodeKind::Vertex && x.a < work.nV0 && y.a < work.nV0;
+  }
+  struct Near {
+    Vec3 p;
+    std::array<uint32_t, 2> triangles;
+  };
+
   // Re-routes nodes [from, from + count) of the track (the others stay) by dynamic programming over
   // their options (stay, slide along the edge, move onto an end of it; consecutive crossings that move
   // onto the same corner merge into it): each chord tau long at least and within tau of the traced
@@ -884,6 +924,9 @@ struct ContourCutSession::Impl {
       std::rotate(track.gaps.begin(), track.gaps.begin() + long(r), track.gaps.end());
       from = 1;
     }
+    if (!frozenTriangles.empty())
+      for (size_t i = from > 0 ? from - 1 : 0; i <= std::min(from + count, track.gaps.size() - 1); ++i)
+        if (frozenTriangles.count(track.gaps[i].triangle)) return false;
     const bool hasLeft = from > 0, hasRight = from + count < m;
     const Node* left = hasLeft ? &track.nodes[from - 1] : nullptr;
     const Node* right = hasRight ? &track.nodes[from + count] : nullptr;
@@ -915,8 +958,9 @@ struct ContourCutSession::Impl {
       }
       return worst;
     };
-    // Nodes outside the stretch near it, to keep clear of.
-    std::vector<Vec3> others;
+    // New nodes outside the stretch near it, with their triangles: an option must keep tau from those
+    // that share a triangle with it (the insertion joins points of one triangle only).
+    std::vector<Near> others;
     {
       engine::Aabb box;
       for (size_t i = from; i < from + count; ++i) box.extend(track.nodes[i].p);
@@ -925,7 +969,9 @@ struct ContourCutSession::Impl {
       for (int t = 0; t < nTracks; ++t)
         for (size_t i = 0; i < tracks[t].nodes.size(); ++i) {
           if (&tracks[t] == &track && i >= from && i < from + count) continue;
-          if (inBox(tracks[t].nodes[i].p)) others.push_back(tracks[t].nodes[i].p);
+          const Node& q = tracks[t].nodes[i];
+          if (q.kind == NodeKind::Vertex || !inBox(q.p)) continue;
+          others.push_back({q.p, nodeTriangles(tracks[t], i, q)});
         }
     }
     std::vector<uint32_t> corners;
@@ -934,20 +980,52 @@ struct ContourCutSession::Impl {
       const Node& n = track.nodes[from + i];
       nodeCorners(track, from + i, corners);
       std::vector<Node> all{n};
+      // Where a crossing of edge u v may go: tau from the edge's ends and from the corners around it and
+      // the new nodes sharing a triangle with it, within tau of the traced contour. The feasible runs are
+      // found every tau/8 and their ends by bisection (the ends matter: a zig-zag over thin corners takes
+      // the extremes), and each run gives its ends and the samples inside it.
+      auto slides = [&](uint32_t u, uint32_t v) {
+        const Vec3 x = work.pos[u], y = work.pos[v];
+        const double len = glm::length(y - x);
+        if (len < 2 * tau) return;
+        const Node probe{NodeKind::Edge, u, v, x, n.seg, kNone};
+        const std::array<uint32_t, 2> ot = nodeTriangles(track, from + i, probe);
+        auto at = [&](double d) { return x + (d / len) * (y - x); };
+        auto feasible = [&](double d) {
+          const Vec3 q = at(d);
+          for (uint32_t c : corners)
+            if (glm::length(work.pos[c] - q) < tau) return false;
+          for (const Near& o : others)
+            if (glm::length(o.p - q) < tau && shareTriangle(probe, ot, o.triangles)) return false;
+          return tracedDistance(q) <= limit;
+        };
+        const int steps = std::max(1, std::min(96, int(std::ceil((len - 2 * tau) / (tau / 8)))));
+        const double lo = tau * (1 + 1e-9), hi = len - tau * (1 + 1e-9), h = (hi - lo) / steps;
+        auto edgeOf = [&](double in, double out) {  // bisects between a feasible and an infeasible distance
+          for (int k = 0; k < 7; ++k) {
+            const double mid = 0.5 * (in + out);
+            (feasible(mid) ? in : out) = mid;
+          }
+          return in;
+        };
+        bool previous = false;
+        for (int j = 0; j <= steps; ++j) {
+          const double d = lo + j * h;
+          const bool ok = feasible(d);
+          if (ok && !previous && j > 0) all.push_back({NodeKind::Edge, u, v, at(edgeOf(d, d - h)), n.seg, kNone});
+          if (!ok && previous) all.push_back({NodeKind::Edge, u, v, at(edgeOf(d - h, d)), n.seg, kNone});
+          if (ok) all.push_back({NodeKind::Edge, u, v, at(d), n.seg, kNone});
+          previous = ok;
+        }
+      };
       if (n.kind == NodeKind::Edge) {
         for (uint32_t w : {n.a, n.b})
-          if (!usedVertices.count(w)) all.push_back({NodeKind::Vertex, w, 0, work.pos[w], n.seg, kNone});
-        // Slides every tau/8 along the edge (at most 64), tau from its ends at least.
-        const Vec3 x = work.pos[n.a], y = work.pos[n.b];
-        const double len = glm::length(y - x);
-        const int slides = len < 2 * tau ? 0 : std::min(64, int(std::floor((len - 2 * tau) / (tau / 8))) + 1);
-        for (int j = 0; j < slides; ++j) {
-          const double s = slides == 1 ? 0.5 : (tau + (len - 2 * tau) * j / (slides - 1)) / len;
-          all.push_back({NodeKind::Edge, n.a, n.b, x + s * (y - x), n.seg, kNone});
-        }
+          if (!usedVertices.count(w) && !frozenVertices.count(w))
+            all.push_back({NodeKind::Vertex, w, 0, work.pos[w], n.seg, kNone});
+        slides(n.a, n.b);
       } else if (n.kind == NodeKind::Vertex && from + i > 0 && from + i < track.gaps.size()) {
         // A vertex the walk took, where the contour passes between two triangles sharing an edge at it,
-        // may give way to a crossing of that edge (slides as above).
+        // may give way to a crossing of that edge.
         const uint32_t t1 = track.gaps[from + i - 1].triangle, t2 = track.gaps[from + i].triangle, w = n.a;
         uint32_t z = kNone;
         if (t1 != t2 && work.cornerOf(t1, w) >= 0 && work.cornerOf(t2, w) >= 0)
@@ -956,20 +1034,16 @@ struct ContourCutSession::Impl {
         if (z != kNone) {
           for (uint32_t t : {t1, t2})
             for (uint32_t c : work.tri[t]) corners.push_back(c);
-          const Vec3 x = work.pos[w], y = work.pos[z];
-          const double len = glm::length(y - x);
-          const int slides = len < 2 * tau ? 0 : std::min(64, int(std::floor((len - 2 * tau) / (tau / 8))) + 1);
-          for (int j = 0; j < slides; ++j) {
-            const double s = slides == 1 ? 0.5 : (tau + (len - 2 * tau) * j / (slides - 1)) / len;
-            all.push_back({NodeKind::Edge, w, z, x + s * (y - x), n.seg, kNone});
-          }
+          slides(w, z);
         }
       }
       for (const Node& o : all) {
         bool ok = true;
         if (o.kind != NodeKind::Vertex)
           for (uint32_t c : corners) ok = ok && glm::length(work.pos[c] - o.p) >= tau;
-        for (const Vec3& q : others) ok = ok && glm::length(q - o.p) >= tau;
+        const std::array<uint32_t, 2> ot = o.kind == NodeKind::Vertex ? std::array<uint32_t, 2>{kNone, kNone}
+                                                                        : nodeTriangles(track, from + i, o);
+        for (const Near& q : others) ok = ok && !(glm::length(q.p - o.p) < tau && shareTriangle(o, ot, q.triangles));
         if (ok && tracedDistance(o.p) <= limit) options[i].push_back(o);
       }
       if (options[i].empty()) return false;
@@ -987,7 +1061,7 @@ struct ContourCutSession::Impl {
     };
     auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy) {
       if (same(x, y)) return 0.0;
-      if (glm::length(y.p - x.p) < tau) return inf;
+      if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
       // Along an edge the contour keeps its direction (else it would fold back over itself).
       if ((onEdgeOf(x, y) || onEdgeOf(y, x)) && glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
       const double d = chordDeviation(x.p, y.p);
@@ -1139,10 +1213,18 @@ struct ContourCutSession::Impl {
             if (n.kind == NodeKind::Vertex) used.insert(n.a);
         const size_t m = track.nodes.size();
         std::vector<uint8_t> bad(m, 0);
+        // A vertex the contour takes twice (it would touch itself there) is re-routed too.
+        std::unordered_map<uint32_t, int> taken;
+        for (int u = 0; u < nTracks; ++u)
+          for (const Node& n : tracks[u].nodes)
+            if (n.kind == NodeKind::Vertex) ++taken[n.a];
+        for (size_t k = 0; k < m; ++k)
+          if (track.nodes[k].kind == NodeKind::Vertex && taken[track.nodes[k].a] > 1) bad[k] = 1;
         for (size_t k = 0; k < m; ++k) {
           if (!track.closed && k + 1 >= m) break;
           const size_t k1 = (k + 1) % m;
-          if (glm::length(track.nodes[k1].p - track.nodes[k].p) < tau) bad[k] = bad[k1] = 1;
+          if (glm::length(track.nodes[k1].p - track.nodes[k].p) < tau && !inputEdge(track.nodes[k], track.nodes[k1]))
+            bad[k] = bad[k1] = 1;
         }
         for (size_t k = 0; k < m; ++k) {
           if (track.nodes[k].kind == NodeKind::Vertex) continue;
@@ -1166,37 +1248,44 @@ struct ContourCutSession::Impl {
             }
         if (!track.closed) free.front() = free.back() = 0;
         if (std::find(bad.begin(), bad.end(), 1) == bad.end()) break;
-        std::vector<std::pair<size_t, size_t>> runs;  // (from, count)
-        size_t start = 0;
+        // A closed contour starts at a fixed node (one is made fixed when all are free), so that no run
+        // wraps round; runs longer than kLongestStretch are cut in pieces (elsewhere in each pass).
         if (track.closed) {
-          while (start < m && free[start]) ++start;
-          if (start == m) break;  // the whole contour: leave it
+          size_t start = m;
+          for (size_t i = 0; i < m && start == m; ++i)
+            if (!free[(i + pass * 7) % m]) start = (i + pass * 7) % m;
+          if (start == m) start = (pass * 7) % m, free[start] = 0;
+          std::rotate(track.nodes.begin(), track.nodes.begin() + long(start), track.nodes.end());
+          std::rotate(track.gaps.begin(), track.gaps.begin() + long(start), track.gaps.end());
+          std::rotate(free.begin(), free.begin() + long(start), free.end());
         }
-        for (size_t i = 0; i < m; ++i) {
-          const size_t k = (start + i) % m;
+        constexpr size_t kLongestStretch = 32;
+        std::vector<std::pair<size_t, size_t>> runs;  // (from, count)
+        for (size_t k = 0; k < m; ++k) {
           if (!free[k]) continue;
-          if (!runs.empty() && (runs.back().first + runs.back().second) % m == k) {
+          const bool cut = !runs.empty() && runs.back().second >= kLongestStretch &&
+                           (k + pass * (kLongestStretch / 3)) % kLongestStretch == 0;
+          if (!runs.empty() && runs.back().first + runs.back().second == k && runs.back().second < 2 * kLongestStretch &&
+              !cut) {
             ++runs.back().second;
           } else {
             runs.push_back({k, 1});
           }
         }
         bool changed = false;
-        // Back to front so that the indices of the runs not yet done stay valid (a closed contour may
-        // rotate: then the rest waits for the next pass).
+        // Back to front so that the indices of the runs not yet done stay valid; a run that reaches the end
+        // of a closed contour (rerouteStretch rotates the contour for it) goes last, found from the end.
         std::sort(runs.begin(), runs.end(), [](auto x, auto y) { return x.first > y.first; });
+        if (track.closed && !runs.empty() && runs.front().first + runs.front().second == m)
+          std::rotate(runs.begin(), runs.begin() + 1, runs.end());
         for (auto [from, count] : runs) {
-          if (count > 48) continue;
-          const bool wraps = track.closed && (from == 0 || from + count + 1 > track.nodes.size());
+          if (track.closed && from + count == m) from = track.nodes.size() - count;
           if (rerouteStretch(track, from, count, used)) {
             changed = true;
             used.clear();
             for (int u = 0; u < nTracks; ++u)
               for (const Node& n : tracks[u].nodes)
                 if (n.kind == NodeKind::Vertex) used.insert(n.a);
-            if (wraps) break;
-          } else if (wraps) {
-            break;
           }
         }
         if (!changed && pass > 0) break;
@@ -1285,10 +1374,12 @@ struct ContourCutSession::Impl {
           node.id = uint32_t(work.pos.size());
           work.pos.push_back(node.p);
         }
+        const uint32_t gapTriangle = track.gaps[std::min(i, track.gaps.size() - 1)].triangle;
         if (!seen.insert(node.id).second) {
+          failedTriangle = gapTriangle;
+          if (node.kind == NodeKind::Vertex) failedVertex = node.a;
           throw CutError("the contour touches itself at " + at(node.p));
         }
-        const uint32_t gapTriangle = track.gaps[std::min(i, track.gaps.size() - 1)].triangle;
         if (node.kind == NodeKind::Edge) {
           ++report.intersectionPoints;
           onEdge[edgeKey(node.a, node.b)].push_back(node.id);
@@ -1348,6 +1439,7 @@ struct ContourCutSession::Impl {
       try {
         replaced.emplace_back(t, detail::triangulateWithContour(work.pos, in));
       } catch (const engine::GeometryError& e) {
+        failedTriangle = t;
         const Vec3 c = (work.corner(t, 0) + work.corner(t, 1) + work.corner(t, 2)) / 3.0;
         throw CutError(std::string("the contour crosses itself near ") + at(c) + " (" + e.what() + ")");
       }
@@ -1592,15 +1684,24 @@ struct ContourCutSession::Impl {
     const double tReroute0 = nowMs();
     rerouteShortSegments();
     const double t1 = nowMs();
-    try {
-      insert();
-    } catch (const CutError&) {
-      if (rerouted == 0 || insertApplied) throw;
-      for (int k = 0; k < nTracks; ++k) tracks[k].nodes = sampledNodes[k], tracks[k].gaps = sampledGaps[k];
-      work.pos.resize(nPositions);
-      report = sampledReport;
-      rerouted = 0;
-      insert();
+    // A re-routed contour that crosses or touches itself (found by the insertion, before the mesh
+    // changes) is re-routed again from the contour as sampled, with the stretches at the place it failed
+    // left as they are; after three tries, the contour as sampled is inserted.
+    for (int attempt = 0;; ++attempt) {
+      try {
+        insert();
+        break;
+      } catch (const CutError&) {
+        if (rerouted == 0 || insertApplied) throw;
+        for (int k = 0; k < nTracks; ++k) tracks[k].nodes = sampledNodes[k], tracks[k].gaps = sampledGaps[k];
+        work.pos.resize(nPositions);
+        report = sampledReport;
+        rerouted = 0;
+        if (failedTriangle != kNone) frozenTriangles.insert(failedTriangle);
+        if (failedVertex != kNone) frozenVertices.insert(failedVertex);
+        failedTriangle = failedVertex = kNone;
+        if (attempt < 3) rerouteShortSegments();
+      }
     }
     const double t2 = nowMs();
     bool separated = true;

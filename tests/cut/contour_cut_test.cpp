@@ -300,6 +300,7 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
         // then the cut must say so, and only that way.
         ++refused;
         const std::string what = e.what();
+        std::printf("    refused: %s\n", what.c_str());
         EXPECT_TRUE(what.find("crosses itself") != std::string::npos ||
                     what.find("touches itself") != std::string::npos)
             << what;
