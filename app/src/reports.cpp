@@ -35,11 +35,11 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const st
   double measured = pieceList.empty() ? measuredVolume : 0.0;
   nlohmann::ordered_json pieces = nlohmann::ordered_json::array();
   for (const cut::PlaneCutPiece& piece : pieceList) {
-    measured += engine::signedVolume(piece.mesh);
-    const engine::MeshAdjacency a(piece.mesh);
+    measured += engine::signedVolume(piece.mesh());
+    const engine::MeshAdjacency a(piece.mesh());
     pieces.push_back({{"side", piece.side == cut::Side::Above ? "above" : "below"},
-                      {"vertices", piece.mesh.nVertices()},
-                      {"triangles", piece.mesh.nTriangles()},
+                      {"vertices", piece.mesh().nVertices()},
+                      {"triangles", piece.mesh().nTriangles()},
                       {"closed", a.isClosed()},
                       {"manifold", a.isManifold()},
                       {"volume", piece.volume}});

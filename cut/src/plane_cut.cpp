@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vector_relational.hpp>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
@@ -23,6 +24,31 @@
 
 namespace cut {
 
+// A piece's mesh, or (made false) what makes it: the largest piece's marks on the input.
+struct PlaneCutPiece::Storage {
+  std::atomic<bool> made{true};
+  std::once_flag once;
+  std::function<void(Storage&)> make;
+  engine::TriMesh mesh;
+  std::vector<uint32_t> parent;
+};
+
+const PlaneCutPiece::Storage& PlaneCutPiece::compacted() const {
+  static const Storage kEmpty;
+  if (!storage) return kEmpty;
+  if (!storage->made.load(std::memory_order_acquire))
+    std::call_once(storage->once, [&] {
+      storage->make(*storage);
+      storage->make = nullptr;  // frees the marks
+      storage->made.store(true, std::memory_order_release);
+    });
+  return *storage;
+}
+const engine::TriMesh& PlaneCutPiece::mesh() const { return compacted().mesh; }
+const std::vector<uint32_t>& PlaneCutPiece::parentTriangle() const { return compacted().parent; }
+bool PlaneCutPiece::sharesInput() const { return storage && !storage->made.load(std::memory_order_acquire); }
+
+
 using engine::Aabb;
 using engine::Tri;
 using engine::TriMesh;
@@ -35,6 +61,7 @@ double nowMs() {
 }
 
 using engine::triangleMinAngle;
+
 
 // Area of the part of triangle (p, with signed distances s) where s > 0: the paper's side rule for
 // elements that lie within rho of the plane.
@@ -101,53 +128,6 @@ bool insideByParity(const TriMesh& mesh, const Vec3& p) {
     if (!grazed) return crossings % 2 == 1;
   }
   return false;
-}
-
-// A piece of negative volume is a cavity (the inside of a bone's inner table, an air cell) that no
-// longer touches its solid after the cut: it belongs to the smallest positive piece on its side that
-// encloses it, so every piece is a solid. When one positive piece on its side has a box holding the
-// cavity's box, that is the one (a valid solid nests every cavity in a solid); when several do, the
-// parity of a ray through each (O(#T) of the candidate) decides. Merged in place; parent maps follow.
-void mergeCavitiesIntoTheirSolids(std::vector<PlaneCutPiece>& pieces) {
-  if (std::none_of(pieces.begin(), pieces.end(), [](const PlaneCutPiece& p) { return p.volume < 0.0; })) return;
-  std::vector<Aabb> boxes(pieces.size());
-  for (size_t i = 0; i < pieces.size(); ++i) boxes[i] = pieces[i].mesh.bounds();
-  auto holds = [](const Aabb& outer, const Aabb& inner) {
-    return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
-  };
-  std::vector<int> into(pieces.size(), -1);
-  for (size_t c = 0; c < pieces.size(); ++c) {
-    if (!(pieces[c].volume < 0.0) || pieces[c].mesh.positions.empty()) continue;
-    std::vector<size_t> candidates;
-    for (size_t s = 0; s < pieces.size(); ++s)
-      if (s != c && pieces[s].volume > 0.0 && pieces[s].side == pieces[c].side && holds(boxes[s], boxes[c]))
-        candidates.push_back(s);
-    if (candidates.size() == 1) {
-      into[c] = int(candidates[0]);
-      continue;
-    }
-    const Vec3 p = pieces[c].mesh.positions[pieces[c].mesh.triangles.front()[0]];
-    int best = -1;
-    for (size_t s : candidates) {
-      if (best >= 0 && pieces[s].volume >= pieces[size_t(best)].volume) continue;
-      if (insideByParity(pieces[s].mesh, p)) best = int(s);
-    }
-    into[c] = best;
-  }
-  for (size_t c = 0; c < pieces.size(); ++c) {
-    if (into[c] < 0) continue;
-    PlaneCutPiece& solid = pieces[size_t(into[c])];
-    const PlaneCutPiece& cavity = pieces[c];
-    const uint32_t base = uint32_t(solid.mesh.positions.size());
-    solid.mesh.positions.insert(solid.mesh.positions.end(), cavity.mesh.positions.begin(), cavity.mesh.positions.end());
-    for (const Tri& t : cavity.mesh.triangles) solid.mesh.triangles.push_back({base + t[0], base + t[1], base + t[2]});
-    solid.parentTriangle.insert(solid.parentTriangle.end(), cavity.parentTriangle.begin(), cavity.parentTriangle.end());
-    solid.volume += cavity.volume;
-  }
-  std::vector<PlaneCutPiece> kept;
-  for (size_t i = 0; i < pieces.size(); ++i)
-    if (into[i] < 0) kept.push_back(std::move(pieces[i]));
-  pieces = std::move(kept);
 }
 
 }  // namespace
@@ -462,11 +442,27 @@ void runBoth(const First& first, const Second& second) {
 // triangles away from the plane; searches that meet are one piece and merge. A search ends when its
 // queue is empty; they stop when at most one is still running, which is the largest piece: its
 // triangles are whatever no finished search took. So the work follows every piece but the largest.
+// They take the target's patches that no section triangle is in as a whole (cells nt + patch) and the
+// triangles of the others one by one (cells below nt).
 class Floods {
  public:
   static constexpr uint32_t kFree = 0xffffffffu, kNear = 0xfffffffeu;
-  Floods(const engine::MeshAdjacency& adjacency, std::vector<uint32_t>& owner, uint32_t count)
-      : adjacency_(adjacency), owner_(owner), root_(count), queue_(count), head_(count, 0), taken_(count) {
+  // owner: per triangle, the search that took it (for the triangles of near patches; kNear for the
+  // section's); patchOwner: per patch, the search that took it whole (kNear: none may); nearPatch:
+  // per patch, a section triangle is in it.
+  Floods(const engine::MeshAdjacency& adjacency, const CutTarget::Patches& patches, std::vector<uint32_t>& owner,
+         std::vector<uint32_t>& patchOwner, const std::vector<uint8_t>& nearPatch, uint32_t count)
+      : adjacency_(adjacency),
+        patches_(patches),
+        owner_(owner),
+        patchOwner_(patchOwner),
+        nearPatch_(nearPatch),
+        nt_(uint32_t(patches.of.size())),
+        root_(count),
+        queue_(count),
+        head_(count, 0),
+        taken_(count),
+        count_(count, 0) {
     std::iota(root_.begin(), root_.end(), 0u);
   }
   uint32_t find(uint32_t f) {
@@ -476,13 +472,7 @@ class Floods {
   // Search f starts at (or meets another search at) triangle t.
   void seed(uint32_t f, uint32_t t) {
     f = find(f);
-    if (owner_[t] == kFree) {
-      owner_[t] = f;
-      queue_[f].push_back(t);
-      ++seeded_;
-    } else if (owner_[t] != kNear) {
-      merge(f, find(owner_[t]));
-    }
+    seeded_ += reach(f, t);
   }
   // Runs the searches in turns; returns the search still running, or kFree. side: +1 or -1 per
   // search. The two sides' searches never meet (no edge joins a triangle beyond rho above to one
@@ -508,23 +498,39 @@ class Floods {
   // Every triangle search f (a root) took, when it has finished.
   template <class Visitor>
   void forEachTaken(uint32_t f, const Visitor& visit) const {
-    for (uint32_t t : queue_[f]) visit(t);
+    auto cell = [&](uint32_t c) {
+      if (c < nt_) return visit(c);
+      for (uint32_t k = patches_.begin[c - nt_]; k < patches_.begin[c - nt_ + 1]; ++k) visit(patches_.triangles[k]);
+    };
+    for (uint32_t c : queue_[f]) cell(c);
     for (const std::vector<uint32_t>& part : taken_[f])
-      for (uint32_t t : part) visit(t);
+      for (uint32_t c : part) cell(c);
   }
-  size_t searched() const { return searched_; }  // triangles taken by all searches
-  size_t size(uint32_t f) const {
-    size_t n = queue_[f].size();
-    for (const std::vector<uint32_t>& part : taken_[f]) n += part.size();
-    return n;
-  }
+  size_t searched() const { return searched_; }       // triangles taken by all searches
+  size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
 
  private:
   struct SideProgress {
     std::atomic<size_t> running{0};  // searches of this side still running
     std::atomic<size_t> taken{0};    // triangles they took
   };
-  // One side's searches in turns of kTurn triangles each, until none runs, or one does and the other
+  // Search f reaches triangle u: takes it (or its patch, when no section triangle is in it) if free,
+  // or merges with the search that has it. Returns the triangles taken.
+  uint32_t reach(uint32_t& f, uint32_t u) {
+    const uint32_t q = patches_.of[u];
+    const bool whole = !nearPatch_[q];
+    uint32_t& w = whole ? patchOwner_[q] : owner_[u];
+    if (w == kFree) {
+      w = f;
+      queue_[f].push_back(whole ? nt_ + q : u);
+      const uint32_t n = whole ? patches_.size(q) : 1;
+      count_[f] += n;
+      return n;
+    }
+    if (w != kNear && w != f && find(w) != f) f = merge(f, find(w));
+    return 0;
+  }
+  // One side's searches in turns of kTurn cells each, until none runs, or one does and the other
   // side has none (it is the largest piece's).
   void runSide(std::vector<uint32_t>& running, SideProgress& mine, const SideProgress& other) {
     constexpr size_t kTurn = 64, kAhead = 4096;
@@ -537,18 +543,15 @@ class Floods {
           continue;
         }
         for (size_t k = 0; k < kTurn && head_[f] < queue_[f].size(); ++k) {
-          const uint32_t t = queue_[f][head_[f]++];
-          for (uint32_t i = 0; i < 3; ++i) {
-            const uint32_t o = adjacency_.opposite(3 * t + i);
-            if (o >= engine::kNonManifold) continue;
-            const uint32_t u = engine::triangleOf(o), w = owner_[u];
-            if (w == kFree) {
-              owner_[u] = f;
-              queue_[f].push_back(u);
-              ++taken;
-            } else if (w != kNear && w != f && find(w) != f) {
-              f = merge(f, find(w));
+          const uint32_t c = queue_[f][head_[f]++];
+          if (c < nt_) {
+            for (uint32_t i = 0; i < 3; ++i) {
+              const uint32_t o = adjacency_.opposite(3 * c + i);
+              if (o < engine::kNonManifold) taken += reach(f, engine::triangleOf(o));
             }
+          } else {
+            for (uint32_t b = patches_.boundaryBegin[c - nt_]; b < patches_.boundaryBegin[c - nt_ + 1]; ++b)
+              taken += reach(f, patches_.boundary[b]);
           }
         }
         if (head_[f] == queue_[f].size()) f = kFree;
@@ -562,11 +565,12 @@ class Floods {
     mine.taken.store(taken);
     mine.running.store(running.size());
   }
-  // One search of two that met: the one with the longer queue goes on, with the other's pending triangles.
+  // One search of two that met: the one with the longer queue goes on, with the other's pending cells.
   uint32_t merge(uint32_t a, uint32_t b) {
     if (a == b) return a;
     if (queue_[a].size() < queue_[b].size()) std::swap(a, b);
     root_[b] = a;
+    count_[a] += count_[b];
     queue_[a].insert(queue_[a].end(), queue_[b].begin() + long(head_[b]), queue_[b].end());
     queue_[b].resize(head_[b]);
     taken_[a].push_back(std::move(queue_[b]));
@@ -576,12 +580,102 @@ class Floods {
     return a;
   }
   const engine::MeshAdjacency& adjacency_;
+  const CutTarget::Patches& patches_;
   std::vector<uint32_t>& owner_;
+  std::vector<uint32_t>& patchOwner_;
+  const std::vector<uint8_t>& nearPatch_;
+  uint32_t nt_;
   std::vector<uint32_t> root_;
-  std::vector<std::vector<uint32_t>> queue_;  // triangles taken, in order; pending from head_
+  std::vector<std::vector<uint32_t>> queue_;  // cells taken, in order; pending from head_
   std::vector<size_t> head_;
-  std::vector<std::vector<std::vector<uint32_t>>> taken_;  // triangles of searches merged into this one
+  std::vector<std::vector<std::vector<uint32_t>>> taken_;  // cells of searches merged into this one
+  std::vector<size_t> count_;                              // triangles taken
   size_t seeded_ = 0, searched_ = 0;
+};
+
+
+// The largest piece of a cut as marks on the input, compacted into a mesh when first asked for: every
+// far triangle no finished search took (and those of the cavities merged into it, kKept), in input
+// order, its vertices compacted in input order, on two threads; then its section elements and the
+// cavities the cut made that went into it.
+struct LargestPiece {
+  static constexpr uint32_t kKept = 0xfffffffdu;
+  const TriMesh* mesh = nullptr;
+  uint32_t nInputVertices = 0;
+  bool saddle = false;
+  std::shared_ptr<const CutTarget::Patches> patches;
+  std::vector<uint8_t> nearPatch;    // per patch: its triangles' owners are in owner, not patchOwner
+  std::vector<uint32_t> owner;       // per triangle (of near patches): the search that took it, kFree or kNear
+  std::vector<uint32_t> patchOwner;  // per patch: the search that took it, kFree, kNear or kKept
+  std::vector<uint8_t> keepSearch;  // per search: one of this piece's
+  std::vector<Tri> section;         // its section elements, input vertex ids (new ones from nInputVertices)
+  std::vector<uint32_t> sectionParent;
+  std::vector<Vec3> newPositions;  // the cut's new vertices
+  TriMesh extra;                   // cavities merged into it, in their own numbering
+  std::vector<uint32_t> extraParent;
+
+  void compact(PlaneCutPiece::Storage& into) const {
+    const uint32_t nt = uint32_t(mesh->nTriangles());
+    auto keep = [&](uint32_t t) {
+      const uint32_t q = patches->of[t], w = nearPatch[q] ? owner[t] : patchOwner[q];
+      return w == Floods::kFree || w == kKept || (w < keepSearch.size() && keepSearch[w]);
+    };
+    auto positionOf = [&](uint32_t g) -> const Vec3& {
+      return g < nInputVertices ? mesh->positions[g] : newPositions[g - nInputVertices];
+    };
+    auto part = [](size_t size, int i) { return std::pair<size_t, size_t>(size * i / 2, size * (i + 1) / 2); };
+    auto inParts = [&](const auto& work) { runBoth([&] { work(1); }, [&] { work(0); }); };
+    // Far triangles with their input ids first (each half counted, then written at its offset), then
+    // renumbered in place. Vertices used are marked with relaxed atomic stores of 1.
+    std::vector<uint8_t> used(nInputVertices + newPositions.size(), 0);
+    size_t kept[2] = {0, 0};
+    inParts([&](int i) {
+      const auto [begin, end] = part(nt, i);
+      for (size_t t = begin; t < end; ++t) kept[i] += keep(uint32_t(t));
+    });
+    const size_t nKept = kept[0] + kept[1];
+    TriMesh& m = into.mesh;
+    m.triangles.reserve(nKept + section.size() + extra.nTriangles());
+    into.parent.reserve(nKept + section.size() + extra.nTriangles());
+    m.triangles.resize(nKept);
+    into.parent.resize(nKept);
+    inParts([&](int i) {
+      const auto [begin, end] = part(nt, i);
+      size_t k = i == 0 ? 0 : kept[0];
+      for (size_t t = begin; t < end; ++t) {
+        if (!keep(uint32_t(t))) continue;
+        const Tri& tri = mesh->triangles[t];
+        for (uint32_t v : tri) std::atomic_ref<uint8_t>(used[v]).store(1, std::memory_order_relaxed);
+        m.triangles[k] = tri;
+        into.parent[k++] = uint32_t(t);
+      }
+    });
+    for (const Tri& t : section)
+      for (uint32_t v : t) used[v] = 1;
+    std::vector<uint32_t> remap(used.size());
+    uint32_t count = 0;
+    for (uint32_t v = 0; v < used.size(); ++v)
+      if (used[v]) remap[v] = count++;
+    m.positions.reserve(count + extra.nVertices());
+    m.positions.resize(count);
+    inParts([&](int i) {
+      const auto [begin, end] = part(used.size(), i);
+      for (size_t v = begin; v < end; ++v)
+        if (used[v]) m.positions[remap[v]] = positionOf(uint32_t(v));
+      const auto [first, last] = part(nKept, i);
+      for (size_t k = first; k < last; ++k)
+        for (uint32_t& v : m.triangles[k]) v = remap[v];
+    });
+    for (size_t i = 0; i < section.size(); ++i) {
+      m.triangles.push_back({remap[section[i][0]], remap[section[i][1]], remap[section[i][2]]});
+      into.parent.push_back(sectionParent[i]);
+    }
+    if (saddle) engine::splitNonManifoldVertices(m);
+    const uint32_t base = uint32_t(m.positions.size());
+    m.positions.insert(m.positions.end(), extra.positions.begin(), extra.positions.end());
+    for (const Tri& t : extra.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+    into.parent.insert(into.parent.end(), extraParent.begin(), extraParent.end());
+  }
 };
 
 }  // namespace
@@ -613,6 +707,50 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
   std::partial_sum(componentBegin_.begin(), componentBegin_.end(), componentBegin_.begin());
   std::vector<uint32_t> next(componentBegin_.begin(), componentBegin_.end() - 1);
   for (uint32_t t = 0; t < mesh.nTriangles(); ++t) componentOrder_[next[components_.ofTriangle[t]]++] = t;
+
+  // Patches: breadth-first from each triangle no patch holds yet, in input order, up to kPatchSize.
+  auto patches = std::make_shared<Patches>();
+  const uint32_t nt = uint32_t(mesh.nTriangles());
+  patches->of.assign(nt, Floods::kFree);
+  patches->triangles.reserve(nt);
+  patches->begin.push_back(0);
+  std::vector<uint32_t> around;
+  for (uint32_t seed = 0; seed < nt; ++seed) {
+    if (patches->of[seed] != Floods::kFree) continue;
+    const uint32_t p = patches->count(), first = uint32_t(patches->triangles.size());
+    patches->of[seed] = p;
+    patches->triangles.push_back(seed);
+    for (uint32_t head = first; head < patches->triangles.size(); ++head) {
+      const uint32_t t = patches->triangles[head];
+      for (uint32_t i = 0; i < 3 && patches->triangles.size() - first < kPatchSize; ++i) {
+        const uint32_t o = adjacency_.opposite(3 * t + i);
+        if (o >= engine::kNonManifold || patches->of[engine::triangleOf(o)] != Floods::kFree) continue;
+        patches->of[engine::triangleOf(o)] = p;
+        patches->triangles.push_back(engine::triangleOf(o));
+      }
+    }
+    patches->begin.push_back(uint32_t(patches->triangles.size()));
+    around.clear();
+    for (uint32_t k = first; k < patches->triangles.size(); ++k)
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t o = adjacency_.opposite(3 * patches->triangles[k] + i);
+        if (o < engine::kNonManifold && patches->of[engine::triangleOf(o)] != p) around.push_back(engine::triangleOf(o));
+      }
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    patches->boundary.insert(patches->boundary.end(), around.begin(), around.end());
+    patches->boundaryBegin.push_back(uint32_t(patches->boundary.size() - around.size()));
+  }
+  patches->boundaryBegin.push_back(uint32_t(patches->boundary.size()));
+  patches->componentBegin.assign(components_.count + 1, 0);
+  for (uint32_t p = 0; p < patches->count(); ++p)
+    ++patches->componentBegin[components_.ofTriangle[patches->triangles[patches->begin[p]]] + 1];
+  std::partial_sum(patches->componentBegin.begin(), patches->componentBegin.end(), patches->componentBegin.begin());
+  patches->componentPatches.resize(patches->count());
+  std::vector<uint32_t> slot(patches->componentBegin.begin(), patches->componentBegin.end() - 1);
+  for (uint32_t p = 0; p < patches->count(); ++p)
+    patches->componentPatches[slot[components_.ofTriangle[patches->triangles[patches->begin[p]]]]++] = p;
+  patches_ = std::move(patches);
 }
 
 PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCutParams& params) {
@@ -620,8 +758,12 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   const CutTarget target(mesh);
   const double prepare = nowMs() - t0;
   PlaneCutResult result = cutByPlane(target, plane, params);
+  // The target goes with this call, and the mesh may too (a temporary): no piece may refer to them.
+  const double tCompact = nowMs();
+  for (const PlaneCutPiece& p : result.pieces) p.mesh();
+  result.report.timingsMs["compact"] = nowMs() - tCompact;
   result.report.timingsMs["prepare"] = prepare;  // part of this call's "cut"
-  result.report.timingsMs["cut"] += prepare;
+  result.report.timingsMs["cut"] += prepare + result.report.timingsMs["compact"];
   return result;
 }
 
@@ -783,13 +925,16 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     addUses(capFor(c, 1), capBase + c, 1);
     addUses(capFor(c, -1), capBase + nCap + c, -1);
   }
-  // Per input triangle: the search that took it, or kNear for the section's triangles and those of
-  // the components the plane does not reach (no search goes there).
-  std::vector<uint32_t> owner(nt, Floods::kFree);
-  for (uint32_t t : s.triangles) owner[t] = Floods::kNear;
+  // Who took each triangle (kNear: the section's) and each patch (kNear: those of the components the
+  // plane does not reach, where no search goes); see Floods.
+  const CutTarget::Patches& patches = target.patches();
+  std::vector<uint32_t> owner(nt, Floods::kFree), patchOwner(patches.count(), Floods::kFree);
+  std::vector<uint8_t> nearPatch(patches.count(), 0);
+  for (uint32_t t : s.triangles) owner[t] = Floods::kNear, nearPatch[patches.of[t]] = 1;
   for (uint32_t c = 0; c < target.components().count; ++c)
     if (!touched[c])
-      for (uint32_t t : target.componentTriangles(c)) owner[t] = Floods::kNear;
+      for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
+        patchOwner[patches.componentPatches[k]] = Floods::kNear;
   std::vector<uint32_t> farOfUse;  // the far triangle of each far use
   std::vector<int8_t> farSide;     // and its side
   for (size_t k = 0; k < s.triangles.size(); ++k) {
@@ -852,198 +997,220 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     }
     groupOf[e] = g;
   }
-  Floods floods(adjacency, owner, uint32_t(groupSide.size()));
+  Floods floods(adjacency, patches, owner, patchOwner, nearPatch, uint32_t(groupSide.size()));
   for (uint32_t e = farBase; e < nElements; ++e) floods.seed(groupOf[e], farOfUse[e - farBase]);
   const uint32_t largest = floods.run(groupSide);
   report.searchedTriangles = floods.searched();
   const double tFlood = nowMs();
 
-  // === The pieces: one per search (and per component the plane does not reach), vertices renumbered
-  // per piece in order of first use. Input vertices keep their ids, new ones follow from nv.
+  // === The pieces: one per search, and one per component the plane does not reach. Every piece but
+  // the largest is compacted here, vertices renumbered per piece in order of first use; the largest
+  // keeps the input's arrays (owner marks its triangles) until its mesh is first asked for.
   auto globalId = [&](uint32_t l) { return l < s.nInput ? s.globalOf[l] : nv + (l - s.nInput); };
   auto positionOf = [&](uint32_t g) -> const Vec3& {
     return g < nv ? mesh.positions[g] : positions[s.nInput + g - nv];
   };
   std::vector<PlaneCutPiece> pieces;
+  std::vector<size_t> pieceTriangles;  // per piece, without compacting the largest
   std::vector<uint32_t> pieceOfSearch(groupSide.size(), Floods::kFree);
   std::vector<std::vector<uint32_t>> sectionElements;  // per piece: local and cap elements
+  auto newPiece = [&](bool above) {
+    pieces.emplace_back().side = above ? Side::Above : Side::Below;
+    pieces.back().storage = std::make_shared<PlaneCutPiece::Storage>();
+    sectionElements.emplace_back();
+    pieceTriangles.push_back(0);
+    return uint32_t(pieces.size() - 1);
+  };
   auto pieceOf = [&](uint32_t search) {
     uint32_t& p = pieceOfSearch[floods.find(search)];
-    if (p == Floods::kFree) {
-      p = uint32_t(pieces.size());
-      pieces.emplace_back().side = groupSide[search] > 0 ? Side::Above : Side::Below;
-      sectionElements.emplace_back();
-    }
+    if (p == Floods::kFree) p = newPiece(groupSide[search] > 0);
     return p;
   };
   for (uint32_t e = 0; e < farBase; ++e) sectionElements[pieceOf(groupOf[e])].push_back(e);
   for (uint32_t e = farBase; e < nElements; ++e) pieceOf(groupOf[e]);
+  // An element as a triangle of input ids (new vertices from nv on) and its parent.
+  auto sectionTriangle = [&](uint32_t e, uint32_t& from) {
+    const bool local = e < nLocal;
+    const uint32_t c = e - capBase < nCap ? e - capBase : e - capBase - nCap;
+    const Tri t = local ? sc.tris[e] : capFor(c, e - capBase < nCap ? 1 : -1);
+    from = local ? sc.parent[e] : kCapTriangle;
+    return Tri{globalId(t[0]), globalId(t[1]), globalId(t[2])};
+  };
   std::vector<uint32_t> stamp(nv + (positions.size() - s.nInput), Floods::kFree), newId(stamp.size());
-  auto add = [&](PlaneCutPiece& piece, uint32_t pieceIndex, Tri t, uint32_t from) {
+  auto add = [&](uint32_t p, Tri t, uint32_t from) {
+    PlaneCutPiece::Storage& piece = *pieces[p].storage;
     for (uint32_t& v : t) {
-      if (stamp[v] != pieceIndex) {
-        stamp[v] = pieceIndex;
+      if (stamp[v] != p) {
+        stamp[v] = p;
         newId[v] = uint32_t(piece.mesh.positions.size());
         piece.mesh.positions.push_back(positionOf(v));
       }
       v = newId[v];
     }
     piece.mesh.triangles.push_back(t);
-    piece.parentTriangle.push_back(from);
-  };
-  auto addSection = [&](PlaneCutPiece& piece, uint32_t pieceIndex) {
-    for (uint32_t e : sectionElements[pieceIndex]) {
-      if (e < nLocal) {
-        const Tri& t = sc.tris[e];
-        add(piece, pieceIndex, {globalId(t[0]), globalId(t[1]), globalId(t[2])}, sc.parent[e]);
-      } else {
-        const uint32_t c = e - capBase < nCap ? e - capBase : e - capBase - nCap;
-        const Tri t = capFor(c, e - capBase < nCap ? 1 : -1);
-        add(piece, pieceIndex, {globalId(t[0]), globalId(t[1]), globalId(t[2])}, kCapTriangle);
-      }
-    }
+    piece.parent.push_back(from);
   };
   const uint32_t largestPiece = largest == Floods::kFree ? Floods::kFree : pieceOfSearch[floods.find(largest)];
   std::vector<uint32_t> searchRoot(groupSide.size());  // found before the threads: find() compresses paths
   for (uint32_t f = 0; f < groupSide.size(); ++f) searchRoot[f] = floods.find(f);
-  // Pieces of the components the plane does not reach, made before any piece is filled.
-  std::vector<uint32_t> untouchedComponent;
-  for (uint32_t c = 0; c < target.components().count; ++c) {
-    if (touched[c]) continue;
-    pieces.emplace_back().side = componentSide[c] > 0 ? Side::Above : Side::Below;
-    untouchedComponent.push_back(c);
-  }
-  const uint32_t firstUntouched = uint32_t(pieces.size() - untouchedComponent.size());
-  // The largest piece, on a thread of its own while this one fills the others.
-  // halves: 2 when the other pieces are small, so that both threads stream the largest one.
-  auto fillLargest = [&](int halves) {
-    // Every far triangle of a component the plane reaches that no finished search took, in input order,
-    // its vertices compacted in input order: streaming passes, no search.
-    PlaneCutPiece& piece = pieces[largestPiece];
-    std::vector<uint8_t> keepSearch(groupSide.size());
-    for (uint32_t f = 0; f < groupSide.size(); ++f) keepSearch[f] = pieceOfSearch[searchRoot[f]] == largestPiece;
-    // (Triangles of the components the plane does not reach are marked kNear in owner too.)
-    auto keep = [&](uint32_t t) {
-      const uint32_t w = owner[t];
-      return w != Floods::kNear && (w == Floods::kFree || keepSearch[w]);
-    };
-    // [begin, end) of part i of n of a range.
-    auto part = [&](size_t size, int i) { return std::pair<size_t, size_t>(size * i / halves, size * (i + 1) / halves); };
-    auto inParts = [&](const auto& work) {  // work(i) for every part, the parts on two threads
-      if (halves == 1)
-        work(0);
-      else
-        runBoth([&] { work(1); }, [&] { work(0); });
-    };
-    // Room for the section and for cavities the plane does not reach, merged into it later.
-    size_t cavityTriangles = 0;
-    for (uint32_t c : untouchedComponent)
-      if (target.componentVolume(c) < 0 && (componentSide[c] > 0) == (piece.side == Side::Above))
-        cavityTriangles += target.componentTriangles(c).size();
-    // Far triangles with their input ids first (each part counted, then written at its offset),
-    // then renumbered in place. Vertices used are marked with relaxed atomic stores of 1.
-    std::vector<uint8_t> used(stamp.size(), 0);
-    size_t kept[2] = {0, 0};
-    inParts([&](int i) {
-      const auto [begin, end] = part(nt, i);
-      for (size_t t = begin; t < end; ++t) kept[i] += keep(uint32_t(t));
-    });
-    const size_t nKept = kept[0] + kept[1];
-    piece.mesh.triangles.reserve(nKept + 3 * s.triangles.size() + cavityTriangles);
-    piece.parentTriangle.reserve(nKept + 3 * s.triangles.size() + cavityTriangles);
-    piece.mesh.triangles.resize(nKept);
-    piece.parentTriangle.resize(nKept);
-    inParts([&](int i) {
-      const auto [begin, end] = part(nt, i);
-      size_t k = i == 0 ? 0 : kept[0];
-      for (size_t t = begin; t < end; ++t) {
-        if (!keep(uint32_t(t))) continue;
-        const Tri& tri = mesh.triangles[t];
-        for (uint32_t v : tri) std::atomic_ref<uint8_t>(used[v]).store(1, std::memory_order_relaxed);
-        piece.mesh.triangles[k] = tri;
-        piece.parentTriangle[k++] = uint32_t(t);
-      }
-    });
-    std::vector<Tri> section;
-    std::vector<uint32_t> sectionParent;
-    for (uint32_t e : sectionElements[largestPiece]) {
-      const bool local = e < nLocal;
-      const uint32_t c = e - capBase < nCap ? e - capBase : e - capBase - nCap;
-      const Tri t = local ? sc.tris[e] : capFor(c, e - capBase < nCap ? 1 : -1);
-      section.push_back({globalId(t[0]), globalId(t[1]), globalId(t[2])});
-      sectionParent.push_back(local ? sc.parent[e] : kCapTriangle);
-      for (uint32_t v : section.back()) used[v] = 1;
-    }
-    std::vector<uint32_t> remap(used.size());
-    uint32_t count = 0;
-    for (uint32_t v = 0; v < used.size(); ++v)
-      if (used[v]) remap[v] = count++;
-    piece.mesh.positions.reserve(count + cavityTriangles / 2 + 2 * untouchedComponent.size());
-    piece.mesh.positions.resize(count);
-    inParts([&](int i) {
-      const auto [begin, end] = part(used.size(), i);
-      for (size_t v = begin; v < end; ++v)
-        if (used[v]) piece.mesh.positions[remap[v]] = positionOf(uint32_t(v));
-      const auto [first, last] = part(nKept, i);
-      for (size_t k = first; k < last; ++k)
-        for (uint32_t& v : piece.mesh.triangles[k]) v = remap[v];
-    });
-    for (size_t i = 0; i < section.size(); ++i) {
-      piece.mesh.triangles.push_back({remap[section[i][0]], remap[section[i][1]], remap[section[i][2]]});
-      piece.parentTriangle.push_back(sectionParent[i]);
-    }
-    if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);
-  };
-  // The other pieces, with their volumes (the largest's is the input's less theirs: the pieces
-  // partition the solid), so that no pass goes over the largest piece again.
-  auto fillOthers = [&] {
-    for (uint32_t p = 0; p < pieces.size(); ++p) {
-      if (p == largestPiece) continue;
-      PlaneCutPiece& piece = pieces[p];
-      if (p >= firstUntouched) {
-        for (uint32_t t : target.componentTriangles(untouchedComponent[p - firstUntouched]))
-          add(piece, p, mesh.triangles[t], t);
-      } else {
-        for (uint32_t f = 0; f < groupSide.size(); ++f) {
-          if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
-          piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
-          floods.forEachTaken(f, [&](uint32_t t) { add(piece, p, mesh.triangles[t], t); });
-        }
-        addSection(piece, p);
-      }
-      if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);  // one copy of a saddle vertex per fan
-      piece.volume = engine::signedVolume(piece.mesh);
-    }
-  };
-  // The largest piece beside the others, or on both threads after them when they are small.
-  size_t othersSize = 0;
+  // Components the plane does not reach: a solid is a piece of its own; a cavity (capped cuts) goes
+  // into the piece around it, below, and is a piece of its own only when none holds it.
+  std::vector<uint32_t> untouchedSolid, untouchedCavity;
+  for (uint32_t c = 0; c < target.components().count; ++c)
+    if (!touched[c]) (capped && target.componentVolume(c) < 0 ? untouchedCavity : untouchedSolid).push_back(c);
+  const uint32_t firstUntouched = uint32_t(pieces.size());
+  for (uint32_t c : untouchedSolid) newPiece(componentSide[c] > 0);
+  // The other pieces with their volumes (the largest's is the input's less theirs: the pieces
+  // partition the solid), so that no pass goes over the largest piece.
+  size_t othersFar = 0;
   for (uint32_t f = 0; f < groupSide.size(); ++f)
-    if (searchRoot[f] == f && pieceOfSearch[f] != largestPiece) othersSize += floods.size(f);
-  for (uint32_t c : untouchedComponent) othersSize += target.componentTriangles(c).size();
-  if (largestPiece == Floods::kFree) {
-    fillOthers();
-  } else if (othersSize < nt / 8) {
-    fillOthers();
-    fillLargest(2);
-  } else {
-    runBoth([&] { fillLargest(1); }, fillOthers);
+    if (searchRoot[f] == f && pieceOfSearch[f] != largestPiece) othersFar += floods.size(f);
+  for (uint32_t p = 0; p < pieces.size(); ++p) {
+    if (p == largestPiece) continue;
+    PlaneCutPiece::Storage& piece = *pieces[p].storage;
+    if (p >= firstUntouched) {
+      for (uint32_t t : target.componentTriangles(untouchedSolid[p - firstUntouched])) add(p, mesh.triangles[t], t);
+    } else {
+      for (uint32_t f = 0; f < groupSide.size(); ++f) {
+        if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
+        piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
+        floods.forEachTaken(f, [&](uint32_t t) { add(p, mesh.triangles[t], t); });
+      }
+      for (uint32_t e : sectionElements[p]) {
+        uint32_t from;
+        const Tri t = sectionTriangle(e, from);
+        add(p, t, from);
+      }
+    }
+    if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);  // one copy of a saddle vertex per fan
+    pieces[p].volume = engine::signedVolume(piece.mesh);
+    pieceTriangles[p] = piece.mesh.nTriangles();
+  }
+  // The largest piece: what to copy once asked for. Its triangles are the far ones of the components
+  // the plane reaches that no finished search took, and its section elements.
+  std::shared_ptr<LargestPiece> deferred;
+  if (largestPiece != Floods::kFree) {
+    deferred = std::make_shared<LargestPiece>();
+    LargestPiece& d = *deferred;
+    d.mesh = &mesh;
+    d.nInputVertices = nv;
+    d.saddle = sc.saddle;
+    d.newPositions.assign(positions.begin() + s.nInput, positions.end());
+    d.keepSearch.resize(groupSide.size());
+    for (uint32_t f = 0; f < groupSide.size(); ++f) d.keepSearch[f] = pieceOfSearch[searchRoot[f]] == largestPiece;
+    for (uint32_t e : sectionElements[largestPiece]) {
+      uint32_t from;
+      d.section.push_back(sectionTriangle(e, from));
+      d.sectionParent.push_back(from);
+    }
+    size_t touchedTriangles = 0;
+    for (uint32_t c = 0; c < target.components().count; ++c)
+      if (touched[c]) touchedTriangles += target.componentTriangles(c).size();
+    pieceTriangles[largestPiece] = touchedTriangles - s.triangles.size() - othersFar + d.section.size();
+    double othersVolume = 0.0;
+    for (uint32_t p = 0; p < pieces.size(); ++p)
+      if (p != largestPiece) othersVolume += pieces[p].volume;
+    for (uint32_t c : untouchedCavity) othersVolume += target.componentVolume(c);
+    pieces[largestPiece].volume = target.volume() - othersVolume;
+    d.patches = target.sharedPatches();
+    d.owner = std::move(owner);
+    d.patchOwner = std::move(patchOwner);
+    d.nearPatch = std::move(nearPatch);
+    PlaneCutPiece::Storage& storage = *pieces[largestPiece].storage;
+    storage.made.store(false);
+    storage.make = [deferred](PlaneCutPiece::Storage& into) { deferred->compact(into); };
   }
   const double tBuilt = nowMs();
-  double othersVolume = 0.0;
+
+  // === Cavities: a piece of negative volume (the inside of a bone's inner table, an air cell) that no
+  // longer touches its solid after the cut belongs to the smallest positive piece on its side that
+  // encloses it, so every piece is a solid. When one positive piece on its side has a box holding the
+  // cavity's box, that is the one (a valid solid nests every cavity in a solid); when several do, the
+  // parity of a ray through each (O(#T) of the candidate) decides. The largest piece's box is taken as
+  // that of the components the plane reaches (it holds the piece's); a cavity the plane does not reach
+  // goes into it without a copy (owner marks it).
+  if (capped) {
+    Aabb largestBox;
+    for (uint32_t c = 0; c < target.components().count; ++c)
+      if (touched[c]) largestBox.extend(target.componentBounds(c));
+    auto boxOf = [&](uint32_t p) { return p == largestPiece ? largestBox : pieces[p].storage->mesh.bounds(); };
+    std::vector<Aabb> boxes(pieces.size());
+    for (uint32_t p = 0; p < pieces.size(); ++p) boxes[p] = boxOf(p);
+    auto holds = [](const Aabb& outer, const Aabb& inner) {
+      return glm::all(glm::lessThanEqual(outer.lo, inner.lo)) && glm::all(glm::greaterThanEqual(outer.hi, inner.hi));
+    };
+    // The piece a cavity (box, side, a point of it) goes into, or kFree.
+    auto home = [&](const Aabb& box, Side sd, const Vec3& p, uint32_t self) {
+      std::vector<uint32_t> candidates;
+      for (uint32_t o = 0; o < pieces.size(); ++o)
+        if (o != self && pieces[o].volume > 0.0 && pieces[o].side == sd && holds(boxes[o], box)) candidates.push_back(o);
+      if (candidates.size() == 1) return candidates[0];
+      uint32_t best = Floods::kFree;
+      for (uint32_t o : candidates) {
+        if (best != Floods::kFree && pieces[o].volume >= pieces[best].volume) continue;
+        if (insideByParity(pieces[o].mesh(), p)) best = o;  // compacts the largest piece if it is a candidate
+      }
+      return best;
+    };
+    auto append = [&](uint32_t into, const PlaneCutPiece::Storage& from) {
+      std::vector<Vec3>& positionsInto = into == largestPiece && pieces[into].sharesInput()
+                                             ? deferred->extra.positions
+                                             : pieces[into].storage->mesh.positions;
+      TriMesh& m = into == largestPiece && pieces[into].sharesInput() ? deferred->extra : pieces[into].storage->mesh;
+      std::vector<uint32_t>& parent =
+          into == largestPiece && pieces[into].sharesInput() ? deferred->extraParent : pieces[into].storage->parent;
+      const uint32_t base = uint32_t(positionsInto.size());
+      positionsInto.insert(positionsInto.end(), from.mesh.positions.begin(), from.mesh.positions.end());
+      for (const Tri& t : from.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+      parent.insert(parent.end(), from.parent.begin(), from.parent.end());
+      pieceTriangles[into] += from.mesh.nTriangles();
+    };
+    // Cavities the plane does not reach.
+    for (uint32_t c : untouchedCavity) {
+      const std::span<const uint32_t> triangles = target.componentTriangles(c);
+      const Side sd = componentSide[c] > 0 ? Side::Above : Side::Below;
+      const uint32_t into = home(target.componentBounds(c), sd, mesh.positions[mesh.triangles[triangles[0]][0]], Floods::kFree);
+      if (into == largestPiece && pieces[into].sharesInput()) {
+        for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
+          deferred->patchOwner[patches.componentPatches[k]] = LargestPiece::kKept;
+        pieceTriangles[into] += triangles.size();
+        pieces[into].volume += target.componentVolume(c);
+        continue;
+      }
+      const uint32_t p = newPiece(sd == Side::Above);
+      boxes.push_back(target.componentBounds(c));
+      for (uint32_t t : triangles) add(p, mesh.triangles[t], t);
+      pieces[p].volume = target.componentVolume(c);
+      pieceTriangles[p] = triangles.size();
+      if (into == Floods::kFree) continue;  // held by no piece: a piece of its own
+      append(into, *pieces[p].storage);
+      pieces[into].volume += pieces[p].volume;
+      pieces[p].storage.reset();
+    }
+    // Cavities the cut made (pieces of a cavity component the plane reaches).
+    for (uint32_t p = 0; p < firstUntouched; ++p) {
+      if (!(pieces[p].volume < 0.0) || p == largestPiece) continue;
+      const PlaneCutPiece::Storage& cavity = *pieces[p].storage;
+      if (cavity.mesh.positions.empty()) continue;
+      const uint32_t into = home(boxes[p], pieces[p].side, cavity.mesh.positions[cavity.mesh.triangles[0][0]], p);
+      if (into == Floods::kFree) continue;
+      append(into, cavity);
+      pieces[into].volume += pieces[p].volume;
+      pieces[p].storage.reset();
+    }
+  }
+  std::vector<uint32_t> order;
   for (uint32_t p = 0; p < pieces.size(); ++p)
-    if (p != largestPiece) othersVolume += pieces[p].volume;
-  if (largestPiece != Floods::kFree) pieces[largestPiece].volume = target.volume() - othersVolume;
-  const double tVolumes = nowMs();
-  if (capped) mergeCavitiesIntoTheirSolids(pieces);
-  std::stable_sort(pieces.begin(), pieces.end(), [](const PlaneCutPiece& a, const PlaneCutPiece& b) {
-    if (a.side != b.side) return a.side == Side::Above;
-    return a.mesh.nTriangles() > b.mesh.nTriangles();
+    if (pieces[p].storage) order.push_back(p);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    if (pieces[a].side != pieces[b].side) return pieces[a].side == Side::Above;
+    return pieceTriangles[a] > pieceTriangles[b];
   });
-  for (PlaneCutPiece& p : pieces) {
-    const bool above = p.side == Side::Above;
+  for (uint32_t p : order) {
+    const bool above = pieces[p].side == Side::Above;
     ++(above ? report.piecesAbove : report.piecesBelow);
-    (above ? report.volumeAbove : report.volumeBelow) += p.volume;
-    result.pieces.push_back(std::move(p));
+    (above ? report.volumeAbove : report.volumeBelow) += pieces[p].volume;
+    result.pieces.push_back(std::move(pieces[p]));
   }
   const double tPieces = nowMs();
 
@@ -1099,8 +1266,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   timings["retries"] = tLast - tFound;
   timings["separate"] = tFlood - tCut;
   timings["pieces"] = tBuilt - tFlood;
-  timings["volumes"] = tVolumes - tBuilt;
-  timings["cavities"] = tPieces - tVolumes;
+  timings["cavities"] = tPieces - tBuilt;
   timings["measure"] = tEnd - tPieces;
   timings["cut"] = tEnd - t0;
   return result;
@@ -1111,8 +1277,8 @@ TriMesh mergePieces(const PlaneCutResult& result, Side side) {
   for (const PlaneCutPiece& p : result.pieces) {
     if (p.side != side) continue;
     const uint32_t base = uint32_t(merged.positions.size());
-    merged.positions.insert(merged.positions.end(), p.mesh.positions.begin(), p.mesh.positions.end());
-    for (const Tri& t : p.mesh.triangles) merged.triangles.push_back({base + t[0], base + t[1], base + t[2]});
+    merged.positions.insert(merged.positions.end(), p.mesh().positions.begin(), p.mesh().positions.end());
+    for (const Tri& t : p.mesh().triangles) merged.triangles.push_back({base + t[0], base + t[1], base + t[2]});
   }
   return merged;
 }

@@ -77,7 +77,7 @@ SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, c
       const size_t i = ++(above ? iAbove : iBelow);
       std::string name = above ? "above" : "below";
       if (n > 1) name += "." + std::to_string(i);
-      made.push_back({std::move(name), p.mesh});
+      made.push_back({std::move(name), p.mesh()});
     }
   }
 

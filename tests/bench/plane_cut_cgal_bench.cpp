@@ -160,7 +160,7 @@ struct Case {
         fail(label() + ": cutByPlane refused the plane: " + e.what());
       }
       for (const cut::PlaneCutPiece& piece : ours.pieces)
-        if (!engine::MeshAdjacency(piece.mesh).isClosed()) fail(label() + ": a piece of cutByPlane is not closed");
+        if (!engine::MeshAdjacency(piece.mesh()).isClosed()) fail(label() + ": a piece of cutByPlane is not closed");
       if (ours.report.piecesAbove == 0 || ours.report.piecesBelow == 0)
         fail(label() + ": cutByPlane left a side empty");
       // Our vertices within rho of the plane stay put, so our sides may differ from the exact ones by

@@ -57,13 +57,13 @@ void expectCleanForCgal(const std::vector<Case>& cases) {
         continue;  // the property test bounds how often this happens
       }
       for (const cut::PlaneCutPiece& piece : r.pieces) {
-        const test::CgalMesh sm = test::toCgal(piece.mesh);
+        const test::CgalMesh sm = test::toCgal(piece.mesh());
         EXPECT_TRUE(CGAL::is_closed(sm));
         std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
         PMP::self_intersections(sm, std::back_inserter(pairs));
         size_t capCap = 0, capSurface = 0, surfaceSurface = 0;
         for (const auto& [f, g2] : pairs) {
-          const bool a = piece.parentTriangle[f.idx()] == cut::kCapTriangle, b = piece.parentTriangle[g2.idx()] == cut::kCapTriangle;
+          const bool a = piece.parentTriangle()[f.idx()] == cut::kCapTriangle, b = piece.parentTriangle()[g2.idx()] == cut::kCapTriangle;
           (a && b ? capCap : (a || b ? capSurface : surfaceSurface))++;
         }
         EXPECT_TRUE(pairs.empty()) << capCap << " cap-cap, " << capSurface << " cap-surface, " << surfaceSurface

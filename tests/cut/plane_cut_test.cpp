@@ -92,24 +92,24 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   size_t closeNew = 0;
   double volume = 0, area = 0;
   for (const cut::PlaneCutPiece& piece : r.pieces) {
-    const MeshAdjacency a(piece.mesh);
+    const MeshAdjacency a(piece.mesh());
     EXPECT_TRUE(a.isClosed());
     EXPECT_TRUE(a.isManifold());
     EXPECT_TRUE(a.isConsistentlyOriented());
-    EXPECT_EQ(piece.parentTriangle.size(), piece.mesh.nTriangles());
-    volume += signedVolume(piece.mesh);
-    area += surfaceArea(piece.mesh);
+    EXPECT_EQ(piece.parentTriangle().size(), piece.mesh().nTriangles());
+    volume += signedVolume(piece.mesh());
+    area += surfaceArea(piece.mesh());
     // The largest piece's volume is computed as the input's less the others'; it must be its own.
-    EXPECT_NEAR(piece.volume, signedVolume(piece.mesh), 1e-9 * std::abs(signedVolume(input)));
+    EXPECT_NEAR(piece.volume, signedVolume(piece.mesh()), 1e-9 * std::abs(signedVolume(input)));
     // Separated: every vertex of a piece is on its side, or within rho of the plane.
     const double sign = piece.side == cut::Side::Above ? 1.0 : -1.0;
-    for (const Vec3& p : piece.mesh.positions) EXPECT_GE(sign * (glm::dot(n, p) - offset), -rho);
+    for (const Vec3& p : piece.mesh().positions) EXPECT_GE(sign * (glm::dot(n, p) - offset), -rho);
     // The border (the cap's vertices) lies within rho of the plane.
-    for (size_t t = 0; t < piece.mesh.nTriangles(); ++t) {
-      if (piece.parentTriangle[t] != cut::kCapTriangle) continue;
-      for (uint32_t v : piece.mesh.triangles[t]) EXPECT_LE(std::abs(glm::dot(n, piece.mesh.positions[v]) - offset), rho);
+    for (size_t t = 0; t < piece.mesh().nTriangles(); ++t) {
+      if (piece.parentTriangle()[t] != cut::kCapTriangle) continue;
+      for (uint32_t v : piece.mesh().triangles[t]) EXPECT_LE(std::abs(glm::dot(n, piece.mesh().positions[v]) - offset), rho);
     }
-    for (const Vec3& p : piece.mesh.positions)
+    for (const Vec3& p : piece.mesh().positions)
       if (!grid.contains(p) && grid.nearest(p) < rho) ++closeNew;
   }
   // why: both sides are counted, so each new vertex is seen twice (or more, at a split saddle vertex).
@@ -305,13 +305,13 @@ TEST(PlaneCut, OpenInputIsCutWithoutCaps) {
   EXPECT_EQ(r.report.capTriangles, 0u);
   EXPECT_LE(r.report.maxBorderDistance, 1e-4);
   double area = 0;
-  for (const auto& p : r.pieces) area += surfaceArea(p.mesh);
+  for (const auto& p : r.pieces) area += surfaceArea(p.mesh());
   EXPECT_NEAR(area, surfaceArea(head), 1e-9 * area);  // why: no cap, so the areas add up alone
   // A closed mesh cut with open = true keeps its section open.
   const TriMesh skull = defaultSkullMesh();
   const PlaneCutResult s = cut::cutByPlane(skull, {skull.bounds().center(), Vec3(0, 0, 1)}, {0.05, true});
   EXPECT_FALSE(s.report.capped);
-  EXPECT_FALSE(MeshAdjacency(s.pieces[0].mesh).isClosed());
+  EXPECT_FALSE(MeshAdjacency(s.pieces[0].mesh()).isClosed());
 }
 
 TEST(PlaneCut, PlaneBetweenTwoComponentsSeparatesThemWithoutCaps) {
@@ -378,10 +378,10 @@ TEST(PlaneCut, ACavityThePlaneMissesStaysWithItsSolid) {
   EXPECT_EQ(r.report.piecesAbove, 1u);
   EXPECT_NEAR(r.pieces[0].volume, 700.0 - 8.0, 1e-9);
   EXPECT_NEAR(r.pieces[1].volume, 300.0, 1e-9);
-  EXPECT_EQ(r.pieces[0].parentTriangle.size(), r.pieces[0].mesh.nTriangles());
-  const MeshAdjacency a(r.pieces[0].mesh);
+  EXPECT_EQ(r.pieces[0].parentTriangle().size(), r.pieces[0].mesh().nTriangles());
+  const MeshAdjacency a(r.pieces[0].mesh());
   EXPECT_TRUE(a.isClosed());
-  EXPECT_EQ(connectedComponents(r.pieces[0].mesh, a).count, 2u);
+  EXPECT_EQ(connectedComponents(r.pieces[0].mesh(), a).count, 2u);
 }
 
 // A target with the fragment's tree finds the section through the tree instead of a scan of every
@@ -402,8 +402,8 @@ TEST(PlaneCut, TheTreeFindsTheSameSectionAsAScan) {
     ASSERT_EQ(scanned.pieces.size(), viaTree.pieces.size());
     EXPECT_EQ(scanned.report.straddlingTriangles, viaTree.report.straddlingTriangles);
     for (size_t p = 0; p < scanned.pieces.size(); ++p) {
-      EXPECT_EQ(scanned.pieces[p].mesh, viaTree.pieces[p].mesh);
-      EXPECT_EQ(scanned.pieces[p].parentTriangle, viaTree.pieces[p].parentTriangle);
+      EXPECT_EQ(scanned.pieces[p].mesh(), viaTree.pieces[p].mesh());
+      EXPECT_EQ(scanned.pieces[p].parentTriangle(), viaTree.pieces[p].parentTriangle());
       EXPECT_EQ(scanned.pieces[p].volume, viaTree.pieces[p].volume);
     }
   }
@@ -420,7 +420,7 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
     const PlaneCutResult r = cut::cutByPlane(skull, plane, {0.05});
     expectPromises(skull, plane, 0.05, r);
     size_t largest = 0;
-    for (const cut::PlaneCutPiece& p : r.pieces) largest = std::max(largest, p.mesh.nTriangles());
+    for (const cut::PlaneCutPiece& p : r.pieces) largest = std::max(largest, p.mesh().nTriangles());
     const size_t others = skull.nTriangles() - std::min(skull.nTriangles(), largest);
     std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n",
                 height, r.report.searchedTriangles, skull.nTriangles(), others);

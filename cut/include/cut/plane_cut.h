@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,11 +53,24 @@ struct PlaneCutParams {
 
 enum class Side { Above, Below };
 
-struct PlaneCutPiece {
-  Side side;
-  engine::TriMesh mesh;
-  std::vector<uint32_t> parentTriangle;  // #T of mesh: the input triangle each came from; cap: kCapTriangle
+// One connected piece of a side. The largest piece of a prepared cut (cutByPlane(target, ...)) shares
+// the input's arrays until it is first asked for its mesh: the cut only marks which input triangles it
+// keeps, and mesh() or parentTriangle() compacts them then, once (O(#T) of the input, on two threads;
+// thread-safe). Until then the input mesh must stay alive and unchanged, as for the CutTarget (the
+// scene's targets keep their geometry alive). Every other piece is compacted by the cut. Copies share
+// one mesh.
+class PlaneCutPiece {
+ public:
+  Side side = Side::Above;
   double volume = 0;  // mm^3 (meaningful when capped); the largest piece's: the input's less the others'
+  const engine::TriMesh& mesh() const;
+  const std::vector<uint32_t>& parentTriangle() const;  // #T of mesh: the input triangle each came from; cap: kCapTriangle
+  bool sharesInput() const;                             // not compacted yet: mesh() will copy from the input
+  struct Storage;                                       // the mesh, or what makes it (plane_cut.cpp)
+  std::shared_ptr<Storage> storage;
+
+ private:
+  const Storage& compacted() const;
 };
 constexpr uint32_t kCapTriangle = 0xffffffffu;
 
@@ -117,6 +131,23 @@ class CutTarget {
   double componentVolume(uint32_t c) const { return componentVolume_[c]; }
   const engine::Aabb& componentBounds(uint32_t c) const { return componentBounds_[c]; }
 
+  // The triangles in connected patches of at most kPatchSize (grown breadth-first in input order), each
+  // with the triangles outside it that share an edge with it. A search of the cut takes a patch that
+  // no section triangle is in as a whole (it is connected and on one side), so the searches cost about
+  // #T / kPatchSize plus the triangles of the patches the plane passes through.
+  static constexpr uint32_t kPatchSize = 64;
+  struct Patches {
+    std::vector<uint32_t> of;                                 // #T: the patch of each triangle
+    std::vector<uint32_t> begin, triangles;                   // patch p's triangles: [begin[p], begin[p+1])
+    std::vector<uint32_t> boundaryBegin, boundary;            // the triangles next to patch p, likewise
+    std::vector<uint32_t> componentBegin, componentPatches;  // component c's patches, likewise
+    uint32_t count() const { return uint32_t(begin.size() - 1); }
+    uint32_t size(uint32_t p) const { return begin[p + 1] - begin[p]; }
+  };
+  const Patches& patches() const { return *patches_; }
+  // Shared with the pieces that keep marks on the input (the largest piece of a cut).
+  const std::shared_ptr<const Patches>& sharedPatches() const { return patches_; }
+
  private:
   const engine::TriMesh* mesh_;
   const engine::AabbTree* tree_;
@@ -127,6 +158,7 @@ class CutTarget {
   std::vector<uint32_t> componentBegin_, componentOrder_;
   std::vector<double> componentVolume_;
   std::vector<engine::Aabb> componentBounds_;
+  std::shared_ptr<const Patches> patches_;
 };
 
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
