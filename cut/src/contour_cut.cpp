@@ -848,37 +848,22 @@ struct ContourCutSession::Impl {
   uint32_t failedTriangle = kNone, failedVertex = kNone;
   bool insertApplied = false;  // insert() has begun to change the working mesh
 
-  // Corners of the triangles on node k's edge (Edge nodes) or holding it (Inside nodes).
-  void nodeCorners(const Track& track, size_t k, std::vector<uint32_t>& out) const {
+  // Corners of the triangles on node n's edge (Edge nodes) or holding it (Inside nodes); before and after
+  // are the triangles of the contour's stretches before and after n.
+  void cornersAround(const Node& node, uint32_t before, uint32_t after, std::vector<uint32_t>& out) const {
     out.clear();
-    const Node& node = track.nodes[k];
-    const size_t nG = track.gaps.size();
-    for (size_t g : {k < nG ? k : nG - 1, k > 0 ? k - 1 : (track.closed ? nG - 1 : 0)}) {
-      const uint32_t t = track.gaps[g].triangle;
-      if (node.kind == NodeKind::Edge) {
-        for (int i = 0; i < 3; ++i) {
-          const uint32_t x = work.tri[t][i], y = work.tri[t][(i + 1) % 3];
-          if (!((x == node.a && y == node.b) || (x == node.b && y == node.a))) continue;
-          for (uint32_t v : work.tri[t]) out.push_back(v);
-          const uint32_t o = work.opp[3 * t + uint32_t(i)];
-          if (o < engine::kNonManifold)
-            for (uint32_t v : work.tri[engine::triangleOf(o)]) out.push_back(v);
-          return;
-        }
-      } else if (node.kind == NodeKind::Inside) {
-        for (uint32_t v : work.tri[t]) out.push_back(v);
-      }
-    }
+    const std::array<uint32_t, 2> t = trianglesAround(node, before, after);
+    for (uint32_t f : t)
+      if (f != kNone)
+        for (uint32_t v : work.tri[f]) out.push_back(v);
   }
-
-  // The working triangles (one or two) that node n (node k of the track, or an option for it) lies in:
-  // both triangles of its edge, or the one it is inside. None for a vertex.
-  std::array<uint32_t, 2> nodeTriangles(const Track& track, size_t k, const Node& n) const {
+  // The working triangles (one or two) that node n lies in: both triangles of its edge, or the one it is
+  // inside. None for a vertex.
+  std::array<uint32_t, 2> trianglesAround(const Node& n, uint32_t before, uint32_t after) const {
     std::array<uint32_t, 2> out{kNone, kNone};
     if (n.kind == NodeKind::Vertex) return out;
-    const size_t nG = track.gaps.size();
-    for (size_t g : {k < nG ? k : nG - 1, k > 0 ? k - 1 : (track.closed ? nG - 1 : 0)}) {
-      const uint32_t t = track.gaps[g].triangle;
+    for (uint32_t t : {after, before}) {
+      if (t == kNone) continue;
       if (n.kind == NodeKind::Inside) return {t, kNone};
       for (int i = 0; i < 3; ++i) {
         const uint32_t x = work.tri[t][i], y = work.tri[t][(i + 1) % 3];
@@ -888,6 +873,21 @@ struct ContourCutSession::Impl {
       }
     }
     return out;
+  }
+  // The triangles of the stretches before and after node k of a track.
+  std::pair<uint32_t, uint32_t> gapsAround(const Track& track, size_t k) const {
+    const size_t nG = track.gaps.size();
+    const uint32_t after = track.gaps[k < nG ? k : nG - 1].triangle;
+    const uint32_t before = track.gaps[k > 0 ? k - 1 : (track.closed ? nG - 1 : 0)].triangle;
+    return {before, after};
+  }
+  void nodeCorners(const Track& track, size_t k, std::vector<uint32_t>& out) const {
+    const auto [before, after] = gapsAround(track, k);
+    cornersAround(track.nodes[k], before, after, out);
+  }
+  std::array<uint32_t, 2> nodeTriangles(const Track& track, size_t k, const Node& n) const {
+    const auto [before, after] = gapsAround(track, k);
+    return trianglesAround(n, before, after);
   }
   // Whether the insertion may join node o (lying in triangles ot) and a new node lying in triangles qt:
   // they share a triangle, or o is a vertex of one of qt.
@@ -903,6 +903,45 @@ struct ContourCutSession::Impl {
   bool inputEdge(const Node& x, const Node& y) const {
     return x.kind == NodeKind::Vertex && y.kind == NodeKind::Vertex && x.a < work.nV0 && y.a < work.nV0;
   }
+  // Whether the chord x -> y of the contour in triangle t leaves t's insertion free of new edges shorter
+  // than tau where t holds only x and y: two crossings of edges A B and B C give the quad A x y C, whose
+  // diagonal the insertion chooses (one of A y and x C must be tau long); a crossing of an edge that the
+  // chord does not leave over (the other end a corner of that edge, or on the same edge) is joined to the
+  // opposite corner; a point inside keeps tau from every corner. The ends of a crossing's own edge are
+  // checked with its options.
+  bool chordEdgesOk(const Node& x, const Node& y, uint32_t t) const {
+    if (t == kNone) return true;
+    const Tri& T = work.tri[t];
+    auto far = [&](const Node& n, uint32_t c) { return glm::length(work.pos[c] - n.p) >= tau; };
+    auto opposite = [&](const Node& n) {  // the corner of t not on n's edge
+      for (uint32_t c : T)
+        if (c != n.a && c != n.b) return c;
+      return kNone;
+    };
+    for (const Node* n : {&x, &y})
+      if (n->kind == NodeKind::Inside)
+        for (uint32_t c : T)
+          if (!far(*n, c)) return false;
+    if (x.kind == NodeKind::Edge && y.kind == NodeKind::Edge) {
+      uint32_t B = kNone;
+      for (uint32_t u : {x.a, x.b})
+        if (u == y.a || u == y.b) B = u;
+      if (B == kNone || std::minmax(x.a, x.b) == std::minmax(y.a, y.b)) {  // the same edge: both joined to the corner
+        const uint32_t c = opposite(x);
+        return c == kNone || (far(x, c) && far(y, c));
+      }
+      const uint32_t A = x.a == B ? x.b : x.a, C = y.a == B ? y.b : y.a;
+      return far(x, C) || far(y, A);
+    }
+    for (const auto& [e, o] : {std::pair{&x, &y}, std::pair{&y, &x}}) {
+      if (e->kind != NodeKind::Edge) continue;
+      if (o->kind == NodeKind::Vertex && o->a != e->a && o->a != e->b) continue;  // the chord to the opposite corner
+      if (o->kind == NodeKind::Inside) continue;  // a triangulation with a point inside: checked above
+      const uint32_t c = opposite(*e);
+      if (c != kNone && !far(*e, c)) return false;
+    }
+    return true;
+  }
   struct Near {
     Vec3 p;
     std::array<uint32_t, 2> triangles;
@@ -912,7 +951,8 @@ struct ContourCutSession::Impl {
   // their options (stay, slide along the edge, move onto an end of it; consecutive crossings that move
   // onto the same corner merge into it): each chord tau long at least and within tau of the traced
   // contour, each new vertex tau from the corners and nodes around it; the route of least deviation.
-  bool rerouteStretch(Track& track, size_t from, size_t count, const std::unordered_set<uint32_t>& usedVertices) {
+  bool rerouteStretch(Track& track, size_t from, size_t count, const std::unordered_set<uint32_t>& usedVertices,
+                      bool expand) {
     const size_t m = track.nodes.size();
     const bool closed = track.closed;
     const uint32_t nT = uint32_t(track.points.size()), nSeg = closed ? nT : nT - 1;
@@ -974,11 +1014,76 @@ struct ContourCutSession::Impl {
           others.push_back({q.p, nodeTriangles(tracks[t], i, q)});
         }
     }
-    std::vector<uint32_t> corners;
-    std::vector<std::vector<Node>> options(count);
+    // The stretch's nodes, each with the triangle of the stretch after it. A vertex the walk took,
+    // between two triangles of its fan (not along an edge), gives way to the crossings of the fan's edges
+    // between them on the shorter side: each may still move onto the vertex, consecutive ones merging,
+    // so the route through the vertex stays among the options.
+    std::vector<Node> sn;
+    std::vector<uint32_t> sg, own;  // the triangle after each node; the vertex an expanded crossing may take
+    std::vector<uint8_t> sgAlong;   // whether the stretch after the node runs along an edge
+    const uint32_t gapBefore = track.gaps[from - 1].triangle;
     for (size_t i = 0; i < count; ++i) {
       const Node& n = track.nodes[from + i];
-      nodeCorners(track, from + i, corners);
+      const uint32_t before = sn.empty() ? gapBefore : sg.back(), after = track.gaps[from + i].triangle;
+      if (n.kind == NodeKind::Vertex && before != after && !track.gaps[from + i - 1].alongEdge &&
+          !track.gaps[from + i].alongEdge && !isBorderVertex(n.a, before)) {
+        work.fan(n.a, before, fanScratch);
+        const size_t nf = fanScratch.size();
+        const size_t k2 = size_t(std::find(fanScratch.begin(), fanScratch.end(), after) - fanScratch.begin());
+        if (k2 < nf && std::min(k2, nf - k2) <= (expand ? 6u : 1u)) {
+          std::vector<uint32_t> side;  // before, ..., after around the vertex
+          if (k2 <= nf - k2) {
+            side.assign(fanScratch.begin(), fanScratch.begin() + long(k2) + 1);
+          } else {
+            side.push_back(fanScratch[0]);
+            for (size_t j = nf - 1; j >= k2; --j) side.push_back(fanScratch[j]);
+          }
+          bool ok = true;
+          std::vector<Node> crossings;
+          for (size_t j = 0; j + 1 < side.size() && ok; ++j) {
+            uint32_t z = kNone;
+            for (uint32_t c : work.tri[side[j]])
+              if (c != n.a && work.cornerOf(side[j + 1], c) >= 0) z = c;
+            if (z == kNone) {
+              ok = false;
+              break;
+            }
+            const Vec3 x = work.pos[n.a], y = work.pos[z];
+            const double len = glm::length(y - x);
+            double sBest = 0.5, dBest = 1e300;
+            for (int q = 1; q < 16; ++q) {
+              const double d = tracedDistance(x + (q / 16.0) * (y - x));
+              if (d < dBest) dBest = d, sBest = q / 16.0;
+            }
+            if (len > 2 * tau) sBest = std::clamp(sBest, tau / len, 1 - tau / len);
+            crossings.push_back({NodeKind::Edge, n.a, z, x + sBest * (y - x), n.seg, kNone});
+          }
+          if (ok) {
+            for (size_t j = 0; j < crossings.size(); ++j) {
+              sn.push_back(crossings[j]);
+              sg.push_back(side[j + 1]);
+              sgAlong.push_back(0);
+              own.push_back(n.a);
+            }
+            continue;
+          }
+        }
+      }
+      sn.push_back(n);
+      sg.push_back(after);
+      sgAlong.push_back(track.gaps[from + i].alongEdge);
+      own.push_back(kNone);
+    }
+    const size_t N = sn.size();
+    auto beforeOf = [&](size_t i) { return i == 0 ? gapBefore : sg[i - 1]; };
+    std::vector<uint32_t> corners;
+    std::vector<std::vector<Node>> options(N);
+    for (size_t i = 0; i < N; ++i) {
+      const Node& n = sn[i];
+      // A crossing keeps tau from its edge's ends; from the opposite corners as the chords allow
+      // (chordEdgesOk). A point inside keeps tau from the corners of its triangle.
+      cornersAround(n, beforeOf(i), sg[i], corners);
+      if (n.kind == NodeKind::Edge) corners = {n.a, n.b};
       std::vector<Node> all{n};
       // Where a crossing of edge u v may go: tau from the edge's ends and from the corners around it and
       // the new nodes sharing a triangle with it, within tau of the traced contour. The feasible runs are
@@ -989,7 +1094,7 @@ struct ContourCutSession::Impl {
         const double len = glm::length(y - x);
         if (len < 2 * tau) return;
         const Node probe{NodeKind::Edge, u, v, x, n.seg, kNone};
-        const std::array<uint32_t, 2> ot = nodeTriangles(track, from + i, probe);
+        const std::array<uint32_t, 2> ot = trianglesAround(probe, beforeOf(i), sg[i]);
         auto at = [&](double d) { return x + (d / len) * (y - x); };
         auto feasible = [&](double d) {
           const Vec3 q = at(d);
@@ -1020,29 +1125,15 @@ struct ContourCutSession::Impl {
       };
       if (n.kind == NodeKind::Edge) {
         for (uint32_t w : {n.a, n.b})
-          if (!usedVertices.count(w) && !frozenVertices.count(w))
+          if (w == own[i] || (own[i] == kNone && !usedVertices.count(w) && !frozenVertices.count(w)))
             all.push_back({NodeKind::Vertex, w, 0, work.pos[w], n.seg, kNone});
         slides(n.a, n.b);
-      } else if (n.kind == NodeKind::Vertex && from + i > 0 && from + i < track.gaps.size()) {
-        // A vertex the walk took, where the contour passes between two triangles sharing an edge at it,
-        // may give way to a crossing of that edge.
-        const uint32_t t1 = track.gaps[from + i - 1].triangle, t2 = track.gaps[from + i].triangle, w = n.a;
-        uint32_t z = kNone;
-        if (t1 != t2 && work.cornerOf(t1, w) >= 0 && work.cornerOf(t2, w) >= 0)
-          for (uint32_t c : work.tri[t1])
-            if (c != w && work.cornerOf(t2, c) >= 0) z = c;
-        if (z != kNone) {
-          for (uint32_t t : {t1, t2})
-            for (uint32_t c : work.tri[t]) corners.push_back(c);
-          slides(w, z);
-        }
       }
       for (const Node& o : all) {
         bool ok = true;
         if (o.kind != NodeKind::Vertex)
           for (uint32_t c : corners) ok = ok && glm::length(work.pos[c] - o.p) >= tau;
-        const std::array<uint32_t, 2> ot = o.kind == NodeKind::Vertex ? std::array<uint32_t, 2>{kNone, kNone}
-                                                                        : nodeTriangles(track, from + i, o);
+        const std::array<uint32_t, 2> ot = trianglesAround(o, beforeOf(i), sg[i]);
         for (const Near& q : others) ok = ok && !(glm::length(q.p - o.p) < tau && shareTriangle(o, ot, q.triangles));
         if (ok && tracedDistance(o.p) <= limit) options[i].push_back(o);
       }
@@ -1059,18 +1150,19 @@ struct ContourCutSession::Impl {
       if (x.kind == NodeKind::Vertex) return x.a == y.a || x.a == y.b;
       return x.kind == NodeKind::Edge && std::minmax(x.a, x.b) == std::minmax(y.a, y.b);
     };
-    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy) {
+    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, uint32_t t) {
       if (same(x, y)) return 0.0;
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
+      if (!chordEdgesOk(x, y, t)) return inf;
       // Along an edge the contour keeps its direction (else it would fold back over itself).
       if ((onEdgeOf(x, y) || onEdgeOf(y, x)) && glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
       const double d = chordDeviation(x.p, y.p);
       return d <= limit ? d : inf;
     };
-    std::vector<std::vector<double>> cost(count);
-    std::vector<std::vector<int>> back(count);
+    std::vector<std::vector<double>> cost(N);
+    std::vector<std::vector<int>> back(N);
     std::vector<size_t> order;  // options of node i - 1 by their cost
-    for (size_t i = 0; i < count; ++i) {
+    for (size_t i = 0; i < N; ++i) {
       cost[i].assign(options[i].size(), inf);
       back[i].assign(options[i].size(), -1);
       if (i > 0) {
@@ -1081,17 +1173,13 @@ struct ContourCutSession::Impl {
       for (size_t b = 0; b < options[i].size(); ++b) {
         const Node& y = options[i][b];
         if (i == 0) {
-          if (!left) {
-            cost[i][b] = 0;
-          } else if (!same(*left, y)) {
-            cost[i][b] = step(*left, y, *left, track.nodes[from]);
-          }
+          if (!same(*left, y)) cost[i][b] = step(*left, y, *left, sn[0], gapBefore);
           continue;
         }
         for (size_t a : order) {  // the cheapest routes first: the rest cannot do better once bound >= best
           const double bound = cost[i - 1][a];
           if (bound >= inf || bound >= cost[i][b]) break;
-          const double s = step(options[i - 1][a], y, track.nodes[from + i - 1], track.nodes[from + i]);
+          const double s = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1]);
           const double c = std::max(bound, s);
           if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
         }
@@ -1099,53 +1187,57 @@ struct ContourCutSession::Impl {
     }
     int at = -1;
     double bestCost = inf;
-    for (size_t b = 0; b < options[count - 1].size(); ++b) {
-      double c = cost[count - 1][b];
+    for (size_t b = 0; b < options[N - 1].size(); ++b) {
+      double c = cost[N - 1][b];
       if (c >= inf) continue;
-      if (right) {
-        if (same(options[count - 1][b], *right)) continue;
-        c = std::max(c, step(options[count - 1][b], *right, track.nodes[from + count - 1], *right));
-      }
+      if (same(options[N - 1][b], *right)) continue;
+      c = std::max(c, step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1]));
       if (c < bestCost) bestCost = c, at = int(b);
     }
     if (at < 0) return false;
-    std::vector<Node> chosen(count);
-    for (size_t i = count; i-- > 0;) {
+    std::vector<Node> chosen(N);
+    for (size_t i = N; i-- > 0;) {
       chosen[i] = options[i][size_t(at)];
       at = back[i][size_t(at)];
     }
-    // The new stretch: merged corners once; the gap between two merged nodes goes.
+    // The new stretch: merged corners once; a node's gap is the stretch after it (after a merge, the one
+    // after the last merged node).
     std::vector<Node> nodes;
     std::vector<Gap> gaps;
-    for (size_t i = 0; i < count; ++i) {
-      if (!nodes.empty() && same(nodes.back(), chosen[i])) continue;
-      nodes.push_back(chosen[i]);
-      gaps.push_back(track.gaps[std::min(from + i, track.gaps.size() - 1)]);
-    }
-    // A node's gap is the stretch after it: after a merge, the one after the last merged node.
-    for (size_t i = 0, j = 0; i < count; ++i) {
-      if (i > 0 && same(chosen[i - 1], chosen[i])) {
-        gaps[j - 1] = track.gaps[std::min(from + i, track.gaps.size() - 1)];
+    for (size_t i = 0; i < N; ++i) {
+      if (!nodes.empty() && same(nodes.back(), chosen[i])) {
+        gaps.back() = {sg[i], sgAlong[i] != 0};
         continue;
       }
-      ++j;
+      nodes.push_back(chosen[i]);
+      gaps.push_back({sg[i], sgAlong[i] != 0});
     }
-    // Checks over the whole new stretch: no vertex twice, no two nodes closer than tau, and the traced
-    // contour within tau of the new vertex contour.
-    std::vector<Vec3> chain;
-    if (left) chain.push_back(left->p);
+    // Checks over the whole new stretch: no vertex twice, no fold, and the traced contour within tau of
+    // the new vertex contour.
+    std::vector<Vec3> chain{left->p};
     for (const Node& n : nodes) chain.push_back(n.p);
-    if (right) chain.push_back(right->p);
+    chain.push_back(right->p);
+    {  // no fold: the contour never turns straight back (along an edge it would run over itself)
+      std::vector<Vec3> wide = chain;
+      wide.insert(wide.begin(), track.nodes[(from + m - 2) % m].p);
+      wide.push_back(track.nodes[(from + count + 1) % m].p);
+      const size_t first = !closed && from < 2 ? 1 : 0, last = !closed && from + count + 1 >= m ? wide.size() - 1 : wide.size();
+      for (size_t i = first; i + 2 < last; ++i) {
+        const Vec3 u = wide[i + 1] - wide[i], v = wide[i + 2] - wide[i + 1];
+        if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v))
+          return false;
+      }
+    }
     for (size_t i = 0; i < nodes.size(); ++i) {
       if (nodes[i].kind == NodeKind::Vertex) {
         for (size_t j = i + 1; j < nodes.size(); ++j)
           if (same(nodes[i], nodes[j])) return false;
-        if ((left && same(*left, nodes[i])) || (right && same(*right, nodes[i]))) return false;
+        if (same(*left, nodes[i]) || same(*right, nodes[i])) return false;
       }
     }
     {
       std::vector<std::pair<Vec3, Vec3>> oldChords, newChords;
-      for (size_t i = from > 0 ? from - 1 : 0; i + 1 <= std::min(from + count, m - 1); ++i)
+      for (size_t i = from - 1; i + 1 <= std::min(from + count, m - 1); ++i)
         oldChords.push_back({track.nodes[i].p, track.nodes[i + 1].p});
       for (size_t i = 0; i + 1 < chain.size(); ++i) newChords.push_back({chain[i], chain[i + 1]});
       std::vector<std::pair<Vec3, Vec3>> around;  // chords beyond the stretch, four each way
@@ -1184,18 +1276,15 @@ struct ContourCutSession::Impl {
     bool changed = nodes.size() != count;
     for (size_t i = 0; i < nodes.size() && !changed; ++i) changed = nodes[i].p != track.nodes[from + i].p;
     if (!changed) return false;
-    const bool lastGap = !closed && from + count == m;  // an open contour's last node has no gap after it
     track.nodes.erase(track.nodes.begin() + long(from), track.nodes.begin() + long(from + count));
     track.nodes.insert(track.nodes.begin() + long(from), nodes.begin(), nodes.end());
-    const size_t gapEnd = std::min(from + count, track.gaps.size());
-    if (lastGap) gaps.pop_back();
-    track.gaps.erase(track.gaps.begin() + long(from), track.gaps.begin() + long(gapEnd));
+    track.gaps.erase(track.gaps.begin() + long(from), track.gaps.begin() + long(from + count));
     track.gaps.insert(track.gaps.begin() + long(from), gaps.begin(), gaps.end());
     // A crossing (maybe where a vertex was) never has a stretch along an edge next to it.
     for (size_t j = 0; j < nodes.size(); ++j)
       if (nodes[j].kind == NodeKind::Edge) {
         track.gaps[from + j - 1].alongEdge = false;
-        if (from + j < track.gaps.size()) track.gaps[from + j].alongEdge = false;
+        track.gaps[from + j].alongEdge = false;
       }
     ++rerouted;
     return true;
@@ -1227,10 +1316,18 @@ struct ContourCutSession::Impl {
             bad[k] = bad[k1] = 1;
         }
         for (size_t k = 0; k < m; ++k) {
-          if (track.nodes[k].kind == NodeKind::Vertex) continue;
+          const Node& n = track.nodes[k];
+          if (n.kind == NodeKind::Vertex) continue;
           nodeCorners(track, k, corners);
+          if (n.kind == NodeKind::Edge) corners = {n.a, n.b};  // the opposite corners: as the chords allow
           for (uint32_t c : corners)
-            if (glm::length(work.pos[c] - track.nodes[k].p) < tau) bad[k] = 1;
+            if (glm::length(work.pos[c] - n.p) < tau) bad[k] = 1;
+        }
+        for (size_t k = 0; k < m; ++k) {
+          if (!track.closed && k + 1 >= m) break;
+          const size_t k1 = (k + 1) % m;
+          if (!track.gaps[k].alongEdge && !chordEdgesOk(track.nodes[k], track.nodes[k1], track.gaps[k].triangle))
+            bad[k] = bad[k1] = 1;
         }
         // Stretches: the bad nodes and pass + 1 more on each side (free to move too), in runs; a stretch
         // that found no route is tried again wider in the next pass.
@@ -1280,7 +1377,8 @@ struct ContourCutSession::Impl {
           std::rotate(runs.begin(), runs.begin() + 1, runs.end());
         for (auto [from, count] : runs) {
           if (track.closed && from + count == m) from = track.nodes.size() - count;
-          if (rerouteStretch(track, from, count, used)) {
+          // First with the walk's vertices as they are; where no route is found, round them.
+          if (rerouteStretch(track, from, count, used, false) || rerouteStretch(track, from, count, used, true)) {
             changed = true;
             used.clear();
             for (int u = 0; u < nTracks; ++u)
@@ -1348,12 +1446,53 @@ struct ContourCutSession::Impl {
       if (!isConstraint(p, q)) return std::nullopt;
       const Vec3 &PA = work.pos[A], &PP = work.pos[p], &PQ = work.pos[q], &PC = work.pos[C];
       // The quad A p q C: the diagonal with the larger smallest angle (the Delaunay choice).
+      // A diagonal shorter than tau is taken only when the other one is too.
       const double viaAQ = std::min(engine::triangleMinAngle(PA, PP, PQ), engine::triangleMinAngle(PA, PQ, PC));
       const double viaPC = std::min(engine::triangleMinAngle(PA, PP, PC), engine::triangleMinAngle(PP, PQ, PC));
-      if (viaAQ >= viaPC) return std::vector<Tri>{{p, B, q}, {A, p, q}, {A, q, C}};
+      const bool shortAQ = glm::length(PQ - PA) < tau, shortPC = glm::length(PC - PP) < tau;
+      if (shortAQ != shortPC ? shortPC : viaAQ >= viaPC) return std::vector<Tri>{{p, B, q}, {A, p, q}, {A, q, C}};
       return std::vector<Tri>{{p, B, q}, {A, p, C}, {p, q, C}};
     }
     return std::nullopt;
+  }
+
+  // Within one re-triangulated triangle (its pieces are coplanar, so a flip keeps the surface): an edge
+  // inside it, not a contour segment, that is shorter than tau and has a new end is flipped when its quad
+  // is convex and the other diagonal is tau long at least. A few rounds; O(#pieces) each.
+  void flipShortEdges(std::vector<Tri>& tris, const detail::TriangleInsertion& in, const Vec3& n) const {
+    std::unordered_set<uint64_t> fixed;
+    for (const auto& [a, b] : in.constraints) fixed.insert(edgeKey(a, b));
+    for (int round = 0; round < 4; ++round) {
+      std::unordered_map<uint64_t, std::pair<uint32_t, int>> half;  // directed edge -> (piece, index)
+      for (uint32_t k = 0; k < tris.size(); ++k)
+        for (int i = 0; i < 3; ++i) half[directedKey(tris[k][i], tris[k][(i + 1) % 3])] = {k, i};
+      bool flipped = false;
+      std::unordered_set<uint32_t> touched;
+      for (uint32_t k = 0; k < tris.size(); ++k)
+        for (int i = 0; i < 3; ++i) {
+          if (touched.count(k)) break;
+          const uint32_t u = tris[k][i], v = tris[k][(i + 1) % 3], x = tris[k][(i + 2) % 3];
+          if ((u < work.nV0 && v < work.nV0) || fixed.count(edgeKey(u, v))) continue;
+          if (glm::length(work.pos[u] - work.pos[v]) >= tau) continue;
+          auto it = half.find(directedKey(v, u));
+          if (it == half.end() || touched.count(it->second.first)) continue;
+          const auto [k2, j] = it->second;
+          const uint32_t y = tris[k2][(j + 2) % 3];
+          if (glm::length(work.pos[x] - work.pos[y]) < tau) continue;
+          auto ccw = [&](uint32_t a, uint32_t b, uint32_t c) {
+            const Vec3 e = glm::cross(work.pos[b] - work.pos[a], work.pos[c] - work.pos[a]);
+            return glm::dot(e, n) > 1e-12 * glm::dot(e, e) + 1e-300 && glm::dot(e, n) > 0;
+          };
+          if (!ccw(u, y, x) || !ccw(y, v, x)) continue;  // the quad u y v x is not convex
+          tris[k] = {u, y, x};
+          tris[k2] = {y, v, x};
+          touched.insert(k);
+          touched.insert(k2);
+          flipped = true;
+          break;
+        }
+      if (!flipped) return;
+    }
   }
 
   void insert() {
@@ -1438,6 +1577,7 @@ struct ContourCutSession::Impl {
       }
       try {
         replaced.emplace_back(t, detail::triangulateWithContour(work.pos, in));
+        flipShortEdges(replaced.back().second, in, work.normal(t));
       } catch (const engine::GeometryError& e) {
         failedTriangle = t;
         const Vec3 c = (work.corner(t, 0) + work.corner(t, 1) + work.corner(t, 2)) / 3.0;
