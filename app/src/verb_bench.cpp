@@ -52,6 +52,11 @@ nlohmann::ordered_json benchPlane(int repetitions) {
       cut::PlaneCutResult result;
       const double oneShot = medianMs(repetitions, [&] { result = cut::cutByPlane(m.mesh, plane, {rho}); });
       const double prepared = medianMs(repetitions, [&] { result = cut::cutByPlane(target, plane, {rho}); });
+      // The same with every piece's mesh asked for at once (the largest compacted from its marks).
+      const double compacted = medianMs(repetitions, [&] {
+        result = cut::cutByPlane(target, plane, {rho});
+        for (const cut::PlaneCutPiece& piece : result.pieces) piece.mesh();
+      });
       engine::TriMesh clipped;
       const int cgalRuns = m.mesh.nTriangles() > 500000 ? std::min(repetitions, 3) : repetitions;
       const double cgal = medianMs(cgalRuns, [&] { clipped = cut::clipWithCgal(m.mesh, plane); });
@@ -62,6 +67,7 @@ nlohmann::ordered_json benchPlane(int repetitions) {
                        {"pieces", result.pieces.size()},
                        {"ours_both_sides_ms", oneShot},
                        {"ours_prepared_both_sides_ms", prepared},
+                       {"ours_prepared_compacted_ms", compacted},
                        {"cgal_clip_one_side_ms", cgal},
                        {"cgal_over_ours", cgal / oneShot},
                        {"cgal_over_ours_prepared", cgal / prepared},

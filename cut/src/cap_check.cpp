@@ -80,8 +80,10 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
 }  // namespace
 
 std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
+                                           const std::vector<uint8_t>& tilted,
                                            const std::vector<engine::Tri>& surface,
                                            const std::vector<engine::Tri>& cap) {
+  auto isTilted = [&](const engine::Tri& t) { return tilted[t[0]] || tilted[t[1]] || tilted[t[2]]; };
   // (vertex, surface triangle) pairs sorted by vertex: the triangles at a vertex, without a map.
   std::vector<std::pair<uint32_t, uint32_t>> at;
   at.reserve(3 * surface.size());
@@ -93,13 +95,14 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
     std::vector<uint32_t> seen;
     for (uint32_t c = begin; c < end; ++c) {
       seen.clear();
+      const bool capTilted = isTilted(cap[c]);
       for (uint32_t v : cap[c]) {
         auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(v, 0u));
         for (; it != at.end() && it->first == v; ++it) {
           const uint32_t t = it->second;
           if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
           seen.push_back(t);
-          if (cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);
+          if ((capTilted || isTilted(surface[t])) && cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);
         }
       }
     }

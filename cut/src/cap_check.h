@@ -11,8 +11,12 @@
 
 namespace cut::detail {
 
-// The pairs (index into cap, index into surface) of triangles that share a vertex and cross.
+// The pairs (index into cap, index into surface) of triangles that share a vertex and cross. tilted:
+// per vertex, it may lie off the plane of the cut (an input vertex within rho of it); a pair of which
+// neither triangle has such a vertex is not tested: the cap triangle then lies in the plane and the
+// surface triangle on one side of it, meeting it on the border only.
 std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
+                                           const std::vector<uint8_t>& tilted,
                                            const std::vector<engine::Tri>& surface,
                                            const std::vector<engine::Tri>& cap);
 

@@ -391,7 +391,9 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     std::vector<Tri> nearBorder;
     for (const Tri& t : tris)
       if (onBorder(t[0]) || onBorder(t[1]) || onBorder(t[2])) nearBorder.push_back(t);
-    const auto crossing = detail::crossingCapTriangles(positions, nearBorder, cap);
+    std::vector<uint8_t> tilted(positions.size(), 0);
+    for (uint32_t v = 0; v < nv; ++v) tilted[v] = label[v] == 0 && dist[v] != 0.0;
+    const auto crossing = detail::crossingCapTriangles(positions, tilted, nearBorder, cap);
     for (const auto& [c, t] : crossing)
       for (const Tri* tri : {&cap[c], &nearBorder[t]})
         for (uint32_t v : *tri)
@@ -530,10 +532,11 @@ class Floods {
     if (w != kNear && w != f && find(w) != f) f = merge(f, find(w));
     return 0;
   }
-  // One side's searches in turns of kTurn cells each, until none runs, or one does and the other
-  // side has none (it is the largest piece's).
+  // One side's searches in turns of kTurn triangles each (the last cell of a turn may take more: at
+  // most its patch's boundary times kPatchSize), until none runs, or one does and the other side has
+  // none (it is the largest piece's).
   void runSide(std::vector<uint32_t>& running, SideProgress& mine, const SideProgress& other) {
-    constexpr size_t kTurn = 64, kAhead = 4096;
+    constexpr size_t kTurn = 256, kAhead = 4096;
     size_t taken = 0;
     while (!running.empty() && !(running.size() == 1 && other.running.load() == 0)) {
       while (other.running.load() != 0 && taken > other.taken.load() + kAhead) std::this_thread::yield();
@@ -542,7 +545,7 @@ class Floods {
           f = kFree;
           continue;
         }
-        for (size_t k = 0; k < kTurn && head_[f] < queue_[f].size(); ++k) {
+        for (const size_t before = taken; taken - before < kTurn && head_[f] < queue_[f].size();) {
           const uint32_t c = queue_[f][head_[f]++];
           if (c < nt_) {
             for (uint32_t i = 0; i < 3; ++i) {
@@ -594,40 +597,52 @@ class Floods {
 };
 
 
-// The largest piece of a cut as marks on the input, compacted into a mesh when first asked for: every
-// far triangle no finished search took (and those of the cavities merged into it, kKept), in input
-// order, its vertices compacted in input order, on two threads; then its section elements and the
-// cavities the cut made that went into it.
-struct LargestPiece {
-  static constexpr uint32_t kKept = 0xfffffffdu;
-  const TriMesh* mesh = nullptr;
-  uint32_t nInputVertices = 0;
-  bool saddle = false;
+// Who took each triangle and each patch when the searches ended; shared by the pieces compacted
+// from it (the largest piece keeps it until it is asked for).
+struct Ownership {
   std::shared_ptr<const CutTarget::Patches> patches;
   std::vector<uint8_t> nearPatch;    // per patch: its triangles' owners are in owner, not patchOwner
   std::vector<uint32_t> owner;       // per triangle (of near patches): the search that took it, kFree or kNear
   std::vector<uint32_t> patchOwner;  // per patch: the search that took it, kFree, kNear or kKept
+  uint32_t of(uint32_t t) const {
+    const uint32_t q = patches->of[t];
+    return nearPatch[q] ? owner[t] : patchOwner[q];
+  }
+};
+
+// A piece as marks on the input, compacted into a mesh: every far triangle its searches took (the
+// largest piece: and every one no finished search took, and those of the cavities merged into it,
+// kKept), in input order, its vertices compacted in input order, on two threads; then its section
+// elements and the cavities the cut made that went into it. O(#T) of the input: for the largest
+// piece, when it is first asked for; for another piece, when it is a large part of the input.
+struct MarkedPiece {
+  static constexpr uint32_t kKept = 0xfffffffdu;
+  const TriMesh* mesh = nullptr;
+  uint32_t nInputVertices = 0;
+  bool saddle = false;
+  std::shared_ptr<Ownership> ownership;
   std::vector<uint8_t> keepSearch;  // per search: one of this piece's
+  bool keepFree = false;            // the largest piece: keep what no search took
   std::vector<Tri> section;         // its section elements, input vertex ids (new ones from nInputVertices)
   std::vector<uint32_t> sectionParent;
-  std::vector<Vec3> newPositions;  // the cut's new vertices
-  TriMesh extra;                   // cavities merged into it, in their own numbering
+  std::shared_ptr<const std::vector<Vec3>> newPositions;  // the cut's new vertices
+  TriMesh extra;                                           // cavities merged into it, in their own numbering
   std::vector<uint32_t> extraParent;
 
   void compact(PlaneCutPiece::Storage& into) const {
     const uint32_t nt = uint32_t(mesh->nTriangles());
     auto keep = [&](uint32_t t) {
-      const uint32_t q = patches->of[t], w = nearPatch[q] ? owner[t] : patchOwner[q];
-      return w == Floods::kFree || w == kKept || (w < keepSearch.size() && keepSearch[w]);
+      const uint32_t w = ownership->of(t);
+      return w < keepSearch.size() ? keepSearch[w] != 0 : keepFree && (w == Floods::kFree || w == kKept);
     };
     auto positionOf = [&](uint32_t g) -> const Vec3& {
-      return g < nInputVertices ? mesh->positions[g] : newPositions[g - nInputVertices];
+      return g < nInputVertices ? mesh->positions[g] : (*newPositions)[g - nInputVertices];
     };
     auto part = [](size_t size, int i) { return std::pair<size_t, size_t>(size * i / 2, size * (i + 1) / 2); };
     auto inParts = [&](const auto& work) { runBoth([&] { work(1); }, [&] { work(0); }); };
     // Far triangles with their input ids first (each half counted, then written at its offset), then
     // renumbered in place. Vertices used are marked with relaxed atomic stores of 1.
-    std::vector<uint8_t> used(nInputVertices + newPositions.size(), 0);
+    std::vector<uint8_t> used(nInputVertices + newPositions->size(), 0);
     size_t kept[2] = {0, 0};
     inParts([&](int i) {
       const auto [begin, end] = part(nt, i);
@@ -928,8 +943,14 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // Who took each triangle (kNear: the section's) and each patch (kNear: those of the components the
   // plane does not reach, where no search goes); see Floods.
   const CutTarget::Patches& patches = target.patches();
-  std::vector<uint32_t> owner(nt, Floods::kFree), patchOwner(patches.count(), Floods::kFree);
-  std::vector<uint8_t> nearPatch(patches.count(), 0);
+  const auto ownership = std::make_shared<Ownership>();
+  ownership->patches = target.sharedPatches();
+  std::vector<uint32_t>& owner = ownership->owner;
+  std::vector<uint32_t>& patchOwner = ownership->patchOwner;
+  std::vector<uint8_t>& nearPatch = ownership->nearPatch;
+  owner.assign(nt, Floods::kFree);
+  patchOwner.assign(patches.count(), Floods::kFree);
+  nearPatch.assign(patches.count(), 0);
   for (uint32_t t : s.triangles) owner[t] = Floods::kNear, nearPatch[patches.of[t]] = 1;
   for (uint32_t c = 0; c < target.components().count; ++c)
     if (!touched[c])
@@ -1060,6 +1081,25 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     if (!touched[c]) (capped && target.componentVolume(c) < 0 ? untouchedCavity : untouchedSolid).push_back(c);
   const uint32_t firstUntouched = uint32_t(pieces.size());
   for (uint32_t c : untouchedSolid) newPiece(componentSide[c] > 0);
+  // Piece p as marks on the input (see MarkedPiece).
+  const auto newPositions = std::make_shared<const std::vector<Vec3>>(positions.begin() + s.nInput, positions.end());
+  auto marked = [&](uint32_t p, bool keepFree) {
+    MarkedPiece m;
+    m.mesh = &mesh;
+    m.nInputVertices = nv;
+    m.saddle = sc.saddle;
+    m.ownership = ownership;
+    m.keepFree = keepFree;
+    m.newPositions = newPositions;
+    m.keepSearch.resize(groupSide.size());
+    for (uint32_t f = 0; f < groupSide.size(); ++f) m.keepSearch[f] = pieceOfSearch[searchRoot[f]] == p;
+    for (uint32_t e : sectionElements[p]) {
+      uint32_t from;
+      m.section.push_back(sectionTriangle(e, from));
+      m.sectionParent.push_back(from);
+    }
+    return m;
+  };
   // The other pieces with their volumes (the largest's is the input's less theirs: the pieces
   // partition the solid), so that no pass goes over the largest piece.
   size_t othersFar = 0;
@@ -1071,6 +1111,15 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     if (p >= firstUntouched) {
       for (uint32_t t : target.componentTriangles(untouchedSolid[p - firstUntouched])) add(p, mesh.triangles[t], t);
     } else {
+      size_t far = 0;
+      for (uint32_t f = 0; f < groupSide.size(); ++f)
+        if (searchRoot[f] == f && pieceOfSearch[f] == p) far += floods.size(f);
+      if (far > nt / 4) {  // streamed from the marks on two threads: cheaper than a copy in search order
+        marked(p, false).compact(piece);
+        pieces[p].volume = engine::signedVolume(piece.mesh);
+        pieceTriangles[p] = piece.mesh.nTriangles();
+        continue;
+      }
       for (uint32_t f = 0; f < groupSide.size(); ++f) {
         if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
         piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
@@ -1088,21 +1137,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   }
   // The largest piece: what to copy once asked for. Its triangles are the far ones of the components
   // the plane reaches that no finished search took, and its section elements.
-  std::shared_ptr<LargestPiece> deferred;
+  std::shared_ptr<MarkedPiece> deferred;
   if (largestPiece != Floods::kFree) {
-    deferred = std::make_shared<LargestPiece>();
-    LargestPiece& d = *deferred;
-    d.mesh = &mesh;
-    d.nInputVertices = nv;
-    d.saddle = sc.saddle;
-    d.newPositions.assign(positions.begin() + s.nInput, positions.end());
-    d.keepSearch.resize(groupSide.size());
-    for (uint32_t f = 0; f < groupSide.size(); ++f) d.keepSearch[f] = pieceOfSearch[searchRoot[f]] == largestPiece;
-    for (uint32_t e : sectionElements[largestPiece]) {
-      uint32_t from;
-      d.section.push_back(sectionTriangle(e, from));
-      d.sectionParent.push_back(from);
-    }
+    deferred = std::make_shared<MarkedPiece>(marked(largestPiece, true));
+    const MarkedPiece& d = *deferred;
     size_t touchedTriangles = 0;
     for (uint32_t c = 0; c < target.components().count; ++c)
       if (touched[c]) touchedTriangles += target.componentTriangles(c).size();
@@ -1112,10 +1150,6 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (p != largestPiece) othersVolume += pieces[p].volume;
     for (uint32_t c : untouchedCavity) othersVolume += target.componentVolume(c);
     pieces[largestPiece].volume = target.volume() - othersVolume;
-    d.patches = target.sharedPatches();
-    d.owner = std::move(owner);
-    d.patchOwner = std::move(patchOwner);
-    d.nearPatch = std::move(nearPatch);
     PlaneCutPiece::Storage& storage = *pieces[largestPiece].storage;
     storage.made.store(false);
     storage.make = [deferred](PlaneCutPiece::Storage& into) { deferred->compact(into); };
@@ -1128,7 +1162,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // cavity's box, that is the one (a valid solid nests every cavity in a solid); when several do, the
   // parity of a ray through each (O(#T) of the candidate) decides. The largest piece's box is taken as
   // that of the components the plane reaches (it holds the piece's); a cavity the plane does not reach
-  // goes into it without a copy (owner marks it).
+  // goes into it without a copy (its patches are marked kKept).
   if (capped) {
     Aabb largestBox;
     for (uint32_t c = 0; c < target.components().count; ++c)
@@ -1153,14 +1187,11 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       return best;
     };
     auto append = [&](uint32_t into, const PlaneCutPiece::Storage& from) {
-      std::vector<Vec3>& positionsInto = into == largestPiece && pieces[into].sharesInput()
-                                             ? deferred->extra.positions
-                                             : pieces[into].storage->mesh.positions;
-      TriMesh& m = into == largestPiece && pieces[into].sharesInput() ? deferred->extra : pieces[into].storage->mesh;
-      std::vector<uint32_t>& parent =
-          into == largestPiece && pieces[into].sharesInput() ? deferred->extraParent : pieces[into].storage->parent;
-      const uint32_t base = uint32_t(positionsInto.size());
-      positionsInto.insert(positionsInto.end(), from.mesh.positions.begin(), from.mesh.positions.end());
+      const bool intoMarks = into == largestPiece && pieces[into].sharesInput();
+      TriMesh& m = intoMarks ? deferred->extra : pieces[into].storage->mesh;
+      std::vector<uint32_t>& parent = intoMarks ? deferred->extraParent : pieces[into].storage->parent;
+      const uint32_t base = uint32_t(m.positions.size());
+      m.positions.insert(m.positions.end(), from.mesh.positions.begin(), from.mesh.positions.end());
       for (const Tri& t : from.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
       parent.insert(parent.end(), from.parent.begin(), from.parent.end());
       pieceTriangles[into] += from.mesh.nTriangles();
@@ -1172,7 +1203,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       const uint32_t into = home(target.componentBounds(c), sd, mesh.positions[mesh.triangles[triangles[0]][0]], Floods::kFree);
       if (into == largestPiece && pieces[into].sharesInput()) {
         for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
-          deferred->patchOwner[patches.componentPatches[k]] = LargestPiece::kKept;
+          patchOwner[patches.componentPatches[k]] = MarkedPiece::kKept;
         pieceTriangles[into] += triangles.size();
         pieces[into].volume += target.componentVolume(c);
         continue;

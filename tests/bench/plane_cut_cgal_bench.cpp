@@ -23,6 +23,7 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -206,10 +207,14 @@ void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
   state.counters["straddling"] = double(result->report.straddlingTriangles);
   state.counters["searched"] = double(result->report.searchedTriangles);
   state.counters["attempts"] = double(result->report.attempts);
-  for (const char* phase : {"find", "split", "cap", "cap_check", "retries", "separate", "pieces", "volumes", "cavities"}) {
+  for (const char* phase : {"find", "split", "cap", "cap_check", "retries", "separate", "pieces", "cavities"}) {
     auto it = result->report.timingsMs.find(phase);
     if (it != result->report.timingsMs.end()) state.counters[std::string(phase) + "_ms"] = it->second;
   }
+  // What asking for the largest piece's mesh costs afterwards (a prepared cut leaves it as marks).
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const cut::PlaneCutPiece& piece : result->pieces) piece.mesh();
+  state.counters["compact_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // sides 1: clip by the plane (the below side); sides 2: also by the opposite plane (the above side).

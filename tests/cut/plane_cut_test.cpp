@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -89,6 +90,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   ASSERT_GE(r.report.piecesBelow, 1u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
   const VertexGrid grid(input.positions, rho);
+  const bool outward = signedVolume(input) > 0;
   size_t closeNew = 0;
   double volume = 0, area = 0;
   for (const cut::PlaneCutPiece& piece : r.pieces) {
@@ -97,6 +99,21 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
     EXPECT_TRUE(a.isManifold());
     EXPECT_TRUE(a.isConsistentlyOriented());
     EXPECT_EQ(piece.parentTriangle().size(), piece.mesh().nTriangles());
+    // One piece, not two: one component, or when capped one that faces as the input does (the
+    // cavities merged into it face the other way).
+    const engine::Components components = connectedComponents(piece.mesh(), a);
+    std::vector<double> componentVolume(components.count, 0.0);
+    for (size_t t = 0; t < piece.mesh().nTriangles(); ++t) {
+      const auto& [i, j, k] = piece.mesh().triangles[t];
+      const auto& pos = piece.mesh().positions;
+      componentVolume[components.ofTriangle[t]] += glm::dot(pos[i], glm::cross(pos[j], pos[k]));
+    }
+    if (r.report.capped)
+      EXPECT_EQ(std::count_if(componentVolume.begin(), componentVolume.end(),
+                              [&](double v) { return (v > 0) == outward; }),
+                1);
+    else
+      EXPECT_EQ(components.count, 1u);
     volume += signedVolume(piece.mesh());
     area += surfaceArea(piece.mesh());
     // The largest piece's volume is computed as the input's less the others'; it must be its own.
@@ -409,11 +426,91 @@ TEST(PlaneCut, TheTreeFindsTheSameSectionAsAScan) {
   }
 }
 
+// The largest piece of a prepared cut is marks on the input until asked for; then it is the same mesh
+// as the one-shot call's (which compacts before it returns), once, whichever thread asks first.
+TEST(PlaneCut, TheLargestPieceSharesTheInputUntilAskedFor) {
+  const TriMesh skull = defaultSkullMesh();
+  const AabbTree tree(skull);
+  const cut::CutTarget target(skull, &tree);
+  const Aabb box = skull.bounds();
+  for (double height : {0.9, 0.5}) {
+    SCOPED_TRACE(height);
+    const Plane plane{box.lo + Vec3(0.5, 0.5, height) * box.size(), Vec3(0.1, 0.05, 1.0)};
+    const PlaneCutResult prepared = cut::cutByPlane(target, plane, {0.05});
+    const PlaneCutResult oneShot = cut::cutByPlane(skull, plane, {0.05});
+    ASSERT_EQ(prepared.pieces.size(), oneShot.pieces.size());
+    size_t lazy = 0, largest = 0;
+    for (size_t p = 0; p < prepared.pieces.size(); ++p)
+      if (prepared.pieces[p].sharesInput()) ++lazy, largest = p;
+    EXPECT_EQ(lazy, 1u);  // why: one largest piece; the cut compacts the others
+    for (const cut::PlaneCutPiece& p : oneShot.pieces) EXPECT_FALSE(p.sharesInput());
+    const cut::PlaneCutPiece copy = prepared.pieces[largest];  // copies share one mesh
+    const TriMesh* seen[2] = {nullptr, nullptr};
+    std::thread other([&] { seen[1] = &prepared.pieces[largest].mesh(); });
+    seen[0] = &copy.mesh();
+    other.join();
+    EXPECT_EQ(seen[0], seen[1]);
+    for (size_t p = 0; p < prepared.pieces.size(); ++p) {
+      EXPECT_EQ(prepared.pieces[p].mesh(), oneShot.pieces[p].mesh());
+      EXPECT_EQ(prepared.pieces[p].parentTriangle(), oneShot.pieces[p].parentTriangle());
+      EXPECT_FALSE(prepared.pieces[p].sharesInput());
+    }
+    expectPromises(skull, plane, 0.05, prepared);
+  }
+}
+
+// The patches the searches take whole: a partition of the triangles into connected patches of at most
+// kPatchSize, each listing exactly the outside triangles across its edges.
+TEST(PlaneCut, PatchesPartitionTheMeshIntoConnectedPatches) {
+  const TriMesh skull = defaultSkullMesh();
+  const cut::CutTarget target(skull);
+  const cut::CutTarget::Patches& patches = target.patches();
+  ASSERT_EQ(patches.of.size(), skull.nTriangles());
+  ASSERT_EQ(patches.triangles.size(), skull.nTriangles());
+  EXPECT_GT(patches.count(), skull.nTriangles() / cut::CutTarget::kPatchSize);
+  EXPECT_LT(patches.count(), 4 * skull.nTriangles() / cut::CutTarget::kPatchSize);  // why: mostly full patches
+  std::vector<uint8_t> seen(skull.nTriangles(), 0);
+  const MeshAdjacency& adjacency = target.adjacency();
+  for (uint32_t p = 0; p < patches.count(); ++p) {
+    ASSERT_GE(patches.size(p), 1u);
+    ASSERT_LE(patches.size(p), cut::CutTarget::kPatchSize);
+    std::set<uint32_t> inside, around;
+    for (uint32_t k = patches.begin[p]; k < patches.begin[p + 1]; ++k) {
+      const uint32_t t = patches.triangles[k];
+      EXPECT_EQ(patches.of[t], p);
+      EXPECT_EQ(seen[t]++, 0);
+      inside.insert(t);
+    }
+    // Connected: a search over the patch's own triangles from its first reaches them all.
+    std::set<uint32_t> reached{patches.triangles[patches.begin[p]]};
+    std::vector<uint32_t> stack(reached.begin(), reached.end());
+    while (!stack.empty()) {
+      const uint32_t t = stack.back();
+      stack.pop_back();
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t o = adjacency.opposite(3 * t + i);
+        if (o >= engine::kNonManifold) continue;
+        const uint32_t u = engine::triangleOf(o);
+        if (inside.count(u) ? reached.insert(u).second : (around.insert(u), false)) stack.push_back(u);
+      }
+    }
+    EXPECT_EQ(reached.size(), inside.size());
+    const std::set<uint32_t> listed(patches.boundary.begin() + patches.boundaryBegin[p],
+                                    patches.boundary.begin() + patches.boundaryBegin[p + 1]);
+    EXPECT_EQ(listed, around);
+  }
+}
+
 // Section 3.3.6: the searches from both sides run in turns and stop when only the largest piece's is
 // left, so a cut taking a small piece off searches about twice that piece, not the whole skull.
 TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
   const TriMesh skull = defaultSkullMesh();
   const Aabb box = skull.bounds();
+  const cut::CutTarget target(skull);
+  const cut::CutTarget::Patches& patches = target.patches();
+  size_t maxBoundary = 0;
+  for (uint32_t p = 0; p < patches.count(); ++p)
+    maxBoundary = std::max<size_t>(maxBoundary, patches.boundaryBegin[p + 1] - patches.boundaryBegin[p]);
   for (double height : {0.93, 0.85, 0.5}) {
     SCOPED_TRACE(height);
     const Plane plane{box.lo + Vec3(0.5, 0.5, height) * box.size(), Vec3(0.1, 0.05, 1.0)};
@@ -425,9 +522,11 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
     std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n",
                 height, r.report.searchedTriangles, skull.nTriangles(), others);
     // why: the two sides search on two threads, neither more than 4096 triangles ahead of the other
-    // while both run, in turns of at most 64 triangles per search; so the largest piece's side takes
-    // at most what the others took plus that lead, never the whole mesh.
-    EXPECT_LE(r.report.searchedTriangles, 2 * others + 2 * 4096 + 64 * (r.pieces.size() + 2 * r.report.borderLoops));
+    // while both run, in turns of 256 triangles per search, the last patch of a turn taking at most its
+    // boundary's patches whole; so the largest piece's side takes at most what the others took plus
+    // that lead, never the whole mesh.
+    const size_t turn = 256 + cut::CutTarget::kPatchSize * maxBoundary;
+    EXPECT_LE(r.report.searchedTriangles, 2 * others + 2 * 4096 + turn * (r.pieces.size() + 2 * r.report.borderLoops));
     if (height > 0.9) {
       EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
     }

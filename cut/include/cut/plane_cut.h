@@ -99,8 +99,9 @@ struct PlaneCutReport {
   size_t searchedTriangles = 0;
   size_t attempts = 1;  // cuts made: more than one when vertices were released
   // find (the section), label, split, border, cap, cap_check (of the last attempt), retries (the
-  // attempts before it), separate (the searches), pieces, volumes, cavities, measure, prepare (the
-  // CutTarget, one-shot calls only), cut (the whole call), in ms
+  // attempts before it), separate (the searches), pieces (all but the largest), cavities, measure;
+  // one-shot calls only: prepare (the CutTarget) and compact (the largest piece's mesh); cut (the
+  // whole call), in ms
   std::map<std::string, double> timingsMs;
 };
 
@@ -164,11 +165,13 @@ class CutTarget {
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
 // plane misses the mesh or the cut cannot keep its promises; the input is never modified.
 // Cost: the section's work (the triangles within rho of the plane, found through the target's tree)
-// plus the simultaneous breadth-first searches of section 3.3.6, which stop as soon as every piece
-// but the largest is found, so they follow the smaller side; the largest piece is then copied from the
-// input's arrays in streaming passes (no search). Uses two threads (one per side, one per piece).
+// plus the simultaneous breadth-first searches of section 3.3.6, which take the target's patches away
+// from the plane whole and stop as soon as every piece but the largest is found, so they follow the
+// smaller side; the other pieces are copied (a large one streamed from the marks on two threads), and
+// the largest is left as marks on the input until its mesh is asked for (PlaneCutPiece). Uses two
+// threads (one per side).
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params = {});
-// One-shot: prepares the target (adjacency, components) and cuts.
+// One-shot: prepares the target (adjacency, components, patches), cuts, and compacts every piece.
 PlaneCutResult cutByPlane(const engine::TriMesh& mesh, const Plane& plane, const PlaneCutParams& params = {});
 
 // The pieces of one side merged into one mesh (as `skullcut cut-plane` writes above and below).
