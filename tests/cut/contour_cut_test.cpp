@@ -311,10 +311,16 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
       EXPECT_EQ(refused, 0u);
     }
     EXPECT_GE(stats.cuts, 2u);
-    // New edges shorter than tau: re-routed where the contour allows it (none in the thin-corner case
-    // below); what is left are corners no route within tau can pass (docs/contour-cut.md, known
-    // weaknesses). Before the re-routing 3-4 % of new edges were that short; now under 2.5 %.
-    EXPECT_LE(40 * stats.shortEdges, stats.newEdges) << stats.shortEdges << " of " << stats.newEdges;
+    // New edges shorter than tau: re-routed where a route within tau allows it (none on the phantom and
+    // in the thin-corner case below). why not none: what is left are contour segments between the
+    // crossings of thin corners (most of them round refinement vertices, the rest round input vertices)
+    // passed at tau to 2 tau, where no zig-zag along the crossed edges stays within tau of the traced
+    // contour and tau from the corners (docs/contour-cut.md, known weaknesses). The bounds are the counts
+    // measured (before this work 0.2-2.2 % of the new edges, 55 on the CT skull and 98 on the phantom).
+    const std::map<std::string, size_t> measured = {{"skull (CT)", 6}, {"phantom", 0}, {"bunny00", 1},
+                                                    {"femur", 7},      {"elephant", 6}, {"fandisk", 12},
+                                                    {"sphere966", 2},  {"knot1", 2}};
+    EXPECT_LE(stats.shortEdges, measured.at(m.name)) << stats.shortEdges << " of " << stats.newEdges;
   }
 }
 
@@ -332,6 +338,7 @@ TEST(ContourCut, SparseContourPointsAreJoinedAcrossManyTriangles) {
   const ContourCutResult r = cut::cutByContour(m.mesh, path, params);
   expectPromises(m.mesh, r, params.tau, true);
   EXPECT_GT(r.report.intersectionPoints + r.report.snappedToVertex, 4 * path.size());
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u) << "shortest " << r.report.shortestNewEdge;
 }
 
 TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
@@ -401,7 +408,9 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
   }
   print("open meshes", stats);
   EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti today
-  EXPECT_LE(40 * stats.shortEdges, stats.newEdges) << stats.shortEdges << " of " << stats.newEdges;
+  // why not none: thin corners passed at tau to 2 tau, as on the closed meshes (7 on three_peaks, 2 on
+  // nefertiti, 1 on lion-head's incision; before this work 96)
+  EXPECT_LE(stats.shortEdges, 10u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, ContoursOnAnOpenHalfTubeSeparateFromBorderToBorderOnly) {
@@ -422,14 +431,18 @@ TEST(ContourCut, ContoursOnAnOpenHalfTubeSeparateFromBorderToBorderOnly) {
   for (int i = 0; i <= 400; ++i) across.push_back(onTube(1.37, M_PI * i / 400));
   const ContourCutResult r = cut::cutByContour(mesh, across, params);
   expectPromises(mesh, r, tau, true);
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u);
   // Along the top from rim to rim: separates the two quarter tubes.
   for (int i = 0; i <= 400; ++i) along.push_back(onTube(3.0 * i / 400, 1.3));
-  expectPromises(mesh, cut::cutByContour(mesh, along, params), tau, true);
+  const ContourCutResult alongCut = cut::cutByContour(mesh, along, params);
+  expectPromises(mesh, alongCut, tau, true);
+  EXPECT_EQ(alongCut.report.newEdgesShorterThanTau, 0u);
   // From a rim to half way: an incision the user can continue, not a cut.
   for (int i = 0; i <= 200; ++i) partway.push_back(onTube(1.5 * i / 200, 1.3));
   const ContourCutResult incision = cut::cutByContour(mesh, partway, params);
   EXPECT_FALSE(incision.report.separated);
   expectPromises(mesh, incision, tau, false);
+  EXPECT_EQ(incision.report.newEdgesShorterThanTau, 0u);
 }
 
 TEST(ContourCut, AnOpenContourOnAClosedMeshIsKeptAsAnIncision) {
@@ -441,6 +454,8 @@ TEST(ContourCut, AnOpenContourOnAClosedMeshIsKeptAsAnIncision) {
   EXPECT_FALSE(r.report.closed);
   expectPromises(m.mesh, r, 0.25, false);
   EXPECT_GT(r.vertexContour.size(), 10u);
+  // why not none: two thin corners of the phantom passed at tau to 2 tau (see the closed contours)
+  EXPECT_LE(r.report.newEdgesShorterThanTau, 2u);
 }
 
 TEST(ContourCut, AContourInsideOneTriangleCutsAPolygonOutOfIt) {
@@ -465,12 +480,16 @@ TEST(ContourCut, AContourInsideOneTriangleCutsAPolygonOutOfIt) {
   const ContourCutResult refined = cut::cutByContour(tet, path, params);
   expectPromises(tet, refined, params.tau, true);
   EXPECT_GT(refined.report.refinementSplits, 0u);
+  EXPECT_EQ(refined.report.newEdgesShorterThanTau, 0u);
   params.tau = 3.2;
   const ContourCutResult r = cut::cutByContour(tet, path, params);
   EXPECT_EQ(r.report.refinementSplits, 0u);
   EXPECT_EQ(r.report.intersectionPoints, 0u);
   EXPECT_GE(r.vertexContour.size(), 3u);
   expectPromises(tet, r, params.tau, true);
+  // why not none: the contour, 10 mm round with tau = 3.2 mm, is three samples inside the face, and
+  // samples inside a triangle are not re-routed: two of their chords are 0.71 tau
+  EXPECT_LE(r.report.newEdgesShorterThanTau, 2u);
   for (uint32_t p : r.fragmentParent) EXPECT_EQ(p, 0u);  // all of it from the bottom face
 }
 
@@ -483,6 +502,7 @@ TEST(ContourCut, RefinementStopsAtDeltaAroundTheContour) {
   const ContourCutResult r = cut::cutByContour(m.mesh, path, {0.25});
   expectPromises(m.mesh, r, 0.25, true);
   EXPECT_GT(r.report.refinementSplits, 0u);
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u);
   const AabbTree cutTree(r.remainder);
   const AabbTree fragmentTree(r.fragment);
   for (const Vec3& p : r.tracedContour) {
@@ -532,6 +552,7 @@ TEST(ContourCut, APointOffTheSurfaceIsRefusedAndTheSessionGoesOn) {
   EXPECT_EQ(session.nPoints(), path.size());
   const ContourCutResult r = session.finish();
   expectPromises(m.mesh, r, 0.25, true);
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u);
   // The one-shot gives the same cut.
   const ContourCutResult one = cut::cutByContour(target, tree, path, {0.25});
   EXPECT_EQ(one.fragment, r.fragment);
@@ -577,7 +598,9 @@ TEST(ContourCut, SolidCutsThroughTheBoneWallGiveTwoClosedParts) {
                 r.report.stripTriangles, r.report.fragmentTriangles, r.report.shortestNewEdge);
   }
   print("solid cuts", stats);
-  EXPECT_LE(40 * stats.shortEdges, stats.newEdges) << stats.shortEdges << " of " << stats.newEdges;
+  // why not none: thin corners passed at tau to 2 tau on the outer or inner contour (3 on the phantom's
+  // third plug, 4 on the second CT vault plug; before this work 45)
+  EXPECT_LE(stats.shortEdges, 7u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, SolidCutsAreRefusedWhenTheyCannotCloseThePart) {
