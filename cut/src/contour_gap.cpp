@@ -101,7 +101,8 @@ std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& po
   };
   std::vector<uint8_t> bad(strip.size(), 0);
   // Neighbours (a common vertex or edge): the plane cut's cap test, as it is.
-  for (const auto& [s, f] : detail::crossingCapTriangles(positions, surface, strip)) bad[s] = 1;
+  const std::vector<uint8_t> tilted(positions.size(), 1);  // the strip is not planar: every pair is tested
+  for (const auto& [s, f] : detail::crossingCapTriangles(positions, tilted, surface, strip)) bad[s] = 1;
   std::vector<Box> boxes(strip.size());
   for (size_t s = 0; s < strip.size(); ++s) boxes[s] = box(strip[s]);
   for (size_t s = 0; s < strip.size(); ++s) {
