@@ -837,11 +837,12 @@ struct ContourCutSession::Impl {
 
   // === Short segments: no new edge shorter than tau (DESIGN.md). Where two consecutive nodes of a vertex
   // contour come closer than tau (crossings of two edges near a thin corner that lies farther than tau
-  // from the traced contour), or a new node lies within tau of a corner of its triangles, the stretch
-  // around them is re-routed: each crossing may slide along its edge or move onto one of its ends, and
-  // consecutive crossings of edges sharing a corner may merge into it, as long as the vertex contour stays
-  // within tau of the traced one and every new edge there is tau long at least (rerouteStretch). Cost: a
-  // dynamic programme over at most 67 options a node, for the short stretches only.
+  // from the traced contour), a new node lies within tau of an end of its edge, or a chord's triangle
+  // cannot be re-triangulated without a short edge (chordEdgesOk), the stretch around them is re-routed:
+  // each crossing may slide along its edge or move onto one of its ends, and consecutive crossings of
+  // edges sharing a corner may merge into it, as long as the vertex contour stays within tau of the
+  // traced one and every new edge there is tau long at least (rerouteStretch). Cost: a dynamic programme
+  // over about a hundred options a node at most, for the short stretches only.
   size_t rerouted = 0;         // stretches of the vertex contour re-routed
   // Where a re-routed contour failed to insert (it crossed or touched itself): left as sampled, not taken.
   std::unordered_set<uint32_t> frozenTriangles, frozenVertices;

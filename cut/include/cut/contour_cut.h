@@ -17,8 +17,10 @@
 // or are both closed, manifold and oriented (solid cut); their volumes add up to the input's. New edges
 // shorter than tau are avoided where a route within tau allows it (refinement never makes one; short
 // stretches of the vertex contour are re-routed: crossings slide along their edges, move onto an end or
-// merge into a shared corner); the rest (runs of thin corners passed at tau to 2 tau) are counted in the
-// report, see docs/contour-cut.md. A solid cut's gap strip is tested exactly against the surface and
+// merge into a shared corner, a vertex the walk took gives way to crossings round it; the insertion
+// takes the diagonal that is not short and flips short edges inside a triangle); the rest (thin corners,
+// mostly round refinement vertices, passed at tau to 2 tau) are counted in the report, see
+// docs/contour-cut.md. A solid cut's gap strip is tested exactly against the surface and
 // found again without the crossing triangles, or refused. A contour that does not separate is returned
 // as an incision (separated = false). A contour that crosses itself, leaves the surface, or cannot give
 // a closed solid whose parts are free of crossings at the strip throws CutError; the input is never modified.
