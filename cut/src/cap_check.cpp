@@ -84,12 +84,16 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
                                            const std::vector<engine::Tri>& surface,
                                            const std::vector<engine::Tri>& cap) {
   auto isTilted = [&](const engine::Tri& t) { return tilted[t[0]] || tilted[t[1]] || tilted[t[2]]; };
-  // (vertex, surface triangle) pairs sorted by vertex: the triangles at a vertex, without a map.
-  std::vector<std::pair<uint32_t, uint32_t>> at;
-  at.reserve(3 * surface.size());
-  for (uint32_t t = 0; t < surface.size(); ++t)
-    for (uint32_t v : surface[t]) at.emplace_back(v, t);
-  std::sort(at.begin(), at.end());
+  // The surface triangles at each vertex (counted, then placed): no sort, no map.
+  std::vector<uint32_t> atBegin(positions.size() + 1, 0), at(3 * surface.size());
+  for (const engine::Tri& t : surface)
+    for (uint32_t v : t) ++atBegin[v + 1];
+  for (size_t v = 0; v < positions.size(); ++v) atBegin[v + 1] += atBegin[v];
+  {
+    std::vector<uint32_t> next(atBegin.begin(), atBegin.end() - 1);
+    for (uint32_t t = 0; t < surface.size(); ++t)
+      for (uint32_t v : surface[t]) at[next[v]++] = t;
+  }
   // The cap in two halves, one on a thread of its own (each pair is tested once, independently).
   auto check = [&](uint32_t begin, uint32_t end, std::vector<std::pair<uint32_t, uint32_t>>& crossing) {
     std::vector<uint32_t> seen;
@@ -97,9 +101,8 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
       seen.clear();
       const bool capTilted = isTilted(cap[c]);
       for (uint32_t v : cap[c]) {
-        auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(v, 0u));
-        for (; it != at.end() && it->first == v; ++it) {
-          const uint32_t t = it->second;
+        for (uint32_t k = atBegin[v]; k < atBegin[v + 1]; ++k) {
+          const uint32_t t = at[k];
           if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
           seen.push_back(t);
           if ((capTilted || isTilted(surface[t])) && cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);

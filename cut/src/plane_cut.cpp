@@ -63,6 +63,24 @@ double nowMs() {
 using engine::triangleMinAngle;
 
 
+// A map from ids below a bound to values that needs no clearing between uses: each entry carries the
+// number of the use that wrote it. One per thread (thread_local), so a cut allocates and fills nothing
+// of the input's size for it.
+class IdMap {
+ public:
+  void begin(size_t bound) {
+    if (use_.size() < bound) use_.resize(bound, 0), value_.resize(bound);
+    if (++current_ == 0) std::fill(use_.begin(), use_.end(), 0), current_ = 1;
+  }
+  bool has(uint32_t id) const { return use_[id] == current_; }
+  uint32_t get(uint32_t id) const { return value_[id]; }
+  void set(uint32_t id, uint32_t value) { use_[id] = current_, value_[id] = value; }
+
+ private:
+  std::vector<uint32_t> use_, value_;
+  uint32_t current_ = 0;
+};
+
 // Area of the part of triangle (p, with signed distances s) where s > 0: the paper's side rule for
 // elements that lie within rho of the plane.
 double areaAbove(const Vec3 p[3], const double s[3]) {
@@ -440,6 +458,23 @@ void runBoth(const First& first, const Second& second) {
   if (failed) std::rethrow_exception(failed);
 }
 
+// Who took each triangle and each patch when the searches ended; shared by the pieces compacted
+// from it (the largest piece keeps it until it is asked for).
+struct Ownership {
+  std::shared_ptr<const CutTarget::Patches> patches;
+  std::vector<uint32_t> nearBase;    // per patch with a section triangle in it: where its triangles' owners
+                                     // start in owner; kFree for the others
+  std::vector<uint32_t> owner;       // per triangle of those patches: the search that took it, kFree or kNear
+  std::vector<uint32_t> patchOwner;  // per other patch: the search that took it whole, kFree, kNear or kKept
+  bool whole(uint32_t patch) const { return nearBase[patch] == kNone; }
+  uint32_t& triangleOwner(uint32_t t) { return owner[nearBase[patches->of[t]] + patches->index[t]]; }
+  uint32_t of(uint32_t t) const {
+    const uint32_t q = patches->of[t];
+    return whole(q) ? patchOwner[q] : owner[nearBase[q] + patches->index[t]];
+  }
+  static constexpr uint32_t kNone = 0xffffffffu;
+};
+
 // Section 3.3.6's simultaneous breadth-first searches, one per group of section elements, over the
 // triangles away from the plane; searches that meet are one piece and merge. A search ends when its
 // queue is empty; they stop when at most one is still running, which is the largest piece: its
@@ -449,17 +484,13 @@ void runBoth(const First& first, const Second& second) {
 class Floods {
  public:
   static constexpr uint32_t kFree = 0xffffffffu, kNear = 0xfffffffeu;
-  // owner: per triangle, the search that took it (for the triangles of near patches; kNear for the
-  // section's); patchOwner: per patch, the search that took it whole (kNear: none may); nearPatch:
-  // per patch, a section triangle is in it.
-  Floods(const engine::MeshAdjacency& adjacency, const CutTarget::Patches& patches, std::vector<uint32_t>& owner,
-         std::vector<uint32_t>& patchOwner, const std::vector<uint8_t>& nearPatch, uint32_t count)
+  // own: who has each triangle and patch so far (the section's triangles kNear, and the patches no
+  // search may take); the searches write theirs into it.
+  Floods(const engine::MeshAdjacency& adjacency, Ownership& own, uint32_t count)
       : adjacency_(adjacency),
-        patches_(patches),
-        owner_(owner),
-        patchOwner_(patchOwner),
-        nearPatch_(nearPatch),
-        nt_(uint32_t(patches.of.size())),
+        patches_(*own.patches),
+        own_(own),
+        nt_(uint32_t(patches_.of.size())),
         root_(count),
         queue_(count),
         head_(count, 0),
@@ -497,31 +528,63 @@ class Floods {
       if (!r.empty()) return r[0];
     return kFree;
   }
-  // Every triangle search f (a root) took, when it has finished.
-  template <class Visitor>
-  void forEachTaken(uint32_t f, const Visitor& visit) const {
-    auto cell = [&](uint32_t c) {
-      if (c < nt_) return visit(c);
-      for (uint32_t k = patches_.begin[c - nt_]; k < patches_.begin[c - nt_ + 1]; ++k) visit(patches_.triangles[k]);
-    };
+  // Every cell search f (a root) took, when it has finished: wholePatch(patch) or triangle(t).
+  template <class PatchVisitor, class TriangleVisitor>
+  void forEachCell(uint32_t f, const PatchVisitor& wholePatch, const TriangleVisitor& triangle) const {
+    auto cell = [&](uint32_t c) { c < nt_ ? triangle(c) : wholePatch(c - nt_); };
     for (uint32_t c : queue_[f]) cell(c);
     for (const std::vector<uint32_t>& part : taken_[f])
       for (uint32_t c : part) cell(c);
+  }
+  // Every triangle search f (a root) took, when it has finished.
+  template <class Visitor>
+  void forEachTaken(uint32_t f, const Visitor& visit) const {
+    forEachCell(
+        f,
+        [&](uint32_t p) {
+          for (uint32_t k = patches_.begin[p]; k < patches_.begin[p + 1]; ++k) visit(patches_.triangles[k]);
+        },
+        visit);
   }
   size_t searched() const { return searched_; }       // triangles taken by all searches
   size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
 
  private:
+  // What one side's thread publishes after each round: the other side's thread waits on it (first
+  // yielding, then asleep on epoch, so that a waiting thread leaves its core to the one it waits for
+  // on a loaded machine).
   struct SideProgress {
-    std::atomic<size_t> running{0};  // searches of this side still running
-    std::atomic<size_t> taken{0};    // triangles they took
+    std::atomic<size_t> running{0};   // searches of this side still running
+    std::atomic<size_t> taken{0};     // triangles they took
+    std::atomic<uint32_t> epoch{0};   // rounds published
+    std::atomic<int> sleepers{0};     // threads asleep on epoch
+    void publish(size_t nTaken, size_t nRunning) {
+      taken.store(nTaken);
+      running.store(nRunning);
+      epoch.fetch_add(1);
+      if (sleepers.load() != 0) epoch.notify_all();
+    }
+    // Until behind(), a predicate of what this side published, is false.
+    template <class Behind>
+    void waitWhile(const Behind& behind) {
+      for (int spin = 0; behind(); ++spin) {
+        if (spin < 64) {
+          std::this_thread::yield();
+          continue;
+        }
+        sleepers.fetch_add(1);
+        const uint32_t seen = epoch.load();
+        if (behind()) epoch.wait(seen);
+        sleepers.fetch_sub(1);
+      }
+    }
   };
   // Search f reaches triangle u: takes it (or its patch, when no section triangle is in it) if free,
   // or merges with the search that has it. Returns the triangles taken.
   uint32_t reach(uint32_t& f, uint32_t u) {
     const uint32_t q = patches_.of[u];
-    const bool whole = !nearPatch_[q];
-    uint32_t& w = whole ? patchOwner_[q] : owner_[u];
+    const bool whole = own_.whole(q);
+    uint32_t& w = whole ? own_.patchOwner[q] : own_.triangleOwner(u);
     if (w == kFree) {
       w = f;
       queue_[f].push_back(whole ? nt_ + q : u);
@@ -535,11 +598,11 @@ class Floods {
   // One side's searches in turns of kTurn triangles each (the last cell of a turn may take more: at
   // most its patch's boundary times kPatchSize), until none runs, or one does and the other side has
   // none (it is the largest piece's).
-  void runSide(std::vector<uint32_t>& running, SideProgress& mine, const SideProgress& other) {
+  void runSide(std::vector<uint32_t>& running, SideProgress& mine, SideProgress& other) {
     constexpr size_t kTurn = 256, kAhead = 4096;
     size_t taken = 0;
     while (!running.empty() && !(running.size() == 1 && other.running.load() == 0)) {
-      while (other.running.load() != 0 && taken > other.taken.load() + kAhead) std::this_thread::yield();
+      other.waitWhile([&] { return other.running.load() != 0 && taken > other.taken.load() + kAhead; });
       for (uint32_t& f : running) {
         if (f == kFree || find(f) != f) {
           f = kFree;
@@ -553,8 +616,16 @@ class Floods {
               if (o < engine::kNonManifold) taken += reach(f, engine::triangleOf(o));
             }
           } else {
-            for (uint32_t b = patches_.boundaryBegin[c - nt_]; b < patches_.boundaryBegin[c - nt_ + 1]; ++b)
-              taken += reach(f, patches_.boundary[b]);
+            // A neighbour patch away from the plane is taken whole at once; in the others, the
+            // triangles next to this patch one by one.
+            const uint32_t p = c - nt_;
+            for (uint32_t k = patches_.neighbourBegin[p]; k < patches_.neighbourBegin[p + 1]; ++k) {
+              if (own_.whole(patches_.neighbour[k])) {
+                taken += reach(f, patches_.boundary[patches_.runBegin[k]]);
+                continue;
+              }
+              for (uint32_t b = patches_.runBegin[k]; b < patches_.runBegin[k + 1]; ++b) taken += reach(f, patches_.boundary[b]);
+            }
           }
         }
         if (head_[f] == queue_[f].size()) f = kFree;
@@ -562,11 +633,9 @@ class Floods {
       std::erase(running, kFree);
       std::sort(running.begin(), running.end());
       running.erase(std::unique(running.begin(), running.end()), running.end());
-      mine.taken.store(taken);
-      mine.running.store(running.size());
+      mine.publish(taken, running.size());
     }
-    mine.taken.store(taken);
-    mine.running.store(running.size());
+    mine.publish(taken, running.size());
   }
   // One search of two that met: the one with the longer queue goes on, with the other's pending cells.
   uint32_t merge(uint32_t a, uint32_t b) {
@@ -584,9 +653,7 @@ class Floods {
   }
   const engine::MeshAdjacency& adjacency_;
   const CutTarget::Patches& patches_;
-  std::vector<uint32_t>& owner_;
-  std::vector<uint32_t>& patchOwner_;
-  const std::vector<uint8_t>& nearPatch_;
+  Ownership& own_;
   uint32_t nt_;
   std::vector<uint32_t> root_;
   std::vector<std::vector<uint32_t>> queue_;  // cells taken, in order; pending from head_
@@ -596,19 +663,6 @@ class Floods {
   size_t seeded_ = 0, searched_ = 0;
 };
 
-
-// Who took each triangle and each patch when the searches ended; shared by the pieces compacted
-// from it (the largest piece keeps it until it is asked for).
-struct Ownership {
-  std::shared_ptr<const CutTarget::Patches> patches;
-  std::vector<uint8_t> nearPatch;    // per patch: its triangles' owners are in owner, not patchOwner
-  std::vector<uint32_t> owner;       // per triangle (of near patches): the search that took it, kFree or kNear
-  std::vector<uint32_t> patchOwner;  // per patch: the search that took it, kFree, kNear or kKept
-  uint32_t of(uint32_t t) const {
-    const uint32_t q = patches->of[t];
-    return nearPatch[q] ? owner[t] : patchOwner[q];
-  }
-};
 
 // A piece as marks on the input, compacted into a mesh: every far triangle its searches took (the
 // largest piece: and every one no finished search took, and those of the cavities merged into it,
@@ -727,6 +781,7 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
   auto patches = std::make_shared<Patches>();
   const uint32_t nt = uint32_t(mesh.nTriangles());
   patches->of.assign(nt, Floods::kFree);
+  patches->index.resize(nt);
   patches->triangles.reserve(nt);
   patches->begin.push_back(0);
   std::vector<uint32_t> around;
@@ -745,18 +800,33 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
       }
     }
     patches->begin.push_back(uint32_t(patches->triangles.size()));
+    for (uint32_t k = first; k < patches->triangles.size(); ++k) patches->index[patches->triangles[k]] = uint8_t(k - first);
+  }
+  // Then what is next to each, once every triangle has its patch.
+  for (uint32_t p = 0; p < patches->count(); ++p) {
     around.clear();
-    for (uint32_t k = first; k < patches->triangles.size(); ++k)
+    for (uint32_t k = patches->begin[p]; k < patches->begin[p + 1]; ++k)
       for (uint32_t i = 0; i < 3; ++i) {
         const uint32_t o = adjacency_.opposite(3 * patches->triangles[k] + i);
         if (o < engine::kNonManifold && patches->of[engine::triangleOf(o)] != p) around.push_back(engine::triangleOf(o));
       }
-    std::sort(around.begin(), around.end());
+    std::sort(around.begin(), around.end(), [&](uint32_t a, uint32_t b) {
+      return std::pair(patches->of[a], a) < std::pair(patches->of[b], b);
+    });
     around.erase(std::unique(around.begin(), around.end()), around.end());
-    patches->boundary.insert(patches->boundary.end(), around.begin(), around.end());
-    patches->boundaryBegin.push_back(uint32_t(patches->boundary.size() - around.size()));
+    patches->boundaryBegin.push_back(uint32_t(patches->boundary.size()));
+    patches->neighbourBegin.push_back(uint32_t(patches->neighbour.size()));
+    for (size_t k = 0; k < around.size(); ++k) {
+      if (k == 0 || patches->of[around[k]] != patches->of[around[k - 1]]) {
+        patches->neighbour.push_back(patches->of[around[k]]);
+        patches->runBegin.push_back(uint32_t(patches->boundary.size()));
+      }
+      patches->boundary.push_back(around[k]);
+    }
   }
   patches->boundaryBegin.push_back(uint32_t(patches->boundary.size()));
+  patches->neighbourBegin.push_back(uint32_t(patches->neighbour.size()));
+  patches->runBegin.push_back(uint32_t(patches->boundary.size()));
   patches->componentBegin.assign(components_.count + 1, 0);
   for (uint32_t p = 0; p < patches->count(); ++p)
     ++patches->componentBegin[components_.ofTriangle[patches->triangles[patches->begin[p]]] + 1];
@@ -765,6 +835,14 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
   std::vector<uint32_t> slot(patches->componentBegin.begin(), patches->componentBegin.end() - 1);
   for (uint32_t p = 0; p < patches->count(); ++p)
     patches->componentPatches[slot[components_.ofTriangle[patches->triangles[patches->begin[p]]]]++] = p;
+  patches->sixVolume.assign(patches->count(), 0.0);
+  patches->bounds.resize(patches->count());
+  for (uint32_t p = 0; p < patches->count(); ++p)
+    for (uint32_t k = patches->begin[p]; k < patches->begin[p + 1]; ++k) {
+      const Tri& t = mesh.triangles[patches->triangles[k]];
+      patches->sixVolume[p] += glm::dot(mesh.positions[t[0]], glm::cross(mesh.positions[t[1]], mesh.positions[t[2]]));
+      for (uint32_t v : t) patches->bounds[p].extend(mesh.positions[v]);
+    }
   patches_ = std::move(patches);
 }
 
@@ -817,19 +895,20 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (!((a > rho && b > rho && c > rho) || (a < -rho && b < -rho && c < -rho))) s.triangles.push_back(t);
     }
   }
-  std::vector<uint32_t> localOf(nv, Floods::kFree);
+  thread_local IdMap localOf;
+  localOf.begin(nv);
   s.local.reserve(s.triangles.size());
   for (uint32_t t : s.triangles) {
     Tri l;
     for (int i = 0; i < 3; ++i) {
       const uint32_t v = mesh.triangles[t][i];
-      if (localOf[v] == Floods::kFree) {
-        localOf[v] = uint32_t(s.globalOf.size());
+      if (!localOf.has(v)) {
+        localOf.set(v, uint32_t(s.globalOf.size()));
         s.globalOf.push_back(v);
         s.dist.push_back(distanceOf(v));
         s.positions.push_back(mesh.positions[v]);
       }
-      l[i] = localOf[v];
+      l[i] = localOf.get(v);
     }
     s.local.push_back(l);
   }
@@ -945,13 +1024,16 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   const CutTarget::Patches& patches = target.patches();
   const auto ownership = std::make_shared<Ownership>();
   ownership->patches = target.sharedPatches();
-  std::vector<uint32_t>& owner = ownership->owner;
   std::vector<uint32_t>& patchOwner = ownership->patchOwner;
-  std::vector<uint8_t>& nearPatch = ownership->nearPatch;
-  owner.assign(nt, Floods::kFree);
   patchOwner.assign(patches.count(), Floods::kFree);
-  nearPatch.assign(patches.count(), 0);
-  for (uint32_t t : s.triangles) owner[t] = Floods::kNear, nearPatch[patches.of[t]] = 1;
+  ownership->nearBase.assign(patches.count(), Ownership::kNone);
+  uint32_t nearTriangles = 0;
+  for (uint32_t t : s.triangles) {
+    uint32_t& base = ownership->nearBase[patches.of[t]];
+    if (base == Ownership::kNone) base = nearTriangles, nearTriangles += patches.size(patches.of[t]);
+  }
+  ownership->owner.assign(nearTriangles, Floods::kFree);
+  for (uint32_t t : s.triangles) ownership->triangleOwner(t) = Floods::kNear;
   for (uint32_t c = 0; c < target.components().count; ++c)
     if (!touched[c])
       for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
@@ -962,7 +1044,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     const uint32_t t = s.triangles[k];
     for (uint32_t i = 0; i < 3; ++i) {
       const uint32_t o = adjacency.opposite(3 * t + i);
-      if (o >= engine::kNonManifold || owner[engine::triangleOf(o)] == Floods::kNear) continue;
+      if (o >= engine::kNonManifold || ownership->of(engine::triangleOf(o)) == Floods::kNear) continue;
       const uint32_t a = s.local[k][i], b = s.local[k][(i + 1) % 3];
       // The far triangle runs the shared edge b -> a; a is beyond rho on its side.
       farSide.push_back(s.dist[a] > 0 ? 1 : -1);
@@ -981,7 +1063,18 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     a = find(a), b = find(b);
     if (a != b) root[std::max(a, b)] = std::min(a, b);
   };
-  std::sort(uses.begin(), uses.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  {  // Sorted by edge: bucketed by the edge's smaller vertex, then each (small) bucket sorted.
+    std::vector<uint32_t> bucket(positions.size() + 1, 0);
+    for (const auto& u : uses) ++bucket[(u.first >> 32) + 1];
+    std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
+    std::vector<std::pair<uint64_t, Use>> sorted(uses.size());
+    std::vector<uint32_t> next(bucket.begin(), bucket.end() - 1);
+    for (const auto& u : uses) sorted[next[u.first >> 32]++] = u;
+    for (size_t v = 0; v + 1 < bucket.size(); ++v)
+      std::sort(sorted.begin() + bucket[v], sorted.begin() + bucket[v + 1],
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+    uses = std::move(sorted);
+  }
   for (size_t begin = 0; begin < uses.size();) {
     const uint64_t key = uses[begin].first;
     size_t end = begin;
@@ -1018,15 +1111,15 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     }
     groupOf[e] = g;
   }
-  Floods floods(adjacency, patches, owner, patchOwner, nearPatch, uint32_t(groupSide.size()));
+  Floods floods(adjacency, *ownership, uint32_t(groupSide.size()));
   for (uint32_t e = farBase; e < nElements; ++e) floods.seed(groupOf[e], farOfUse[e - farBase]);
   const uint32_t largest = floods.run(groupSide);
   report.searchedTriangles = floods.searched();
   const double tFlood = nowMs();
 
-  // === The pieces: one per search, and one per component the plane does not reach. Every piece but
-  // the largest is compacted here, vertices renumbered per piece in order of first use; the largest
-  // keeps the input's arrays (owner marks its triangles) until its mesh is first asked for.
+  // === The pieces: one per search, and one per component the plane does not reach. The largest, and
+  // any other that is a large part of the input, stay marks on the input (MarkedPiece) until their
+  // mesh is first asked for; the others are copied here, vertices renumbered in order of first use.
   auto globalId = [&](uint32_t l) { return l < s.nInput ? s.globalOf[l] : nv + (l - s.nInput); };
   auto positionOf = [&](uint32_t g) -> const Vec3& {
     return g < nv ? mesh.positions[g] : positions[s.nInput + g - nv];
@@ -1035,7 +1128,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   std::vector<size_t> pieceTriangles;  // per piece, without compacting the largest
   std::vector<uint32_t> pieceOfSearch(groupSide.size(), Floods::kFree);
   std::vector<std::vector<uint32_t>> sectionElements;  // per piece: local and cap elements
+  std::vector<std::shared_ptr<MarkedPiece>> deferredOf;  // per piece left as marks: the marks
   auto newPiece = [&](bool above) {
+    deferredOf.emplace_back();
     pieces.emplace_back().side = above ? Side::Above : Side::Below;
     pieces.back().storage = std::make_shared<PlaneCutPiece::Storage>();
     sectionElements.emplace_back();
@@ -1057,16 +1152,18 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     from = local ? sc.parent[e] : kCapTriangle;
     return Tri{globalId(t[0]), globalId(t[1]), globalId(t[2])};
   };
-  std::vector<uint32_t> stamp(nv + (positions.size() - s.nInput), Floods::kFree), newId(stamp.size());
+  // Copies of triangles into piece p, its vertices numbered in order of first use: every add to one
+  // piece comes between two calls of startPiece (one piece at a time).
+  thread_local IdMap newId;
+  auto startPiece = [&] { newId.begin(nv + (positions.size() - s.nInput)); };
   auto add = [&](uint32_t p, Tri t, uint32_t from) {
     PlaneCutPiece::Storage& piece = *pieces[p].storage;
     for (uint32_t& v : t) {
-      if (stamp[v] != p) {
-        stamp[v] = p;
-        newId[v] = uint32_t(piece.mesh.positions.size());
+      if (!newId.has(v)) {
+        newId.set(v, uint32_t(piece.mesh.positions.size()));
         piece.mesh.positions.push_back(positionOf(v));
       }
-      v = newId[v];
+      v = newId.get(v);
     }
     piece.mesh.triangles.push_back(t);
     piece.parent.push_back(from);
@@ -1100,24 +1197,49 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     }
     return m;
   };
+  // Piece p left as marks, compacted when its mesh is asked for.
+  auto defer = [&](uint32_t p, MarkedPiece&& m) {
+    const auto d = deferredOf[p] = std::make_shared<MarkedPiece>(std::move(m));
+    PlaneCutPiece::Storage& storage = *pieces[p].storage;
+    storage.made.store(false);
+    storage.make = [d](PlaneCutPiece::Storage& into) { d->compact(into); };
+  };
+  std::vector<Aabb> markBox(pieces.size());  // of the pieces left as marks but the largest
   // The other pieces with their volumes (the largest's is the input's less theirs: the pieces
-  // partition the solid), so that no pass goes over the largest piece.
+  // partition the solid), so that no pass goes over the largest piece. One that is a large part of the
+  // input is left as marks, like the largest.
   size_t othersFar = 0;
   for (uint32_t f = 0; f < groupSide.size(); ++f)
     if (searchRoot[f] == f && pieceOfSearch[f] != largestPiece) othersFar += floods.size(f);
   for (uint32_t p = 0; p < pieces.size(); ++p) {
     if (p == largestPiece) continue;
     PlaneCutPiece::Storage& piece = *pieces[p].storage;
+    startPiece();
     if (p >= firstUntouched) {
       for (uint32_t t : target.componentTriangles(untouchedSolid[p - firstUntouched])) add(p, mesh.triangles[t], t);
     } else {
       size_t far = 0;
       for (uint32_t f = 0; f < groupSide.size(); ++f)
         if (searchRoot[f] == f && pieceOfSearch[f] == p) far += floods.size(f);
-      if (far > nt / 4) {  // streamed from the marks on two threads: cheaper than a copy in search order
-        marked(p, false).compact(piece);
-        pieces[p].volume = engine::signedVolume(piece.mesh);
-        pieceTriangles[p] = piece.mesh.nTriangles();
+      if (far > nt / 4) {  // left as marks too, its volume and box from the patches
+        double sixVolume = 0.0;
+        auto addTriangle = [&](const Tri& t) {
+          sixVolume += glm::dot(positionOf(t[0]), glm::cross(positionOf(t[1]), positionOf(t[2])));
+          for (uint32_t v : t) markBox[p].extend(positionOf(v));
+        };
+        for (uint32_t f = 0; f < groupSide.size(); ++f)
+          if (searchRoot[f] == f && pieceOfSearch[f] == p)
+            floods.forEachCell(
+                f,
+                [&](uint32_t q) {
+                  sixVolume += patches.sixVolume[q];
+                  markBox[p].extend(patches.bounds[q]);
+                },
+                [&](uint32_t t) { addTriangle(mesh.triangles[t]); });
+        defer(p, marked(p, false));
+        for (const Tri& t : deferredOf[p]->section) addTriangle(t);
+        pieces[p].volume = sixVolume / 6.0;
+        pieceTriangles[p] = far + deferredOf[p]->section.size();
         continue;
       }
       for (uint32_t f = 0; f < groupSide.size(); ++f) {
@@ -1137,10 +1259,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   }
   // The largest piece: what to copy once asked for. Its triangles are the far ones of the components
   // the plane reaches that no finished search took, and its section elements.
-  std::shared_ptr<MarkedPiece> deferred;
   if (largestPiece != Floods::kFree) {
-    deferred = std::make_shared<MarkedPiece>(marked(largestPiece, true));
-    const MarkedPiece& d = *deferred;
+    defer(largestPiece, marked(largestPiece, true));
+    const MarkedPiece& d = *deferredOf[largestPiece];
     size_t touchedTriangles = 0;
     for (uint32_t c = 0; c < target.components().count; ++c)
       if (touched[c]) touchedTriangles += target.componentTriangles(c).size();
@@ -1150,9 +1271,6 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (p != largestPiece) othersVolume += pieces[p].volume;
     for (uint32_t c : untouchedCavity) othersVolume += target.componentVolume(c);
     pieces[largestPiece].volume = target.volume() - othersVolume;
-    PlaneCutPiece::Storage& storage = *pieces[largestPiece].storage;
-    storage.made.store(false);
-    storage.make = [deferred](PlaneCutPiece::Storage& into) { deferred->compact(into); };
   }
   const double tBuilt = nowMs();
 
@@ -1167,7 +1285,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     Aabb largestBox;
     for (uint32_t c = 0; c < target.components().count; ++c)
       if (touched[c]) largestBox.extend(target.componentBounds(c));
-    auto boxOf = [&](uint32_t p) { return p == largestPiece ? largestBox : pieces[p].storage->mesh.bounds(); };
+    auto boxOf = [&](uint32_t p) {
+      return p == largestPiece ? largestBox : (deferredOf[p] ? markBox[p] : pieces[p].storage->mesh.bounds());
+    };
     std::vector<Aabb> boxes(pieces.size());
     for (uint32_t p = 0; p < pieces.size(); ++p) boxes[p] = boxOf(p);
     auto holds = [](const Aabb& outer, const Aabb& inner) {
@@ -1187,9 +1307,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       return best;
     };
     auto append = [&](uint32_t into, const PlaneCutPiece::Storage& from) {
-      const bool intoMarks = into == largestPiece && pieces[into].sharesInput();
-      TriMesh& m = intoMarks ? deferred->extra : pieces[into].storage->mesh;
-      std::vector<uint32_t>& parent = intoMarks ? deferred->extraParent : pieces[into].storage->parent;
+      const bool intoMarks = deferredOf[into] && pieces[into].sharesInput();
+      TriMesh& m = intoMarks ? deferredOf[into]->extra : pieces[into].storage->mesh;
+      std::vector<uint32_t>& parent = intoMarks ? deferredOf[into]->extraParent : pieces[into].storage->parent;
       const uint32_t base = uint32_t(m.positions.size());
       m.positions.insert(m.positions.end(), from.mesh.positions.begin(), from.mesh.positions.end());
       for (const Tri& t : from.mesh.triangles) m.triangles.push_back({base + t[0], base + t[1], base + t[2]});
@@ -1210,6 +1330,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       }
       const uint32_t p = newPiece(sd == Side::Above);
       boxes.push_back(target.componentBounds(c));
+      startPiece();
       for (uint32_t t : triangles) add(p, mesh.triangles[t], t);
       pieces[p].volume = target.componentVolume(c);
       pieceTriangles[p] = triangles.size();
@@ -1221,6 +1342,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     // Cavities the cut made (pieces of a cavity component the plane reaches).
     for (uint32_t p = 0; p < firstUntouched; ++p) {
       if (!(pieces[p].volume < 0.0) || p == largestPiece) continue;
+      pieces[p].mesh();  // compacted, if it was left as marks
       const PlaneCutPiece::Storage& cavity = *pieces[p].storage;
       if (cavity.mesh.positions.empty()) continue;
       const uint32_t into = home(boxes[p], pieces[p].side, cavity.mesh.positions[cavity.mesh.triangles[0][0]], p);

@@ -79,7 +79,10 @@ static EdgeStats edgeStatsWith(const TriMesh& mesh, const MeshAdjacency& adjacen
 EdgeStats edgeStats(const TriMesh& mesh) { return edgeStatsWith(mesh, MeshAdjacency(mesh)); }
 
 double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
-  return std::min({angleAt(a, b, c), angleAt(b, c, a), angleAt(c, a, b)});
+  // The smallest angle is the one opposite the shortest edge (law of sines): one atan2, not three.
+  const double ab = glm::dot(b - a, b - a), bc = glm::dot(c - b, c - b), ca = glm::dot(a - c, a - c);
+  if (bc <= ab && bc <= ca) return angleAt(a, b, c);
+  return ca <= ab ? angleAt(b, c, a) : angleAt(c, a, b);
 }
 
 double minAngleDeg(const TriMesh& mesh) {

@@ -426,8 +426,9 @@ TEST(PlaneCut, TheTreeFindsTheSameSectionAsAScan) {
   }
 }
 
-// The largest piece of a prepared cut is marks on the input until asked for; then it is the same mesh
-// as the one-shot call's (which compacts before it returns), once, whichever thread asks first.
+// The largest piece of a prepared cut (and another as large as a quarter of the input) is marks on the
+// input until asked for; then it is the same mesh as the one-shot call's (which compacts before it
+// returns), once, whichever thread asks first.
 TEST(PlaneCut, TheLargestPieceSharesTheInputUntilAskedFor) {
   const TriMesh skull = defaultSkullMesh();
   const AabbTree tree(skull);
@@ -439,10 +440,14 @@ TEST(PlaneCut, TheLargestPieceSharesTheInputUntilAskedFor) {
     const PlaneCutResult prepared = cut::cutByPlane(target, plane, {0.05});
     const PlaneCutResult oneShot = cut::cutByPlane(skull, plane, {0.05});
     ASSERT_EQ(prepared.pieces.size(), oneShot.pieces.size());
-    size_t lazy = 0, largest = 0;
-    for (size_t p = 0; p < prepared.pieces.size(); ++p)
+    size_t lazy = 0, large = 0, largest = 0;
+    for (size_t p = 0; p < prepared.pieces.size(); ++p) {
       if (prepared.pieces[p].sharesInput()) ++lazy, largest = p;
-    EXPECT_EQ(lazy, 1u);  // why: one largest piece; the cut compacts the others
+      large += oneShot.pieces[p].mesh().nTriangles() > skull.nTriangles() / 4;
+    }
+    // why: the largest piece and any other holding more than a quarter of the input stay marks (none
+    // near that quarter on these planes); the cut compacts the others
+    EXPECT_EQ(lazy, std::max<size_t>(large, 1));
     for (const cut::PlaneCutPiece& p : oneShot.pieces) EXPECT_FALSE(p.sharesInput());
     const cut::PlaneCutPiece copy = prepared.pieces[largest];  // copies share one mesh
     const TriMesh* seen[2] = {nullptr, nullptr};

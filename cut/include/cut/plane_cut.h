@@ -53,12 +53,12 @@ struct PlaneCutParams {
 
 enum class Side { Above, Below };
 
-// One connected piece of a side. The largest piece of a prepared cut (cutByPlane(target, ...)) shares
-// the input's arrays until it is first asked for its mesh: the cut only marks which input triangles it
-// keeps, and mesh() or parentTriangle() compacts them then, once (O(#T) of the input, on two threads;
-// thread-safe). Until then the input mesh must stay alive and unchanged, as for the CutTarget (the
-// scene's targets keep their geometry alive). Every other piece is compacted by the cut. Copies share
-// one mesh.
+// One connected piece of a side. The largest piece of a prepared cut (cutByPlane(target, ...)), and any
+// other holding more than a quarter of the input's triangles, share the input's arrays until first
+// asked for their mesh: the cut only marks which input triangles they keep, and mesh() or
+// parentTriangle() compacts them then, once (O(#T) of the input, on two threads; thread-safe). Until
+// then the input mesh must stay alive and unchanged, as for the CutTarget (the scene's targets keep
+// their geometry alive). The cut compacts the other pieces. Copies share one mesh.
 class PlaneCutPiece {
  public:
   Side side = Side::Above;
@@ -139,9 +139,16 @@ class CutTarget {
   static constexpr uint32_t kPatchSize = 64;
   struct Patches {
     std::vector<uint32_t> of;                                 // #T: the patch of each triangle
+    std::vector<uint8_t> index;                               // #T: its place in the patch
     std::vector<uint32_t> begin, triangles;                   // patch p's triangles: [begin[p], begin[p+1])
-    std::vector<uint32_t> boundaryBegin, boundary;            // the triangles next to patch p, likewise
+    std::vector<uint32_t> boundaryBegin, boundary;            // the triangles next to patch p, likewise,
+                                                              // grouped by their patch:
+    std::vector<uint32_t> neighbourBegin, neighbour, runBegin;  // patch p's neighbours [neighbourBegin[p],
+                                                                // neighbourBegin[p+1]); neighbour k's
+                                                                // triangles: boundary[runBegin[k], runBegin[k+1])
     std::vector<uint32_t> componentBegin, componentPatches;  // component c's patches, likewise
+    std::vector<double> sixVolume;                            // per patch: six times its signed volume (mm^3)
+    std::vector<engine::Aabb> bounds;                         // per patch
     uint32_t count() const { return uint32_t(begin.size() - 1); }
     uint32_t size(uint32_t p) const { return begin[p + 1] - begin[p]; }
   };
