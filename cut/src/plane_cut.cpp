@@ -507,102 +507,18 @@ class Floods {
     f = find(f);
     seeded_ += reach(f, t);
   }
-  // Runs the searches in turns; returns the search still running, or kFree. side: +1 or -1 per
-  // search. The two sides' searches never meet (no edge joins a triangle beyond rho above to one
-  // beyond rho below), so each side runs on its own thread, neither more than kAhead triangles ahead
-  // of the other while both run: the work stays about twice the smaller side's, whatever the scheduler.
-  uint32_t run(const std::vector<int8_t>& side) {
-    std::vector<uint32_t> running[2];
+  // Runs the searches in turns, on this thread, until at most one is still running: returns that
+  // one (the largest piece's), or kFree. (Both sides in one round-robin: the work is then at most
+  // twice what the finished searches took, whatever the scheduler does; with the patches taken whole
+  // it is cheap enough that a thread per side gained nothing measurable, 2026-12-13.)
+  uint32_t run() {
+    std::vector<uint32_t> running;
     for (uint32_t f = 0; f < root_.size(); ++f)
-      if (find(f) == f && head_[f] < queue_[f].size()) running[side[f] > 0 ? 0 : 1].push_back(f);
-    SideProgress progress[2];
-    for (int s = 0; s < 2; ++s) progress[s].running.store(running[s].size());
-    auto runOne = [&](int s) { runSide(running[s], progress[s], progress[1 - s]); };
-    if (!running[0].empty() && !running[1].empty()) {
-      runBoth([&] { runOne(0); }, [&] { runOne(1); });
-    } else {
-      runOne(running[0].empty() ? 1 : 0);
-    }
-    searched_ = progress[0].taken.load() + progress[1].taken.load() + seeded_;
-    for (const std::vector<uint32_t>& r : running)
-      if (!r.empty()) return r[0];
-    return kFree;
-  }
-  // Every cell search f (a root) took, when it has finished: wholePatch(patch) or triangle(t).
-  template <class PatchVisitor, class TriangleVisitor>
-  void forEachCell(uint32_t f, const PatchVisitor& wholePatch, const TriangleVisitor& triangle) const {
-    auto cell = [&](uint32_t c) { c < nt_ ? triangle(c) : wholePatch(c - nt_); };
-    for (uint32_t c : queue_[f]) cell(c);
-    for (const std::vector<uint32_t>& part : taken_[f])
-      for (uint32_t c : part) cell(c);
-  }
-  // Every triangle search f (a root) took, when it has finished.
-  template <class Visitor>
-  void forEachTaken(uint32_t f, const Visitor& visit) const {
-    forEachCell(
-        f,
-        [&](uint32_t p) {
-          for (uint32_t k = patches_.begin[p]; k < patches_.begin[p + 1]; ++k) visit(patches_.triangles[k]);
-        },
-        visit);
-  }
-  size_t searched() const { return searched_; }       // triangles taken by all searches
-  size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
-
- private:
-  // What one side's thread publishes after each round: the other side's thread waits on it (first
-  // yielding, then asleep on epoch, so that a waiting thread leaves its core to the one it waits for
-  // on a loaded machine).
-  struct SideProgress {
-    std::atomic<size_t> running{0};   // searches of this side still running
-    std::atomic<size_t> taken{0};     // triangles they took
-    std::atomic<uint32_t> epoch{0};   // rounds published
-    std::atomic<int> sleepers{0};     // threads asleep on epoch
-    void publish(size_t nTaken, size_t nRunning) {
-      taken.store(nTaken);
-      running.store(nRunning);
-      epoch.fetch_add(1);
-      if (sleepers.load() != 0) epoch.notify_all();
-    }
-    // Until behind(), a predicate of what this side published, is false.
-    template <class Behind>
-    void waitWhile(const Behind& behind) {
-      for (int spin = 0; behind(); ++spin) {
-        if (spin < 64) {
-          std::this_thread::yield();
-          continue;
-        }
-        sleepers.fetch_add(1);
-        const uint32_t seen = epoch.load();
-        if (behind()) epoch.wait(seen);
-        sleepers.fetch_sub(1);
-      }
-    }
-  };
-  // Search f reaches triangle u: takes it (or its patch, when no section triangle is in it) if free,
-  // or merges with the search that has it. Returns the triangles taken.
-  uint32_t reach(uint32_t& f, uint32_t u) {
-    const uint32_t q = patches_.of[u];
-    const bool whole = own_.whole(q);
-    uint32_t& w = whole ? own_.patchOwner[q] : own_.triangleOwner(u);
-    if (w == kFree) {
-      w = f;
-      queue_[f].push_back(whole ? nt_ + q : u);
-      const uint32_t n = whole ? patches_.size(q) : 1;
-      count_[f] += n;
-      return n;
-    }
-    if (w != kNear && w != f && find(w) != f) f = merge(f, find(w));
-    return 0;
-  }
-  // One side's searches in turns of kTurn triangles each (the last cell of a turn may take more: at
-  // most its patch's boundary times kPatchSize), until none runs, or one does and the other side has
-  // none (it is the largest piece's).
-  void runSide(std::vector<uint32_t>& running, SideProgress& mine, SideProgress& other) {
-    constexpr size_t kTurn = 256, kAhead = 4096;
+      if (find(f) == f && head_[f] < queue_[f].size()) running.push_back(f);
+    constexpr size_t kTurn = 256;  // triangles per search and turn (the last cell of a turn may add its
+                                   // patch's neighbours whole)
     size_t taken = 0;
-    while (!running.empty() && !(running.size() == 1 && other.running.load() == 0)) {
-      other.waitWhile([&] { return other.running.load() != 0 && taken > other.taken.load() + kAhead; });
+    while (running.size() > 1) {
       for (uint32_t& f : running) {
         if (f == kFree || find(f) != f) {
           f = kFree;
@@ -633,9 +549,47 @@ class Floods {
       std::erase(running, kFree);
       std::sort(running.begin(), running.end());
       running.erase(std::unique(running.begin(), running.end()), running.end());
-      mine.publish(taken, running.size());
     }
-    mine.publish(taken, running.size());
+    searched_ = taken + seeded_;
+    return running.empty() ? kFree : running[0];
+  }
+  // Every cell search f (a root) took, when it has finished: wholePatch(patch) or triangle(t).
+  template <class PatchVisitor, class TriangleVisitor>
+  void forEachCell(uint32_t f, const PatchVisitor& wholePatch, const TriangleVisitor& triangle) const {
+    auto cell = [&](uint32_t c) { c < nt_ ? triangle(c) : wholePatch(c - nt_); };
+    for (uint32_t c : queue_[f]) cell(c);
+    for (const std::vector<uint32_t>& part : taken_[f])
+      for (uint32_t c : part) cell(c);
+  }
+  // Every triangle search f (a root) took, when it has finished.
+  template <class Visitor>
+  void forEachTaken(uint32_t f, const Visitor& visit) const {
+    forEachCell(
+        f,
+        [&](uint32_t p) {
+          for (uint32_t k = patches_.begin[p]; k < patches_.begin[p + 1]; ++k) visit(patches_.triangles[k]);
+        },
+        visit);
+  }
+  size_t searched() const { return searched_; }       // triangles taken by all searches
+  size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
+
+ private:
+  // Search f reaches triangle u: takes it (or its patch, when no section triangle is in it) if free,
+  // or merges with the search that has it. Returns the triangles taken.
+  uint32_t reach(uint32_t& f, uint32_t u) {
+    const uint32_t q = patches_.of[u];
+    const bool whole = own_.whole(q);
+    uint32_t& w = whole ? own_.patchOwner[q] : own_.triangleOwner(u);
+    if (w == kFree) {
+      w = f;
+      queue_[f].push_back(whole ? nt_ + q : u);
+      const uint32_t n = whole ? patches_.size(q) : 1;
+      count_[f] += n;
+      return n;
+    }
+    if (w != kNear && w != f && find(w) != f) f = merge(f, find(w));
+    return 0;
   }
   // One search of two that met: the one with the longer queue goes on, with the other's pending cells.
   uint32_t merge(uint32_t a, uint32_t b) {
@@ -1113,7 +1067,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   }
   Floods floods(adjacency, *ownership, uint32_t(groupSide.size()));
   for (uint32_t e = farBase; e < nElements; ++e) floods.seed(groupOf[e], farOfUse[e - farBase]);
-  const uint32_t largest = floods.run(groupSide);
+  const uint32_t largest = floods.run();
   report.searchedTriangles = floods.searched();
   const double tFlood = nowMs();
 
@@ -1169,7 +1123,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     piece.parent.push_back(from);
   };
   const uint32_t largestPiece = largest == Floods::kFree ? Floods::kFree : pieceOfSearch[floods.find(largest)];
-  std::vector<uint32_t> searchRoot(groupSide.size());  // found before the threads: find() compresses paths
+  std::vector<uint32_t> searchRoot(groupSide.size());  // found once: find() compresses paths
   for (uint32_t f = 0; f < groupSide.size(); ++f) searchRoot[f] = floods.find(f);
   // Components the plane does not reach: a solid is a piece of its own; a cavity (capped cuts) goes
   // into the piece around it, below, and is a piece of its own only when none holds it.

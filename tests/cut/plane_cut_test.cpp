@@ -526,12 +526,11 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
     const size_t others = skull.nTriangles() - std::min(skull.nTriangles(), largest);
     std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n",
                 height, r.report.searchedTriangles, skull.nTriangles(), others);
-    // why: the two sides search on two threads, neither more than 4096 triangles ahead of the other
-    // while both run, in turns of 256 triangles per search, the last patch of a turn taking at most its
-    // boundary's patches whole; so the largest piece's side takes at most what the others took plus
-    // that lead, never the whole mesh.
+    // why: the searches of both sides run in turns of 256 triangles each, the last patch of a turn
+    // taking at most its neighbours whole, and stop when only the largest piece's runs; so that one
+    // takes at most what the others took plus a turn each, never the whole mesh.
     const size_t turn = 256 + cut::CutTarget::kPatchSize * maxBoundary;
-    EXPECT_LE(r.report.searchedTriangles, 2 * others + 2 * 4096 + turn * (r.pieces.size() + 2 * r.report.borderLoops));
+    EXPECT_LE(r.report.searchedTriangles, 2 * others + turn * (r.pieces.size() + 2 * r.report.borderLoops));
     if (height > 0.9) {
       EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
     }
