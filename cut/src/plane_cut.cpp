@@ -48,7 +48,6 @@ const engine::TriMesh& PlaneCutPiece::mesh() const { return compacted().mesh; }
 const std::vector<uint32_t>& PlaneCutPiece::parentTriangle() const { return compacted().parent; }
 bool PlaneCutPiece::sharesInput() const { return storage && !storage->made.load(std::memory_order_acquire); }
 
-
 using engine::Aabb;
 using engine::Tri;
 using engine::TriMesh;
@@ -61,7 +60,6 @@ double nowMs() {
 }
 
 using engine::triangleMinAngle;
-
 
 // A map from ids below a bound to values that needs no clearing between uses: each entry carries the
 // number of the use that wrote it. One per thread (thread_local), so a cut allocates and fills nothing
@@ -540,7 +538,8 @@ class Floods {
                 taken += reach(f, patches_.boundary[patches_.runBegin[k]]);
                 continue;
               }
-              for (uint32_t b = patches_.runBegin[k]; b < patches_.runBegin[k + 1]; ++b) taken += reach(f, patches_.boundary[b]);
+              for (uint32_t b = patches_.runBegin[k]; b < patches_.runBegin[k + 1]; ++b)
+                taken += reach(f, patches_.boundary[b]);
             }
           }
         }
@@ -571,7 +570,7 @@ class Floods {
         },
         visit);
   }
-  size_t searched() const { return searched_; }       // triangles taken by all searches
+  size_t searched() const { return searched_; }        // triangles taken by all searches
   size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
 
  private:
@@ -617,12 +616,11 @@ class Floods {
   size_t seeded_ = 0, searched_ = 0;
 };
 
-
 // A piece as marks on the input, compacted into a mesh: every far triangle its searches took (the
 // largest piece: and every one no finished search took, and those of the cavities merged into it,
 // kKept), in input order, its vertices compacted in input order, on two threads; then its section
-// elements and the cavities the cut made that went into it. O(#T) of the input: for the largest
-// piece, when it is first asked for; for another piece, when it is a large part of the input.
+// elements and the cavities the cut made that went into it. O(#T) of the input, when the piece's mesh
+// is first asked for.
 struct MarkedPiece {
   static constexpr uint32_t kKept = 0xfffffffdu;
   const TriMesh* mesh = nullptr;
@@ -634,7 +632,7 @@ struct MarkedPiece {
   std::vector<Tri> section;         // its section elements, input vertex ids (new ones from nInputVertices)
   std::vector<uint32_t> sectionParent;
   std::shared_ptr<const std::vector<Vec3>> newPositions;  // the cut's new vertices
-  TriMesh extra;                                           // cavities merged into it, in their own numbering
+  TriMesh extra;                                          // cavities merged into it, in their own numbering
   std::vector<uint32_t> extraParent;
 
   void compact(PlaneCutPiece::Storage& into) const {
@@ -754,7 +752,8 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
       }
     }
     patches->begin.push_back(uint32_t(patches->triangles.size()));
-    for (uint32_t k = first; k < patches->triangles.size(); ++k) patches->index[patches->triangles[k]] = uint8_t(k - first);
+    for (uint32_t k = first; k < patches->triangles.size(); ++k)
+      patches->index[patches->triangles[k]] = uint8_t(k - first);
   }
   // Then what is next to each, once every triangle has its patch.
   for (uint32_t p = 0; p < patches->count(); ++p) {
@@ -762,11 +761,11 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
     for (uint32_t k = patches->begin[p]; k < patches->begin[p + 1]; ++k)
       for (uint32_t i = 0; i < 3; ++i) {
         const uint32_t o = adjacency_.opposite(3 * patches->triangles[k] + i);
-        if (o < engine::kNonManifold && patches->of[engine::triangleOf(o)] != p) around.push_back(engine::triangleOf(o));
+        if (o < engine::kNonManifold && patches->of[engine::triangleOf(o)] != p)
+          around.push_back(engine::triangleOf(o));
       }
-    std::sort(around.begin(), around.end(), [&](uint32_t a, uint32_t b) {
-      return std::pair(patches->of[a], a) < std::pair(patches->of[b], b);
-    });
+    std::sort(around.begin(), around.end(),
+              [&](uint32_t a, uint32_t b) { return std::pair(patches->of[a], a) < std::pair(patches->of[b], b); });
     around.erase(std::unique(around.begin(), around.end()), around.end());
     patches->boundaryBegin.push_back(uint32_t(patches->boundary.size()));
     patches->neighbourBegin.push_back(uint32_t(patches->neighbour.size()));
@@ -1081,7 +1080,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   std::vector<PlaneCutPiece> pieces;
   std::vector<size_t> pieceTriangles;  // per piece, without compacting the largest
   std::vector<uint32_t> pieceOfSearch(groupSide.size(), Floods::kFree);
-  std::vector<std::vector<uint32_t>> sectionElements;  // per piece: local and cap elements
+  std::vector<std::vector<uint32_t>> sectionElements;    // per piece: local and cap elements
   std::vector<std::shared_ptr<MarkedPiece>> deferredOf;  // per piece left as marks: the marks
   auto newPiece = [&](bool above) {
     deferredOf.emplace_back();
@@ -1251,7 +1250,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     auto home = [&](const Aabb& box, Side sd, const Vec3& p, uint32_t self) {
       std::vector<uint32_t> candidates;
       for (uint32_t o = 0; o < pieces.size(); ++o)
-        if (o != self && pieces[o].volume > 0.0 && pieces[o].side == sd && holds(boxes[o], box)) candidates.push_back(o);
+        if (o != self && pieces[o].volume > 0.0 && pieces[o].side == sd && holds(boxes[o], box))
+          candidates.push_back(o);
       if (candidates.size() == 1) return candidates[0];
       uint32_t best = Floods::kFree;
       for (uint32_t o : candidates) {
@@ -1274,7 +1274,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     for (uint32_t c : untouchedCavity) {
       const std::span<const uint32_t> triangles = target.componentTriangles(c);
       const Side sd = componentSide[c] > 0 ? Side::Above : Side::Below;
-      const uint32_t into = home(target.componentBounds(c), sd, mesh.positions[mesh.triangles[triangles[0]][0]], Floods::kFree);
+      const uint32_t into =
+          home(target.componentBounds(c), sd, mesh.positions[mesh.triangles[triangles[0]][0]], Floods::kFree);
       if (into == largestPiece && pieces[into].sharesInput()) {
         for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
           patchOwner[patches.componentPatches[k]] = MarkedPiece::kKept;

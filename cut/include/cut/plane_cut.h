@@ -64,9 +64,10 @@ class PlaneCutPiece {
   Side side = Side::Above;
   double volume = 0;  // mm^3 (meaningful when capped); the largest piece's: the input's less the others'
   const engine::TriMesh& mesh() const;
-  const std::vector<uint32_t>& parentTriangle() const;  // #T of mesh: the input triangle each came from; cap: kCapTriangle
-  bool sharesInput() const;                             // not compacted yet: mesh() will copy from the input
-  struct Storage;                                       // the mesh, or what makes it (plane_cut.cpp)
+  // #T of mesh: the input triangle each came from; cap: kCapTriangle
+  const std::vector<uint32_t>& parentTriangle() const;
+  bool sharesInput() const;  // not compacted yet: mesh() will copy from the input
+  struct Storage;            // the mesh, or what makes it (plane_cut.cpp)
   std::shared_ptr<Storage> storage;
 
  private:
@@ -138,17 +139,17 @@ class CutTarget {
   // #T / kPatchSize plus the triangles of the patches the plane passes through.
   static constexpr uint32_t kPatchSize = 64;
   struct Patches {
-    std::vector<uint32_t> of;                                 // #T: the patch of each triangle
-    std::vector<uint8_t> index;                               // #T: its place in the patch
-    std::vector<uint32_t> begin, triangles;                   // patch p's triangles: [begin[p], begin[p+1])
-    std::vector<uint32_t> boundaryBegin, boundary;            // the triangles next to patch p, likewise,
-                                                              // grouped by their patch:
+    std::vector<uint32_t> of;                                   // #T: the patch of each triangle
+    std::vector<uint8_t> index;                                 // #T: its place in the patch
+    std::vector<uint32_t> begin, triangles;                     // patch p's triangles: [begin[p], begin[p+1])
+    std::vector<uint32_t> boundaryBegin, boundary;              // the triangles next to patch p, likewise,
+                                                                // grouped by their patch:
     std::vector<uint32_t> neighbourBegin, neighbour, runBegin;  // patch p's neighbours [neighbourBegin[p],
                                                                 // neighbourBegin[p+1]); neighbour k's
                                                                 // triangles: boundary[runBegin[k], runBegin[k+1])
-    std::vector<uint32_t> componentBegin, componentPatches;  // component c's patches, likewise
-    std::vector<double> sixVolume;                            // per patch: six times its signed volume (mm^3)
-    std::vector<engine::Aabb> bounds;                         // per patch
+    std::vector<uint32_t> componentBegin, componentPatches;     // component c's patches, likewise
+    std::vector<double> sixVolume;                              // per patch: six times its signed volume (mm^3)
+    std::vector<engine::Aabb> bounds;                           // per patch
     uint32_t count() const { return uint32_t(begin.size() - 1); }
     uint32_t size(uint32_t p) const { return begin[p + 1] - begin[p]; }
   };

@@ -55,7 +55,7 @@ std::vector<engine::Vec3> circleOnSurface(const engine::FragmentState& fragment,
                                           double radius, int points, engine::Vec3* inward = nullptr);
 
 // The cut target (plane_cut.h) of a fragment's geometry, with the geometry's tree: built on first use
-// (O(#T), about 0.15 s at 1M triangles) and kept while the geometry lives, so every later cut of the
+// (O(#T), about 0.3 s at 1M triangles) and kept while the geometry lives, so every later cut of the
 // same fragment pays only for its section and its smaller side. Thread-safe; the app may call it in
 // the background to have the target ready before the first cut.
 std::shared_ptr<const CutTarget> cutTargetFor(const std::shared_ptr<const engine::FragmentGeometry>& geometry);
