@@ -63,7 +63,7 @@ using engine::triangleMinAngle;
 
 // A map from ids below a bound to values that needs no clearing between uses: each entry carries the
 // number of the use that wrote it. One per thread (thread_local), so a cut allocates and fills nothing
-// of the input's size for it.
+// of the input's size for it; it keeps 8 bytes per vertex of the largest mesh cut on that thread.
 class IdMap {
  public:
   void begin(size_t bound) {
