@@ -96,6 +96,22 @@ double areaAbove(const Vec3 p[3], const double s[3]) {
 
 uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); }
 
+// Entries (edgeKey, value) put in the order of their keys: bucketed by the edge's smaller vertex
+// (below nVertices), then each bucket, a few entries, sorted. Entries of one edge end up together.
+template <class T>
+void sortByEdge(std::vector<std::pair<uint64_t, T>>& entries, size_t nVertices) {
+  std::vector<uint32_t> bucket(nVertices + 1, 0);
+  for (const auto& e : entries) ++bucket[(e.first >> 32) + 1];
+  std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
+  std::vector<std::pair<uint64_t, T>> sorted(entries.size());
+  std::vector<uint32_t> next(bucket.begin(), bucket.end() - 1);
+  for (const auto& e : entries) sorted[next[e.first >> 32]++] = e;
+  for (size_t v = 0; v < nVertices; ++v)
+    std::sort(sorted.begin() + bucket[v], sorted.begin() + bucket[v + 1],
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+  entries = std::move(sorted);
+}
+
 // The solid each component belongs to: a component facing outward (positive volume) is a solid of its
 // own; a cavity (negative volume) belongs to the smallest solid whose bounding box holds it.
 std::vector<uint32_t> solidOfComponent(const CutTarget& target) {
@@ -270,58 +286,72 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
 
   // === The border edges between the sides, chained into loops.
   auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
-  struct EdgeUse {
-    int above = 0, below = 0;
-    uint32_t from = 0, to = 0;  // as the above triangle runs it
-    uint32_t parent = 0;        // the input triangle of the above triangle
+  // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
+  struct BandUse {
+    int8_t side;
+    uint32_t from, to, parent;  // as the triangle runs the edge; its input triangle
   };
-  std::unordered_map<uint64_t, EdgeUse> bandEdges;
+  std::vector<std::pair<uint64_t, BandUse>> bandUses;
   for (size_t t = 0; t < tris.size(); ++t) {
     const Tri& tri = tris[t];
     if (int(onPlane(tri[0])) + onPlane(tri[1]) + onPlane(tri[2]) < 2) continue;
     for (int i = 0; i < 3; ++i) {
       const uint32_t a = tri[i], b = tri[(i + 1) % 3];
-      if (!onPlane(a) || !onPlane(b)) continue;
-      EdgeUse& e = bandEdges[edgeKey(a, b)];
-      if (side[t] > 0) {
-        ++e.above;
-        e.from = a;
-        e.to = b;
-        e.parent = parent[t];
-      } else {
-        ++e.below;
-      }
+      if (onPlane(a) && onPlane(b)) bandUses.push_back({edgeKey(a, b), {side[t], a, b, parent[t]}});
+    }
+  }
+  sortByEdge(bandUses, positions.size());
+  struct EdgeUse {
+    uint64_t key = 0;
+    int above = 0, below = 0;
+    uint32_t from = 0, to = 0;  // as the above triangle runs it
+    uint32_t parent = 0;        // the input triangle of the above triangle
+  };
+  std::vector<EdgeUse> bandEdges;
+  for (size_t i = 0; i < bandUses.size(); ++i) {
+    if (i == 0 || bandUses[i].first != bandUses[i - 1].first) bandEdges.push_back({bandUses[i].first});
+    EdgeUse& e = bandEdges.back();
+    const BandUse& u = bandUses[i].second;
+    if (u.side > 0) {
+      ++e.above;
+      e.from = u.from;
+      e.to = u.to;
+      e.parent = u.parent;
+    } else {
+      ++e.below;
     }
   }
   // The border: edges between an above and a below triangle, as the above side runs them. Where the
   // plane touches a saddle, a vertex carries two passages of the border; that is allowed (each part
   // gets one copy of the vertex per fan), but every border vertex must be entered as often as it is left.
   std::vector<std::pair<uint32_t, uint32_t>> border;
-  std::vector<uint32_t> borderComponent;      // the input component each border edge belongs to
-  std::unordered_map<uint32_t, int> balance;  // out - in
-  for (const auto& [key, e] : bandEdges) {
+  std::vector<uint32_t> borderComponent;  // the input component each border edge belongs to
+  std::vector<uint32_t> borderVertices;
+  std::vector<int> balance(positions.size(), 0);  // out - in
+  std::vector<uint8_t> isBorder(positions.size(), 0), outDegree(positions.size(), 0);
+  for (const EdgeUse& e : bandEdges) {
     if (e.above != 1 || e.below != 1) continue;
     border.emplace_back(e.from, e.to);
     borderComponent.push_back(inputComponents.ofTriangle[e.parent]);
+    for (uint32_t v : {e.from, e.to})
+      if (!isBorder[v]) isBorder[v] = 1, borderVertices.push_back(v);
     ++balance[e.from];
     --balance[e.to];
+    out.saddle |= ++outDegree[e.from] > 1;
   }
-  for (const auto& [v, b] : balance)
-    if (b != 0 && capped)
+  for (uint32_t v : borderVertices)
+    if (balance[v] != 0 && capped)
       throw CutError("a border of the section does not close near (" + std::to_string(positions[v].x) + ", " +
                      std::to_string(positions[v].y) + ", " + std::to_string(positions[v].z) + ")");
-  auto onBorder = [&](uint32_t v) { return balance.count(v) > 0; };
-  {
-    std::unordered_map<uint32_t, int> outDegree;
-    for (const auto& [a, b] : border) out.saddle |= ++outDegree[a] > 1;
-  }
+  auto onBorder = [&](uint32_t v) { return v < isBorder.size() && isBorder[v]; };
 
   // Chords: an edge inside one side whose two ends are both on the border. The cap may take the same
   // two vertices as one of its edges, which would give that edge three triangles; split each chord at
   // its midpoint (it stays within rho of the plane, the surface is unchanged).
   if (capped) {
     std::unordered_map<uint64_t, uint32_t> chordMidpoint;
-    for (const auto& [key, e] : bandEdges) {
+    for (const EdgeUse& e : bandEdges) {
+      const uint64_t key = e.key;
       const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
       if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b)) {
         chordMidpoint.emplace(key, uint32_t(positions.size()));
@@ -356,21 +386,19 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
 
   // Loops, for the report: connected groups of border edges (a pinch joins two loops into one).
   {
-    std::unordered_map<uint32_t, uint32_t> root;
-    std::function<uint32_t(uint32_t)> find = [&](uint32_t v) {
-      auto it = root.find(v);
-      if (it == root.end() || it->second == v) return v;
-      return it->second = find(it->second);
+    std::vector<uint32_t> root(positions.size());
+    for (uint32_t v : borderVertices) root[v] = v;
+    auto find = [&](uint32_t v) {
+      while (root[v] != v) v = root[v] = root[root[v]];
+      return v;
     };
     for (const auto& [a, b] : border) {
-      root.emplace(a, a);
-      root.emplace(b, b);
       const uint32_t ra = find(a), rb = find(b);
       if (ra != rb) root[ra] = rb;
     }
     report.borderLoops = 0;
     report.maxBorderDistance = 0;
-    for (const auto& [v, r] : root) {
+    for (uint32_t v : borderVertices) {
       report.borderLoops += find(v) == v;
       report.maxBorderDistance = std::max(report.maxBorderDistance, v < nv ? std::abs(dist[v]) : 0.0);
     }
@@ -1016,18 +1044,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     a = find(a), b = find(b);
     if (a != b) root[std::max(a, b)] = std::min(a, b);
   };
-  {  // Sorted by edge: bucketed by the edge's smaller vertex, then each (small) bucket sorted.
-    std::vector<uint32_t> bucket(positions.size() + 1, 0);
-    for (const auto& u : uses) ++bucket[(u.first >> 32) + 1];
-    std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
-    std::vector<std::pair<uint64_t, Use>> sorted(uses.size());
-    std::vector<uint32_t> next(bucket.begin(), bucket.end() - 1);
-    for (const auto& u : uses) sorted[next[u.first >> 32]++] = u;
-    for (size_t v = 0; v + 1 < bucket.size(); ++v)
-      std::sort(sorted.begin() + bucket[v], sorted.begin() + bucket[v + 1],
-                [](const auto& a, const auto& b) { return a.first < b.first; });
-    uses = std::move(sorted);
-  }
+  sortByEdge(uses, positions.size());
   for (size_t begin = 0; begin < uses.size();) {
     const uint64_t key = uses[begin].first;
     size_t end = begin;
