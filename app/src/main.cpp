@@ -1,6 +1,8 @@
 // skullcut: a workbench for planning craniofacial surgery. `skullcut --help` lists the verbs; each
 // verb lives in its own verb_*.cpp and registers itself. Errors end as one line on stderr.
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -30,6 +32,12 @@ void printHelp() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A session cuts a million-triangle skull again and again. By default glibc gives a large freed block
+  // back to the kernel (mmap above 128 KiB to 32 MiB, trimming the heap top above 128 KiB), and the next
+  // cut faults every page of its working arrays in again: 6 of the 35 ms of a 1M middle plane cut.
+  // Freed memory stays in the process instead (blocks above 32 MiB, whole meshes, are still mapped).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (!args.empty() && (args[0] == "--help" || args[0] == "-h" || args[0] == "help")) {
     printHelp();
@@ -41,7 +49,7 @@ int main(int argc, char** argv) {
     return std::any_of(list.begin(), list.end(), [&](const app::Verb& v) { return v.name == name; });
   };
   if (args.empty() || (!isVerb(args[0]) && (std::filesystem::exists(args[0]) || args[0] == "skull" ||
-                                             args[0] == "phantom" || args[0] == "skull-ct" || args[0][0] == '-')))
+                                            args[0] == "phantom" || args[0] == "skull-ct" || args[0][0] == '-')))
     args.insert(args.begin(), "workbench");
   const std::string verbName = args[0];
   auto it = std::find_if(list.begin(), list.end(), [&](const app::Verb& v) { return v.name == verbName; });

@@ -22,6 +22,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <chrono>
 #include <cmath>
@@ -188,8 +189,7 @@ void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
   c->prepare();
   const cut::PlaneCutParams& params = c->params[rhoIndex];
   std::optional<cut::PlaneCutResult> result;
-  const std::optional<engine::AabbTree> tree =
-      prepared ? std::optional<engine::AabbTree>(c->mesh->mesh) : std::nullopt;
+  const std::optional<engine::AabbTree> tree = prepared ? std::optional<engine::AabbTree>(c->mesh->mesh) : std::nullopt;
   const std::optional<cut::CutTarget> target =
       prepared ? std::optional<cut::CutTarget>(std::in_place, c->mesh->mesh, &*tree) : std::nullopt;
   for (auto _ : state) {
@@ -214,7 +214,8 @@ void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
   // What asking for the largest piece's mesh costs afterwards (a prepared cut leaves it as marks).
   const auto t0 = std::chrono::steady_clock::now();
   for (const cut::PlaneCutPiece& piece : result->pieces) piece.mesh();
-  state.counters["compact_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  state.counters["compact_ms"] =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // sides 1: clip by the plane (the below side); sides 2: also by the opposite plane (the above side).
@@ -242,6 +243,10 @@ void runCgal(benchmark::State& state, Case* c, int sides) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As the skullcut binary does (app/src/main.cpp): freed working arrays stay in the process, so a
+  // cut does not fault in again the pages the last one freed.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
 
