@@ -6,9 +6,8 @@
 
 #include <algorithm>
 #include <exception>
-#include <thread>
-
 #include <glm/geometric.hpp>
+#include <thread>
 
 namespace cut::detail {
 
@@ -32,7 +31,8 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
       const engine::Vec3 &p0 = pos[planeOf[0]], &p1 = pos[planeOf[1]], &p2 = pos[planeOf[2]];
       const engine::Vec3 nrm = glm::cross(p1 - p0, p2 - p0);
       const double scale = glm::length(nrm) * (glm::length(p1 - p0) + glm::length(p2 - p0)) * 1e-9;
-      const double d1 = glm::dot(nrm, pos[edgeOf[(corner + 1) % 3]] - p0), d2 = glm::dot(nrm, pos[edgeOf[(corner + 2) % 3]] - p0);
+      const double d1 = glm::dot(nrm, pos[edgeOf[(corner + 1) % 3]] - p0),
+                   d2 = glm::dot(nrm, pos[edgeOf[(corner + 2) % 3]] - p0);
       return (d1 > scale && d2 > scale) || (d1 < -scale && d2 < -scale);
     };
     if (clearOf(b, ib, a) || clearOf(a, ia, b)) return false;
@@ -80,9 +80,11 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
 }  // namespace
 
 std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
-                                           const std::vector<uint8_t>& tilted,
-                                           const std::vector<engine::Tri>& surface,
-                                           const std::vector<engine::Tri>& cap) {
+                                                                const std::vector<uint8_t>& tilted,
+                                                                const std::vector<engine::Tri>& surface,
+                                                                const std::vector<engine::Tri>& cap,
+                                                                const std::vector<uint8_t>* capIsNew,
+                                                                const std::vector<uint8_t>* surfaceIsNew) {
   auto isTilted = [&](const engine::Tri& t) { return tilted[t[0]] || tilted[t[1]] || tilted[t[2]]; };
   // The surface triangles at each vertex (counted, then placed): no sort, no map.
   std::vector<uint32_t> atBegin(positions.size() + 1, 0), at(3 * surface.size());
@@ -100,9 +102,11 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
     for (uint32_t c = begin; c < end; ++c) {
       seen.clear();
       const bool capTilted = isTilted(cap[c]);
+      const bool capNew = !capIsNew || (*capIsNew)[c];
       for (uint32_t v : cap[c]) {
         for (uint32_t k = atBegin[v]; k < atBegin[v + 1]; ++k) {
           const uint32_t t = at[k];
+          if (!capNew && surfaceIsNew && !(*surfaceIsNew)[t]) continue;
           if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
           seen.push_back(t);
           if ((capTilted || isTilted(surface[t])) && cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);

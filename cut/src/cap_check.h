@@ -14,10 +14,14 @@ namespace cut::detail {
 // The pairs (index into cap, index into surface) of triangles that share a vertex and cross. tilted:
 // per vertex, it may lie off the plane of the cut (an input vertex within rho of it); a pair of which
 // neither triangle has such a vertex is not tested: the cap triangle then lies in the plane and the
-// surface triangle on one side of it, meeting it on the border only.
+// surface triangle on one side of it, meeting it on the border only. capIsNew, surfaceIsNew (one flag
+// per triangle, or null for all ones): a pair of which neither triangle is new is not tested (it was,
+// in an attempt before).
 std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
-                                           const std::vector<uint8_t>& tilted,
-                                           const std::vector<engine::Tri>& surface,
-                                           const std::vector<engine::Tri>& cap);
+                                                                const std::vector<uint8_t>& tilted,
+                                                                const std::vector<engine::Tri>& surface,
+                                                                const std::vector<engine::Tri>& cap,
+                                                                const std::vector<uint8_t>* capIsNew = nullptr,
+                                                                const std::vector<uint8_t>* surfaceIsNew = nullptr);
 
 }  // namespace cut::detail

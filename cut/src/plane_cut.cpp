@@ -191,11 +191,13 @@ struct SectionCut {
 
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
 // plane even within rho. When the cap would cross the surface next to it, returns nothing and fills
-// retry with the vertices to release.
+// retry with the vertices to release. capper keeps the last attempt's cap; changed (null: all) marks
+// the local input vertices whose triangles may differ from the last attempt's, so that only pairs with
+// a cap or surface triangle that changed are tested again.
 std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec3& n, double rho, bool capped,
-                                  const std::unordered_set<uint32_t>& released, bool releaseAll,
-                                  std::vector<uint32_t>& retry, PlaneCutReport& report,
-                                  std::map<std::string, double>& timings) {
+                                  const std::unordered_set<uint32_t>& released, bool releaseAll, SectionCapper& capper,
+                                  const std::vector<uint8_t>* changed, std::vector<uint32_t>& retry,
+                                  PlaneCutReport& report, std::map<std::string, double>& timings) {
   const double tAttempt = nowMs();
   const engine::Components& inputComponents = target.components();
   SectionCut out;
@@ -218,9 +220,11 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   // === Split: each edge from above to below once, each straddling triangle into two or three.
   positions.resize(nv);  // an earlier attempt may have appended to them
   std::unordered_map<uint64_t, uint32_t> splitVertex;
+  std::vector<std::pair<uint32_t, uint32_t>> newFrom;  // per new vertex, the edge it splits
   auto splitPoint = [&](uint32_t a, uint32_t b) {
     auto [it, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
     if (inserted) {
+      newFrom.emplace_back(a, b);
       // The same point from both triangles: interpolate from the vertex of smaller input index.
       const bool aFirst = s.globalOf[a] < s.globalOf[b];
       const uint32_t lo = aFirst ? a : b, hi = aFirst ? b : a;
@@ -356,6 +360,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b)) {
         chordMidpoint.emplace(key, uint32_t(positions.size()));
         positions.push_back(0.5 * (positions[a] + positions[b]));
+        newFrom.emplace_back(a, b);
       }
     }
     report.splitEdges += chordMidpoint.size();
@@ -407,13 +412,15 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
 
   // === Cap the section: one triangulation, used by both sides with opposite orientations.
   std::vector<Tri>& cap = out.cap;
+  std::vector<uint8_t> capIsNew;
   if (capped && !border.empty()) {
     // One triangulation of the whole section first: nested loops (outer and inner table) are holes and
     // islands of each other. If the loops cross, the input holds several solids that overlap (separate
     // bones of one segmentation): cap each solid on its own, a cavity going with the solid around it.
     try {
-      cap = capSection(positions, border, n);
+      cap = capper.cap(positions, border, &capIsNew);
     } catch (const engine::GeometryError&) {
+      capIsNew.clear();
       const std::vector<uint32_t> solid = solidOfComponent(target);
       std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> bySolid;
       for (size_t i = 0; i < border.size(); ++i) bySolid[solid[borderComponent[i]]].push_back(border[i]);
@@ -437,7 +444,21 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       if (onBorder(t[0]) || onBorder(t[1]) || onBorder(t[2])) nearBorder.push_back(t);
     std::vector<uint8_t> tilted(positions.size(), 0);
     for (uint32_t v = 0; v < nv; ++v) tilted[v] = label[v] == 0 && dist[v] != 0.0;
-    const auto crossing = detail::crossingCapTriangles(positions, tilted, nearBorder, cap);
+    // A triangle that has no changed vertex is the same as in the last attempt (its corners kept their
+    // labels, so its split did not change), and so is a new vertex on an edge between unchanged ones.
+    std::vector<uint8_t> surfaceIsNew;
+    const bool incremental = changed && capIsNew.size() == cap.size();
+    if (incremental) {
+      std::vector<uint8_t> vertexChanged(changed->begin(), changed->end());
+      vertexChanged.resize(positions.size());
+      for (size_t k = 0; k < newFrom.size(); ++k)
+        vertexChanged[nv + k] = vertexChanged[newFrom[k].first] || vertexChanged[newFrom[k].second];
+      surfaceIsNew.reserve(nearBorder.size());
+      for (const Tri& t : nearBorder)
+        surfaceIsNew.push_back(vertexChanged[t[0]] || vertexChanged[t[1]] || vertexChanged[t[2]]);
+    }
+    const auto crossing = detail::crossingCapTriangles(
+        positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr, incremental ? &surfaceIsNew : nullptr);
     for (const auto& [c, t] : crossing)
       for (const Tri* tri : {&cap[c], &nearBorder[t]})
         for (uint32_t v : *tri)
@@ -922,11 +943,14 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   std::unordered_set<uint32_t> released;
   size_t attempts = 0;
   double tLast = tFound;
+  SectionCapper capper(n);
+  std::vector<uint8_t> changed;  // per local input vertex: at a vertex released since the last attempt
   auto run = [&](bool releaseAll, std::vector<uint32_t>& retry) {
     report = PlaneCutReport{};
     tLast = nowMs();
     ++attempts;
-    return attempt(s, target, n, rho, capped, released, releaseAll, retry, report, timings);
+    const std::vector<uint8_t>* since = attempts > 1 && !releaseAll ? &changed : nullptr;
+    return attempt(s, target, n, rho, capped, released, releaseAll, capper, since, retry, report, timings);
   };
   try {
     for (int round = 0; round < 4 && !cutSection; ++round) {
@@ -936,14 +960,24 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       // to a crossing is shallow there, and releasing only the pair's corners tends to move the
       // crossing one vertex over (the 1M skull's middle plane: two attempts instead of three, with 27
       // vertices released instead of 25).
-      released.insert(retry.begin(), retry.end());
+      std::vector<uint32_t> fresh;
+      auto release = [&](uint32_t v) {
+        if (released.insert(v).second) fresh.push_back(v);
+      };
+      for (uint32_t v : retry) release(v);
       if (!retry.empty()) {
         const std::unordered_set<uint32_t> crossingCorners(retry.begin(), retry.end());
         for (const Tri& t : s.local)
           if (crossingCorners.count(t[0]) || crossingCorners.count(t[1]) || crossingCorners.count(t[2]))
             for (uint32_t v : t)
-              if (s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho) released.insert(v);
+              if (s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho) release(v);
       }
+      // What the next attempt changes: the triangles at the vertices released now, and their corners.
+      changed.assign(s.nInput, 0);
+      for (uint32_t v : fresh) changed[v] = 2;
+      for (const Tri& t : s.local)
+        if (changed[t[0]] == 2 || changed[t[1]] == 2 || changed[t[2]] == 2)
+          for (uint32_t v : t) changed[v] = std::max<uint8_t>(changed[v], 1);
     }
   } catch (const CutError&) {
     // fall through to the last attempt; a plane that misses fails the same way there

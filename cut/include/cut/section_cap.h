@@ -5,6 +5,7 @@
 // vertices themselves, unmoved, so it stitches exactly to both parts.
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "engine/mesh.h"
@@ -19,5 +20,25 @@ namespace cut {
 std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
                                     const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                     const engine::Vec3& normal);
+
+// The same cap, kept between calls: the attempts at one planar cut differ only near the vertices they
+// release, so each call after the first changes the last triangulation where the border changed (a
+// vertex is the same when it projects to the same point, bit for bit) instead of building it again.
+// The result is a constrained Delaunay triangulation of the new border as capSection's is; where
+// points are cocircular it may pick other diagonals. A call that throws leaves nothing to reuse.
+class SectionCapper {
+ public:
+  explicit SectionCapper(const engine::Vec3& normal);
+  ~SectionCapper();
+  // As capSection. isNew, when given, gets one flag per cap triangle: 1 unless the last call's cap had
+  // the same triangle over the same points.
+  std::vector<engine::Tri> cap(const std::vector<engine::Vec3>& positions,
+                               const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                               std::vector<uint8_t>* isNew = nullptr);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace cut
