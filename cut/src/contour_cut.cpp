@@ -323,7 +323,8 @@ struct ContourCutSession::Impl {
         // No split that makes an edge shorter than tau: the halves, the median, the neighbour's median.
         if (glm::length(work.corner(t, i) - mid) < tau || l < tau) continue;
         const uint32_t o = work.opp[3 * t + uint32_t(i)];
-        if (o < engine::kNonManifold && glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - mid) < tau)
+        if (o < engine::kNonManifold &&
+            glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - mid) < tau)
           continue;
         if (l < shortest) shortest = l, best = i;
       }
@@ -843,7 +844,7 @@ struct ContourCutSession::Impl {
   // edges sharing a corner may merge into it, as long as the vertex contour stays within tau of the
   // traced one and every new edge there is tau long at least (rerouteStretch). Cost: a dynamic programme
   // over about a hundred options a node at most, for the short stretches only.
-  size_t rerouted = 0;         // stretches of the vertex contour re-routed
+  size_t rerouted = 0;  // stretches of the vertex contour re-routed
   // Where a re-routed contour failed to insert (it crossed or touched itself): left as sampled, not taken.
   std::unordered_set<uint32_t> frozenTriangles, frozenVertices;
   uint32_t failedTriangle = kNone, failedVertex = kNone;
@@ -988,7 +989,8 @@ struct ContourCutSession::Impl {
     const double limit = tau * (1 - 1e-6);
     auto tracedDistance = [&](const Vec3& x) {
       double best = 1e300;
-      for (uint32_t s : segs) best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
+      for (uint32_t s : segs)
+        best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
       return best;
     };
     auto chordDeviation = [&](const Vec3& a, const Vec3& b) {
@@ -1006,7 +1008,9 @@ struct ContourCutSession::Impl {
       engine::Aabb box;
       for (size_t i = from; i < from + count; ++i) box.extend(track.nodes[i].p);
       box.lo -= Vec3(6 * tau), box.hi += Vec3(6 * tau);
-      auto inBox = [&](const Vec3& q) { return glm::all(glm::lessThanEqual(box.lo, q)) && glm::all(glm::lessThanEqual(q, box.hi)); };
+      auto inBox = [&](const Vec3& q) {
+        return glm::all(glm::lessThanEqual(box.lo, q)) && glm::all(glm::lessThanEqual(q, box.hi));
+      };
       for (int t = 0; t < nTracks; ++t)
         for (size_t i = 0; i < tracks[t].nodes.size(); ++i) {
           if (&tracks[t] == &track && i >= from && i < from + count) continue;
@@ -1222,11 +1226,11 @@ struct ContourCutSession::Impl {
       std::vector<Vec3> wide = chain;
       wide.insert(wide.begin(), track.nodes[(from + m - 2) % m].p);
       wide.push_back(track.nodes[(from + count + 1) % m].p);
-      const size_t first = !closed && from < 2 ? 1 : 0, last = !closed && from + count + 1 >= m ? wide.size() - 1 : wide.size();
+      const size_t first = !closed && from < 2 ? 1 : 0,
+                   last = !closed && from + count + 1 >= m ? wide.size() - 1 : wide.size();
       for (size_t i = first; i + 2 < last; ++i) {
         const Vec3 u = wide[i + 1] - wide[i], v = wide[i + 2] - wide[i + 1];
-        if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v))
-          return false;
+        if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v)) return false;
       }
     }
     for (size_t i = 0; i < nodes.size(); ++i) {
@@ -1291,9 +1295,44 @@ struct ContourCutSession::Impl {
     return true;
   }
 
+  // The nodes of a track that would give a new edge shorter than tau: a chord shorter than tau (not an
+  // input edge), a new node within tau of an end of its edge (or a corner of its triangle, inside one), a
+  // chord whose triangle cannot be re-triangulated without a short edge (chordEdgesOk), a vertex taken twice.
+  std::vector<uint8_t> badNodes(const Track& track) const {
+    std::vector<uint32_t> corners;
+    const size_t m = track.nodes.size();
+    std::vector<uint8_t> bad(m, 0);
+    std::unordered_map<uint32_t, int> taken;
+    for (int u = 0; u < nTracks; ++u)
+      for (const Node& n : tracks[u].nodes)
+        if (n.kind == NodeKind::Vertex) ++taken[n.a];
+    for (size_t k = 0; k < m; ++k)
+      if (track.nodes[k].kind == NodeKind::Vertex && taken[track.nodes[k].a] > 1) bad[k] = 1;
+    for (size_t k = 0; k < m; ++k) {
+      if (!track.closed && k + 1 >= m) break;
+      const size_t k1 = (k + 1) % m;
+      if (glm::length(track.nodes[k1].p - track.nodes[k].p) < tau && !inputEdge(track.nodes[k], track.nodes[k1]))
+        bad[k] = bad[k1] = 1;
+    }
+    for (size_t k = 0; k < m; ++k) {
+      const Node& n = track.nodes[k];
+      if (n.kind == NodeKind::Vertex) continue;
+      nodeCorners(track, k, corners);
+      if (n.kind == NodeKind::Edge) corners = {n.a, n.b};  // the opposite corners: as the chords allow
+      for (uint32_t c : corners)
+        if (glm::length(work.pos[c] - n.p) < tau) bad[k] = 1;
+    }
+    for (size_t k = 0; k < m; ++k) {
+      if (!track.closed && k + 1 >= m) break;
+      const size_t k1 = (k + 1) % m;
+      if (!track.gaps[k].alongEdge && !chordEdgesOk(track.nodes[k], track.nodes[k1], track.gaps[k].triangle))
+        bad[k] = bad[k1] = 1;
+    }
+    return bad;
+  }
+
   // Re-routes every stretch of nodes that would give a new edge shorter than tau (see above).
   void rerouteShortSegments() {
-    std::vector<uint32_t> corners;
     for (int t = 0; t < nTracks; ++t) {
       Track& track = tracks[t];
       for (int pass = 0; pass < 4; ++pass) {
@@ -1302,34 +1341,7 @@ struct ContourCutSession::Impl {
           for (const Node& n : tracks[u].nodes)
             if (n.kind == NodeKind::Vertex) used.insert(n.a);
         const size_t m = track.nodes.size();
-        std::vector<uint8_t> bad(m, 0);
-        // A vertex the contour takes twice (it would touch itself there) is re-routed too.
-        std::unordered_map<uint32_t, int> taken;
-        for (int u = 0; u < nTracks; ++u)
-          for (const Node& n : tracks[u].nodes)
-            if (n.kind == NodeKind::Vertex) ++taken[n.a];
-        for (size_t k = 0; k < m; ++k)
-          if (track.nodes[k].kind == NodeKind::Vertex && taken[track.nodes[k].a] > 1) bad[k] = 1;
-        for (size_t k = 0; k < m; ++k) {
-          if (!track.closed && k + 1 >= m) break;
-          const size_t k1 = (k + 1) % m;
-          if (glm::length(track.nodes[k1].p - track.nodes[k].p) < tau && !inputEdge(track.nodes[k], track.nodes[k1]))
-            bad[k] = bad[k1] = 1;
-        }
-        for (size_t k = 0; k < m; ++k) {
-          const Node& n = track.nodes[k];
-          if (n.kind == NodeKind::Vertex) continue;
-          nodeCorners(track, k, corners);
-          if (n.kind == NodeKind::Edge) corners = {n.a, n.b};  // the opposite corners: as the chords allow
-          for (uint32_t c : corners)
-            if (glm::length(work.pos[c] - n.p) < tau) bad[k] = 1;
-        }
-        for (size_t k = 0; k < m; ++k) {
-          if (!track.closed && k + 1 >= m) break;
-          const size_t k1 = (k + 1) % m;
-          if (!track.gaps[k].alongEdge && !chordEdgesOk(track.nodes[k], track.nodes[k1], track.gaps[k].triangle))
-            bad[k] = bad[k1] = 1;
-        }
+        const std::vector<uint8_t> bad = badNodes(track);
         // Stretches: the bad nodes and pass + 1 more on each side (free to move too), in runs; a stretch
         // that found no route is tried again wider in the next pass.
         const size_t widen = 1 + size_t(pass);
@@ -1363,8 +1375,8 @@ struct ContourCutSession::Impl {
           if (!free[k]) continue;
           const bool cut = !runs.empty() && runs.back().second >= kLongestStretch &&
                            (k + pass * (kLongestStretch / 3)) % kLongestStretch == 0;
-          if (!runs.empty() && runs.back().first + runs.back().second == k && runs.back().second < 2 * kLongestStretch &&
-              !cut) {
+          if (!runs.empty() && runs.back().first + runs.back().second == k &&
+              runs.back().second < 2 * kLongestStretch && !cut) {
             ++runs.back().second;
           } else {
             runs.push_back({k, 1});
@@ -1389,6 +1401,226 @@ struct ContourCutSession::Impl {
         }
         if (!changed && pass > 0) break;
       }
+    }
+  }
+
+  // === Refinement vertices moved off the contour's way. Where the re-routed contour still has a short
+  // stretch round a refinement vertex (3.3.2 puts midpoints 1 to 2 tau beside the contour), the vertex may
+  // move within its input triangle (or along the input edge it lies on): the surface stays, as its fan's
+  // triangles stay in their planes and keep their orientation. Moves onto the contour or away from it
+  // are tried; one is kept when the short stretches round it become fewer. No fan triangle grows past
+  // delta (unless it was larger already), no edge of the fan gets shorter than tau, no angle below
+  // kSmallestFanAngle (or the fan's smallest, if smaller).
+  static constexpr double kSmallestFanAngle = 15.0 * M_PI / 180;
+
+  // The directions vertex v (a refinement vertex, f one of its triangles) may move in: the plane of its
+  // input triangle (one direction returned: the plane's normal, plane = true), or the line of the input
+  // edge it lies on. False when it may not move (on the border, or where three input triangles meet).
+  bool moveFreedom(uint32_t v, uint32_t f, Vec3& axis, bool& plane) {
+    if (v < work.nV0 || isBorderVertex(v, f)) return false;
+    std::vector<uint32_t> fs;
+    work.fan(v, f, fs);
+    if (fs.size() < 3) return false;
+    std::vector<uint32_t> line;  // the neighbours across which the input triangle changes
+    for (size_t i = 0; i < fs.size(); ++i) {
+      const uint32_t g = fs[i], h = fs[(i + 1) % fs.size()];
+      if (work.origin(g) == work.origin(h)) continue;
+      for (uint32_t z : work.tri[g])
+        if (z != v && work.cornerOf(h, z) >= 0) line.push_back(z);
+    }
+    if (line.empty()) {
+      plane = true;
+      axis = work.normal(f);
+      return true;
+    }
+    if (line.size() != 2) return false;
+    const Vec3 a = work.pos[line[0]] - work.pos[v], b = work.pos[line[1]] - work.pos[v];
+    if (!(glm::dot(a, b) < 0) || glm::length(glm::cross(a, b)) > 1e-9 * glm::length(a) * glm::length(b)) return false;
+    plane = false;
+    axis = glm::normalize(b - a);
+    return true;
+  }
+
+  // Whether v may move to `to` (see above).
+  bool moveAllowed(uint32_t v, uint32_t f, const Vec3& to) {
+    std::vector<uint32_t> fs;
+    work.fan(v, f, fs);
+    double oldSmallest = M_PI;
+    for (uint32_t g : fs)
+      oldSmallest =
+          std::min(oldSmallest, engine::triangleMinAngle(work.corner(g, 0), work.corner(g, 1), work.corner(g, 2)));
+    const double smallest = std::min(oldSmallest, kSmallestFanAngle);
+    for (uint32_t g : fs) {
+      std::array<Vec3, 3> c{work.corner(g, 0), work.corner(g, 1), work.corner(g, 2)};
+      const int k = work.cornerOf(g, v);
+      const Vec3 n = work.normal(g);
+      const double oldArea = work.area(g);
+      c[k] = to;
+      const Vec3 e = glm::cross(c[1] - c[0], c[2] - c[0]);
+      if (!(glm::dot(e, n) > 0)) return false;
+      const double area = 0.5 * glm::length(e);
+      if (area > std::max(delta, oldArea)) return false;
+      if (engine::triangleMinAngle(c[0], c[1], c[2]) < smallest) return false;
+      if (glm::length(c[(k + 1) % 3] - to) < tau || glm::length(c[(k + 2) % 3] - to) < tau) return false;
+    }
+    return true;
+  }
+
+  // Moves v (f one of its triangles) to `to`: the walks through its fan are walked again, the traced
+  // points in its fan go to the fan triangle now holding them.
+  void moveVertex(uint32_t v, uint32_t f, const Vec3& to) {
+    std::vector<uint32_t> fs;
+    work.fan(v, f, fs);
+    work.pos[v] = to;
+    for (int k = 0; k < nTracks; ++k) {
+      Track& track = tracks[k];
+      std::vector<uint32_t> points;
+      for (uint32_t g : fs) {
+        if (auto it = track.touched.find(g); it != track.touched.end())
+          track.dirty.insert(it->second.begin(), it->second.end());
+        if (auto it = track.pointsIn.find(g); it != track.pointsIn.end()) {
+          points.insert(points.end(), it->second.begin(), it->second.end());
+          track.pointsIn.erase(it);
+        }
+      }
+      for (uint32_t pi : points) {
+        uint32_t in = fs[0];
+        double score = -1e300;
+        for (uint32_t g : fs) {
+          const auto b = work.barycentric(g, track.points[pi]);
+          const double s = std::min({b[0], b[1], b[2]});
+          if (s > score) score = s, in = g;
+        }
+        track.triangle[pi] = in;
+        track.pointsIn[in].push_back(pi);
+      }
+    }
+  }
+
+  // Number of bad nodes (badNodes) of all tracks within radius of p.
+  size_t badNear(const std::vector<std::vector<uint8_t>>& bad, const Vec3& p, double radius) const {
+    size_t count = 0;
+    for (int k = 0; k < nTracks; ++k)
+      for (size_t i = 0; i < tracks[k].nodes.size(); ++i)
+        count += bad[k][i] && glm::length(tracks[k].nodes[i].p - p) < radius;
+    return count;
+  }
+
+  template <class Pipeline>
+  void relocateRefinementVertices(Pipeline&& sampleAndReroute) {
+    auto allBad = [&] {
+      std::vector<std::vector<uint8_t>> bad(nTracks);
+      for (int k = 0; k < nTracks; ++k) bad[k] = badNodes(tracks[k]);
+      return bad;
+    };
+    auto total = [](const std::vector<std::vector<uint8_t>>& bad) {
+      size_t n = 0;
+      for (const auto& b : bad) n += size_t(std::count(b.begin(), b.end(), uint8_t(1)));
+      return n;
+    };
+    std::vector<std::vector<uint8_t>> bad = allBad();
+    const size_t before = total(bad);
+    if (before == 0) return;
+    struct Candidate {
+      uint32_t v, f;
+      Vec3 home;
+      std::vector<Vec3> targets;
+      size_t next = 0;
+      bool settled = false;
+    };
+    std::vector<Candidate> candidates;
+    std::unordered_set<uint32_t> seen;
+    for (int k = 0; k < nTracks; ++k) {
+      const Track& track = tracks[k];
+      const uint32_t nT = uint32_t(track.points.size()), nSeg = track.closed ? nT : nT - 1;
+      for (size_t i = 0; i < track.nodes.size(); ++i) {
+        if (!bad[k][i]) continue;
+        const auto [before, after] = gapsAround(track, i);
+        for (uint32_t f : {before, after}) {
+          if (f == kNone) continue;
+          for (uint32_t v : work.tri[f]) {
+            if (v < work.nV0 || glm::length(work.pos[v] - track.nodes[i].p) > 3 * tau || !seen.insert(v).second)
+              continue;
+            Vec3 axis;
+            bool plane = false;
+            if (!moveFreedom(v, f, axis, plane)) continue;
+            // The nearest point of the traced contour.
+            Vec3 c = track.points[0];
+            double d = 1e300;
+            for (uint32_t s = 0; s < nSeg; ++s) {
+              const Vec3 a = track.points[s], b = track.points[(s + 1) % nT], ab = b - a;
+              const double l2 = glm::dot(ab, ab);
+              const Vec3 q = a + (l2 > 0 ? std::clamp(glm::dot(work.pos[v] - a, ab) / l2, 0.0, 1.0) : 0.0) * ab;
+              const double e = glm::length(q - work.pos[v]);
+              if (e < d) d = e, c = q;
+            }
+            Vec3 w = c - work.pos[v];
+            w = plane ? w - glm::dot(w, axis) * axis : glm::dot(w, axis) * axis;
+            const double l = glm::length(w);
+            if (!(l > 1e-9 * tau)) continue;
+            const Vec3 u = w / l, p = work.pos[v];
+            candidates.push_back(
+                {v, f, p, {p - 1.5 * tau * u, p + w, p - tau * u, p + w + 1.5 * tau * u, p - 0.5 * tau * u}});
+          }
+        }
+      }
+    }
+    if (candidates.empty()) return;
+    const double radius = 6 * tau;
+    for (int round = 0; round < 5; ++round) {
+      std::vector<size_t> moved;
+      std::vector<size_t> badBefore(candidates.size(), 0);
+      for (size_t c = 0; c < candidates.size(); ++c) {
+        Candidate& cand = candidates[c];
+        if (cand.settled) continue;
+        // Each target, or as far towards it as the fan allows.
+        Vec3 to{0.0};
+        bool found = false;
+        for (; cand.next < cand.targets.size() && !found; ++cand.next)
+          for (double s : {1.0, 0.7, 0.5, 0.35, 0.25}) {
+            to = cand.home + s * (cand.targets[cand.next] - cand.home);
+            if (moveAllowed(cand.v, cand.f, to)) {
+              found = true;
+              break;
+            }
+          }
+        if (!found) {
+          cand.settled = true;
+          continue;
+        }
+        badBefore[c] = badNear(bad, cand.home, radius);
+        moveVertex(cand.v, cand.f, to);
+        moved.push_back(c);
+      }
+      if (moved.empty()) break;
+      auto revert = [&](const std::vector<size_t>& which) {
+        for (size_t c : which) moveVertex(candidates[c].v, candidates[c].f, candidates[c].home);
+      };
+      try {
+        sampleAndReroute();
+      } catch (const CutError&) {  // a walk that cannot be followed any more: back to before this round
+        revert(moved);
+        sampleAndReroute();
+        bad = allBad();
+        continue;
+      }
+      std::vector<std::vector<uint8_t>> now = allBad();
+      std::vector<size_t> back;
+      for (size_t c : moved) {
+        if (badNear(now, candidates[c].home, radius) < badBefore[c]) {
+          candidates[c].settled = true;
+          candidates[c].home = work.pos[candidates[c].v];
+        } else {
+          back.push_back(c);
+        }
+      }
+      if (!back.empty()) {
+        revert(back);
+        sampleAndReroute();
+        now = allBad();
+      }
+      bad = std::move(now);
+      if (total(bad) == 0) break;
     }
   }
 
@@ -1813,17 +2045,29 @@ struct ContourCutSession::Impl {
       track.closed = closed;
       rewalkDirty(track);
       if (closed) storeWalk(track, uint32_t(track.points.size() - 1), walk(track, uint32_t(track.points.size() - 1)));
-      sample(track);
     }
     // Re-routed nodes that make the contour cross or touch itself (found by the triangulation, before
     // anything changes) give way to the contour as sampled.
     std::vector<Node> sampledNodes[2];
     std::vector<Gap> sampledGaps[2];
-    for (int k = 0; k < nTracks; ++k) sampledNodes[k] = tracks[k].nodes, sampledGaps[k] = tracks[k].gaps;
     const size_t nPositions = work.pos.size();
-    const ContourCutReport sampledReport = report;
-    const double tReroute0 = nowMs();
-    rerouteShortSegments();
+    const ContourCutReport unsampled = report;
+    ContourCutReport sampledReport;
+    double tReroute0 = 0;
+    auto sampleAndReroute = [&] {
+      const size_t rewalks = report.rewalks;
+      report = unsampled;
+      for (int k = 0; k < nTracks; ++k) rewalkDirty(tracks[k]);
+      report.rewalks += rewalks - unsampled.rewalks;
+      for (int k = 0; k < nTracks; ++k) sample(tracks[k]);
+      for (int k = 0; k < nTracks; ++k) sampledNodes[k] = tracks[k].nodes, sampledGaps[k] = tracks[k].gaps;
+      sampledReport = report;
+      if (tReroute0 == 0) tReroute0 = nowMs();
+      rerouted = 0;
+      rerouteShortSegments();
+    };
+    sampleAndReroute();
+    relocateRefinementVertices(sampleAndReroute);
     const double t1 = nowMs();
     // A re-routed contour that crosses or touches itself (found by the insertion, before the mesh
     // changes) is re-routed again from the contour as sampled, with the stretches at the place it failed
@@ -1998,21 +2242,16 @@ struct ContourCutSession::Impl {
     }
     // A solid cut gives two closed solids or none: no open part is ever returned (issue 8, no silent failure).
     if (params.solid && (!report.fragmentClosed || !report.remainderClosed))
-      throw CutError(std::string("the solid cut would leave the ") + (report.fragmentClosed ? "remainder" : "fragment") +
+      throw CutError(std::string("the solid cut would leave the ") +
+                     (report.fragmentClosed ? "remainder" : "fragment") +
                      " open (the outer and inner contours do not bound one plug of bone here); refused");
     const double t6 = nowMs();
-    report.timingsMs = {{"project", tProject},
-                        {"refine", tRefine},
-                        {"intersect", tIntersect},
-                        {"sample", t1 - t0},
-                        {"reroute", t1 - tReroute0},
-                        {"insert", t2 - t1},
-                        {"separate", t3 - t2},
-                        {"gap", t4 - t3},
-                        {"measure", t5 - t4},
-                        {"assemble", t6 - t5},
-                        {"finish", t6 - t0},
-                        {"cut", tProject + tRefine + tIntersect + (t6 - t0)}};
+    report.timingsMs = {{"project", tProject},       {"refine", tRefine},
+                        {"intersect", tIntersect},   {"sample", t1 - t0},
+                        {"reroute", t1 - tReroute0}, {"insert", t2 - t1},
+                        {"separate", t3 - t2},       {"gap", t4 - t3},
+                        {"measure", t5 - t4},        {"assemble", t6 - t5},
+                        {"finish", t6 - t0},         {"cut", tProject + tRefine + tIntersect + (t6 - t0)}};
     result.report = report;
     return result;
   }

@@ -311,15 +311,14 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
       EXPECT_EQ(refused, 0u);
     }
     EXPECT_GE(stats.cuts, 2u);
-    // New edges shorter than tau: re-routed where a route within tau allows it (none on the phantom and
-    // in the thin-corner case below). why not none: what is left are contour segments between the
-    // crossings of thin corners (most of them round refinement vertices, the rest round input vertices)
-    // passed at tau to 2 tau, where no zig-zag along the crossed edges stays within tau of the traced
-    // contour and tau from the corners (docs/contour-cut.md, known weaknesses). The bounds are the counts
-    // measured (before this work 0.2-2.2 % of the new edges, 55 on the CT skull and 98 on the phantom).
-    const std::map<std::string, size_t> measured = {{"skull (CT)", 6}, {"phantom", 0}, {"bunny00", 1},
-                                                    {"femur", 7},      {"elephant", 6}, {"fandisk", 12},
-                                                    {"sphere966", 2},  {"knot1", 2}};
+    // New edges shorter than tau: re-routed where a route within tau allows it, and refinement vertices
+    // beside the contour moved out of its way (none on the CT skull, the phantom, bunny00, femur, knot1,
+    // and in the thin-corner case below). why not none: what is left are crossings of one edge twice
+    // where the contour runs along it, and edges inside a triangle between nodes that are not
+    // consecutive (docs/contour-cut.md, known weaknesses). The bounds are the counts measured (before the
+    // re-routing 0.2-2.2 % of the new edges, 55 on the CT skull and 98 on the phantom).
+    const std::map<std::string, size_t> measured = {{"skull (CT)", 0}, {"phantom", 0}, {"bunny00", 0},   {"femur", 0},
+                                                    {"elephant", 2},   {"fandisk", 2}, {"sphere966", 2}, {"knot1", 0}};
     EXPECT_LE(stats.shortEdges, measured.at(m.name)) << stats.shortEdges << " of " << stats.newEdges;
   }
 }
@@ -408,9 +407,9 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
   }
   print("open meshes", stats);
   EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti today
-  // why not none: thin corners passed at tau to 2 tau, as on the closed meshes (7 on three_peaks, 2 on
-  // nefertiti, 1 on lion-head's incision; before this work 96)
-  EXPECT_LE(stats.shortEdges, 10u) << stats.shortEdges << " of " << stats.newEdges;
+  // why not none: as on the closed meshes (6 on three_peaks, 1 on nefertiti, 1 on lion-head's incision;
+  // before the re-routing 96)
+  EXPECT_LE(stats.shortEdges, 8u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, ContoursOnAnOpenHalfTubeSeparateFromBorderToBorderOnly) {
@@ -598,9 +597,10 @@ TEST(ContourCut, SolidCutsThroughTheBoneWallGiveTwoClosedParts) {
                 r.report.stripTriangles, r.report.fragmentTriangles, r.report.shortestNewEdge);
   }
   print("solid cuts", stats);
-  // why not none: thin corners passed at tau to 2 tau on the outer or inner contour (3 on the phantom's
-  // third plug, 4 on the second CT vault plug; before this work 45)
-  EXPECT_LE(stats.shortEdges, 7u) << stats.shortEdges << " of " << stats.newEdges;
+  // why none: the thin corners left by the re-routing (3 on the phantom's third plug, 4 on the second CT
+  // vault plug) were round refinement vertices, which move out of the contour's way (before the
+  // re-routing 45)
+  EXPECT_EQ(stats.shortEdges, 0u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, SolidCutsAreRefusedWhenTheyCannotCloseThePart) {
