@@ -14,6 +14,7 @@
 #include <string>
 
 #include "engine/error.h"
+#include "flat_map.h"
 
 namespace cut {
 
@@ -73,39 +74,7 @@ struct PointKey {
 };
 PointKey keyOf(const Kernel::Point_2& p) { return {std::bit_cast<uint64_t>(p.x()), std::bit_cast<uint64_t>(p.y())}; }
 uint64_t hashOf(const PointKey& k) { return (k.x * 0x9e3779b97f4a7c15ull ^ k.y) * 0xbf58476d1ce4e5b9ull; }
-uint64_t hashOf(uint64_t k) { return (k ^ (k >> 31)) * 0x9e3779b97f4a7c15ull; }
-
-// Open addressing with linear probing, filled once per call: a few thousand keys a cut, where the
-// node-based std::unordered_map cost more than the triangulation's own update.
-template <class Key, class Value>
-class FlatMap {
- public:
-  void reset(size_t count) {
-    size_t capacity = 16;
-    while (capacity < 2 * count) capacity *= 2;
-    slots_.assign(capacity, {});
-    used_.assign(capacity, 0);
-  }
-  void insert(const Key& key, const Value& value) {
-    size_t i = index(key);
-    slots_[i] = {key, value};
-    used_[i] = 1;
-  }
-  const Value* find(const Key& key) const {
-    const size_t i = index(key);
-    return used_[i] ? &slots_[i].second : nullptr;
-  }
-
- private:
-  size_t index(const Key& key) const {  // the key's slot, or the free slot where it would go
-    const size_t mask = slots_.size() - 1;
-    size_t i = hashOf(key) >> 7 & mask;
-    while (used_[i] && !(slots_[i].first == key)) i = (i + 1) & mask;
-    return i;
-  }
-  std::vector<std::pair<Key, Value>> slots_;
-  std::vector<uint8_t> used_;
-};
+using detail::FlatMap;
 
 const char* const kCrossing = "the section's border crosses itself once projected on the plane";
 const char* const kSamePoint = "two border vertices of the section project to the same point";
