@@ -1164,12 +1164,52 @@ struct ContourCutSession::Impl {
       const double d = chordDeviation(x.p, y.p);
       return d <= limit ? d : inf;
     };
+    // Skipping nodes: crossings of one edge E (where the contour runs along it, weaving over it) may be
+    // left out when the route before and after them lies on E too: the chord between runs along E. A new
+    // point on E is joined to the corners opposite E on both sides, which must be tau from it.
+    auto onEdge = [](const Node& x, std::pair<uint32_t, uint32_t> e) {
+      if (x.kind == NodeKind::Vertex) return x.a == e.first || x.a == e.second;
+      return x.kind == NodeKind::Edge && std::pair(std::min(x.a, x.b), std::max(x.a, x.b)) == e;
+    };
+    auto alongStep = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, std::pair<uint32_t, uint32_t> e,
+                         uint32_t t) {
+      if (same(x, y) || !onEdge(x, e) || !onEdge(y, e)) return inf;
+      if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
+      if (glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
+      for (const Node* n : {&x, &y}) {
+        if (n->kind != NodeKind::Edge) continue;
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t u = work.tri[t][k], v = work.tri[t][(k + 1) % 3];
+          if (std::pair(std::min(u, v), std::max(u, v)) != e) continue;
+          const uint32_t o = work.opp[3 * t + uint32_t(k)];
+          if (glm::length(work.pos[work.tri[t][(k + 2) % 3]] - n->p) < tau) return inf;
+          if (o < engine::kNonManifold &&
+              glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - n->p) < tau)
+            return inf;
+        }
+      }
+      const double d = chordDeviation(x.p, y.p);
+      return d <= limit ? d : inf;
+    };
+    // The edge shared by nodes (j, i) exclusive, all crossings of it; none when they are not.
+    constexpr long kMostSkipped = 4;
+    auto skippedEdge = [&](long j, long i) -> std::optional<std::pair<uint32_t, uint32_t>> {
+      if (i - j < 2 || i - j - 1 > kMostSkipped) return std::nullopt;
+      if (sn[size_t(j + 1)].kind != NodeKind::Edge) return std::nullopt;
+      const Node& first = sn[size_t(j + 1)];
+      const std::pair<uint32_t, uint32_t> e{std::min(first.a, first.b), std::max(first.a, first.b)};
+      for (long k = j + 1; k < i; ++k)
+        if (!onEdge(sn[size_t(k)], e) || sn[size_t(k)].kind != NodeKind::Edge) return std::nullopt;
+      return e;
+    };
     std::vector<std::vector<double>> cost(N);
     std::vector<std::vector<int>> back(N);
-    std::vector<size_t> order;  // options of node i - 1 by their cost
+    std::vector<std::vector<long>> backNode(N);  // the node the route comes from (i - 1, or before when skipping)
+    std::vector<size_t> order;                   // options of node i - 1 by their cost
     for (size_t i = 0; i < N; ++i) {
       cost[i].assign(options[i].size(), inf);
       back[i].assign(options[i].size(), -1);
+      backNode[i].assign(options[i].size(), long(i) - 1);
       if (i > 0) {
         order.resize(options[i - 1].size());
         std::iota(order.begin(), order.end(), size_t(0));
@@ -1179,18 +1219,36 @@ struct ContourCutSession::Impl {
         const Node& y = options[i][b];
         if (i == 0) {
           if (!same(*left, y)) cost[i][b] = step(*left, y, *left, sn[0], gapBefore);
-          continue;
+        } else {
+          for (size_t a : order) {  // the cheapest routes first: the rest cannot do better once bound >= best
+            const double bound = cost[i - 1][a];
+            if (bound >= inf || bound >= cost[i][b]) break;
+            const double s = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1]);
+            const double c = std::max(bound, s);
+            if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
+          }
         }
-        for (size_t a : order) {  // the cheapest routes first: the rest cannot do better once bound >= best
-          const double bound = cost[i - 1][a];
-          if (bound >= inf || bound >= cost[i][b]) break;
-          const double s = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1]);
-          const double c = std::max(bound, s);
-          if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
+        for (long j = long(i) - 2; j >= -1; --j) {
+          const auto e = skippedEdge(j, long(i));
+          if (!e) break;  // more skipped nodes cannot all be on one edge either
+          if (!onEdge(y, *e)) continue;
+          if (j < 0) {
+            const double c = alongStep(*left, y, *left, sn[i], *e, gapBefore);
+            if (c < cost[i][b]) cost[i][b] = c, back[i][b] = -1, backNode[i][b] = -1;
+            continue;
+          }
+          for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
+            const double bound = cost[size_t(j)][a];
+            if (bound >= cost[i][b]) continue;
+            const double c =
+                std::max(bound, alongStep(options[size_t(j)][a], y, sn[size_t(j)], sn[i], *e, sg[size_t(j)]));
+            if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a), backNode[i][b] = j;
+          }
         }
       }
     }
     int at = -1;
+    long atNode = long(N) - 1;
     double bestCost = inf;
     for (size_t b = 0; b < options[N - 1].size(); ++b) {
       double c = cost[N - 1][b];
@@ -1199,23 +1257,61 @@ struct ContourCutSession::Impl {
       c = std::max(c, step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1]));
       if (c < bestCost) bestCost = c, at = int(b);
     }
-    if (at < 0) return false;
-    std::vector<Node> chosen(N);
-    for (size_t i = N; i-- > 0;) {
-      chosen[i] = options[i][size_t(at)];
-      at = back[i][size_t(at)];
+    for (long j = long(N) - 2; j >= -1; --j) {  // skipping the last nodes
+      const auto e = skippedEdge(j, long(N));
+      if (!e) break;
+      if (!onEdge(*right, *e)) continue;
+      if (j < 0) {
+        const double c = alongStep(*left, *right, *left, *right, *e, gapBefore);
+        if (c < bestCost) bestCost = c, at = -1, atNode = -1;
+        continue;
+      }
+      for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
+        const double bound = cost[size_t(j)][a];
+        if (bound >= bestCost) continue;
+        const double c =
+            std::max(bound, alongStep(options[size_t(j)][a], *right, sn[size_t(j)], *right, *e, sg[size_t(j)]));
+        if (c < bestCost) bestCost = c, at = int(a), atNode = j;
+      }
+    }
+    if (bestCost >= inf) return false;
+    // The route, node by node (skipped nodes left out); a skip makes the stretch before it run along an edge.
+    std::vector<std::pair<size_t, Node>> route;
+    std::vector<uint8_t> alongAfter;  // per route node: the chord after it skips nodes
+    bool leftAlong = false;
+    {
+      long i = atNode;
+      long next = long(N);  // the node after i in the route (N: right)
+      while (i >= 0) {
+        route.push_back({size_t(i), options[size_t(i)][size_t(at)]});
+        alongAfter.push_back(next - i > 1);
+        const int a = back[size_t(i)][size_t(at)];
+        const long j = backNode[size_t(i)][size_t(at)];
+        next = i;
+        i = j;
+        at = a;
+      }
+      leftAlong = next > 0;
+      std::reverse(route.begin(), route.end());
+      std::reverse(alongAfter.begin(), alongAfter.end());
     }
     // The new stretch: merged corners once; a node's gap is the stretch after it (after a merge, the one
     // after the last merged node).
     std::vector<Node> nodes;
     std::vector<Gap> gaps;
-    for (size_t i = 0; i < N; ++i) {
-      if (!nodes.empty() && same(nodes.back(), chosen[i])) {
-        gaps.back() = {sg[i], sgAlong[i] != 0};
+    std::vector<uint8_t> skipAlong;
+    for (size_t r = 0; r < route.size(); ++r) {
+      const size_t i = route[r].first;
+      const Node& n = route[r].second;
+      const Gap g{sg[i], alongAfter[r] != 0 || sgAlong[i] != 0};
+      if (!nodes.empty() && same(nodes.back(), n)) {
+        gaps.back() = g;
+        skipAlong.back() = alongAfter[r];
         continue;
       }
-      nodes.push_back(chosen[i]);
-      gaps.push_back({sg[i], sgAlong[i] != 0});
+      nodes.push_back(n);
+      gaps.push_back(g);
+      skipAlong.push_back(alongAfter[r]);
     }
     // Checks over the whole new stretch: no vertex twice, no fold, and the traced contour within tau of
     // the new vertex contour.
@@ -1285,12 +1381,16 @@ struct ContourCutSession::Impl {
     track.nodes.insert(track.nodes.begin() + long(from), nodes.begin(), nodes.end());
     track.gaps.erase(track.gaps.begin() + long(from), track.gaps.begin() + long(from + count));
     track.gaps.insert(track.gaps.begin() + long(from), gaps.begin(), gaps.end());
-    // A crossing (maybe where a vertex was) never has a stretch along an edge next to it.
+    // A crossing (maybe where a vertex was) never has a stretch along an edge next to it, unless the
+    // stretch skips crossings of that edge.
     for (size_t j = 0; j < nodes.size(); ++j)
       if (nodes[j].kind == NodeKind::Edge) {
         track.gaps[from + j - 1].alongEdge = false;
         track.gaps[from + j].alongEdge = false;
       }
+    if (leftAlong) track.gaps[from - 1].alongEdge = true;
+    for (size_t j = 0; j < nodes.size(); ++j)
+      if (skipAlong[j]) track.gaps[from + j].alongEdge = true;
     ++rerouted;
     return true;
   }
@@ -1559,8 +1659,10 @@ struct ContourCutSession::Impl {
             const double l = glm::length(w);
             if (!(l > 1e-9 * tau)) continue;
             const Vec3 u = w / l, p = work.pos[v];
-            candidates.push_back(
-                {v, f, p, {p - 1.5 * tau * u, p + w, p - tau * u, p + w + 1.5 * tau * u, p - 0.5 * tau * u}});
+            std::vector<Vec3> targets{p - 1.5 * tau * u, p + w, p - tau * u, p + w + 1.5 * tau * u, p - 0.5 * tau * u};
+            if (l > 0.8 * tau)
+              targets.insert(targets.begin(), p + (l - 0.8 * tau) * u);  // just within the walk's reach
+            candidates.push_back({v, f, p, std::move(targets)});
           }
         }
       }

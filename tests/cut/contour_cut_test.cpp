@@ -311,14 +311,14 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
       EXPECT_EQ(refused, 0u);
     }
     EXPECT_GE(stats.cuts, 2u);
-    // New edges shorter than tau: re-routed where a route within tau allows it, and refinement vertices
-    // beside the contour moved out of its way (none on the CT skull, the phantom, bunny00, femur, knot1,
-    // and in the thin-corner case below). why not none: what is left are crossings of one edge twice
-    // where the contour runs along it, and edges inside a triangle between nodes that are not
-    // consecutive (docs/contour-cut.md, known weaknesses). The bounds are the counts measured (before the
-    // re-routing 0.2-2.2 % of the new edges, 55 on the CT skull and 98 on the phantom).
+    // New edges shorter than tau: re-routed where a route within tau allows it, crossings of an edge the
+    // contour runs along left out, and refinement vertices beside the contour moved out of its way (none
+    // on the CT skull, the phantom, bunny00, femur, fandisk, knot1, and in the thin-corner case below).
+    // why not none: what is left are edges inside a triangle between two crossings that are not
+    // consecutive on the contour (docs/contour-cut.md, known weaknesses). The bounds are the counts
+    // measured (before the re-routing 0.2-2.2 % of the new edges, 55 on the CT skull, 98 on the phantom).
     const std::map<std::string, size_t> measured = {{"skull (CT)", 0}, {"phantom", 0}, {"bunny00", 0},   {"femur", 0},
-                                                    {"elephant", 2},   {"fandisk", 2}, {"sphere966", 2}, {"knot1", 0}};
+                                                    {"elephant", 1},   {"fandisk", 0}, {"sphere966", 2}, {"knot1", 0}};
     EXPECT_LE(stats.shortEdges, measured.at(m.name)) << stats.shortEdges << " of " << stats.newEdges;
   }
 }
@@ -394,8 +394,8 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
     params.closeDistance = 0;
     try {
       const ContourCutResult r = cut::cutByContour(mesh, path, params);
-      std::printf("  %s: %zu traced points, separated %d, fragment %zu triangles\n", name, path.size(),
-                  int(r.report.separated), r.report.fragmentTriangles);
+      std::printf("  %s: %zu traced points, separated %d, fragment %zu triangles, %zu new edges < tau\n", name,
+                  path.size(), int(r.report.separated), r.report.fragmentTriangles, r.report.newEdgesShorterThanTau);
       expectPromises(mesh, r, tau, r.report.separated, &stats);
       separated += r.report.separated;
     } catch (const cut::CutError& e) {
@@ -407,9 +407,10 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
   }
   print("open meshes", stats);
   EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti today
-  // why not none: as on the closed meshes (6 on three_peaks, 1 on nefertiti, 1 on lion-head's incision;
-  // before the re-routing 96)
-  EXPECT_LE(stats.shortEdges, 8u) << stats.shortEdges << " of " << stats.newEdges;
+  // why not none: 4 on three_peaks, where the contour passes a refinement vertex at 1.05 tau and crosses
+  // four of its edges within a tau; 1 on nefertiti, as on the closed meshes; 1 at the end of lion-head's
+  // incision (before the re-routing 96)
+  EXPECT_LE(stats.shortEdges, 6u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, ContoursOnAnOpenHalfTubeSeparateFromBorderToBorderOnly) {
