@@ -8,6 +8,7 @@
 #include <functional>
 #include <glm/geometric.hpp>
 #include <glm/vector_relational.hpp>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <numeric>
@@ -21,6 +22,7 @@
 #include "cut/section_cap.h"
 #include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
+#include "flat_map.h"
 
 namespace cut {
 
@@ -59,7 +61,7 @@ double nowMs() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-using engine::triangleMinAngle;
+using engine::triangleMinAngleTan;
 
 // A map from ids below a bound to values that needs no clearing between uses: each entry carries the
 // number of the use that wrote it. One per thread (thread_local), so a cut allocates and fills nothing
@@ -274,8 +276,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       emit({v0, p, q}, label[v0], t, true);
       // The quad p v1 v2 q: the Delaunay diagonal is the one with the larger smallest angle.
       const Vec3 &P = positions[p], &A = positions[v1], &B = positions[v2], &Q = positions[q];
-      const double viaPB = std::min(triangleMinAngle(P, A, B), triangleMinAngle(P, B, Q));
-      const double viaQA = std::min(triangleMinAngle(P, A, Q), triangleMinAngle(Q, A, B));
+      const double viaPB = std::min(triangleMinAngleTan(P, A, B), triangleMinAngleTan(P, B, Q));
+      const double viaQA = std::min(triangleMinAngleTan(P, A, Q), triangleMinAngleTan(Q, A, B));
       if (viaPB >= viaQA) {
         emit({p, v1, v2}, label[v1], t, true);
         emit({p, v2, q}, label[v1], t, true);
@@ -1374,35 +1376,40 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   const double tPieces = nowMs();
 
   // === Measures of what the cut created. A new vertex within rho of an input vertex can only be near
-  // an input vertex that is itself within rho of the plane: look among those, on a grid of cell rho.
+  // an input vertex that is itself within rho of the plane: look among those, on a grid in the plane
+  // of cells 2 rho wide, where a disc of radius rho meets at most four cells.
   {
-    std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
-    auto cell = [&](const Vec3& p) {
-      return glm::i64vec3(std::floor(p.x / rho), std::floor(p.y / rho), std::floor(p.z / rho));
-    };
-    auto pack = [](const glm::i64vec3& c) {
-      return uint64_t(c.x & 0x1fffff) | uint64_t(c.y & 0x1fffff) << 21 | uint64_t(c.z & 0x1fffff) << 42;
-    };
+    const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
+    auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
+    std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
     for (uint32_t v = 0; v < s.nInput; ++v)
-      if (std::abs(s.dist[v]) <= rho) grid[pack(cell(positions[v]))].push_back(v);
-    for (uint32_t v = s.nInput; v < positions.size(); ++v) {
-      const glm::i64vec3 c = cell(positions[v]);
-      bool near = false;
-      for (int dx = -1; dx <= 1 && !near; ++dx)
-        for (int dy = -1; dy <= 1 && !near; ++dy)
-          for (int dz = -1; dz <= 1 && !near; ++dz) {
-            auto it = grid.find(pack(c + glm::i64vec3(dx, dy, dz)));
-            if (it == grid.end()) continue;
-            for (uint32_t u : it->second) near |= glm::length(positions[u] - positions[v]) < rho;
-          }
-      report.newVerticesNearInput += near;
+      if (std::abs(s.dist[v]) <= rho) {
+        const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
+        near.emplace_back(cellKey(int64_t(std::floor(x)), int64_t(std::floor(y))), v);
+      }
+    std::sort(near.begin(), near.end());
+    detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
+    firstIn.reset(near.size());
+    for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
+    for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
+      const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
+      const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
+      const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
+      bool close = false;
+      for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {
+        const uint32_t* first = firstIn.find(key);
+        for (size_t k = first ? *first : near.size(); k < near.size() && near[k].first == key && !close; ++k)
+          close = glm::length(positions[near[k].second] - positions[v]) < rho;
+      }
+      report.newVerticesNearInput += close;
     }
   }
   report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
-  double shortest = 1e300, smallest = M_PI;
+  double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();
   auto measure = [&](const Tri& t, bool capTriangle) {
     const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
-    smallest = std::min(smallest, triangleMinAngle(a, b, c));
+    smallestTan = std::min(smallestTan, triangleMinAngleTan(a, b, c));
     for (int i = 0; i < 3; ++i) {
       const uint32_t u = t[i], w = t[(i + 1) % 3];
       if (capTriangle || u >= s.nInput || w >= s.nInput)
@@ -1417,7 +1424,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
         0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
   }
   report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
-  report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
+  report.smallestNewAngleDeg = std::isinf(smallestTan) ? 180.0 : std::atan(smallestTan) * 180.0 / M_PI;
   report.inputVolume = target.volume();
   report.inputArea = target.area();
   const double tEnd = nowMs();

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <glm/geometric.hpp>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "engine/mesh_topology.h"
@@ -83,6 +83,17 @@ double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
   const double ab = glm::dot(b - a, b - a), bc = glm::dot(c - b, c - b), ca = glm::dot(a - c, a - c);
   if (bc <= ab && bc <= ca) return angleAt(a, b, c);
   return ca <= ab ? angleAt(b, c, a) : angleAt(c, a, b);
+}
+
+double triangleMinAngleTan(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double ab = glm::dot(b - a, b - a), bc = glm::dot(c - b, c - b), ca = glm::dot(a - c, a - c);
+  const Vec3& at = bc <= ab && bc <= ca ? a : (ca <= ab ? b : c);  // opposite the shortest edge
+  const Vec3& next = &at == &a ? b : (&at == &b ? c : a);
+  const Vec3& last = &at == &a ? c : (&at == &b ? a : b);
+  const Vec3 u = next - at, v = last - at;
+  const double sine = glm::length(glm::cross(u, v)), cosine = glm::dot(u, v);
+  if (cosine > 0) return sine / cosine;
+  return sine > 0 ? std::numeric_limits<double>::infinity() : 0.0;  // 90 degrees or more only by rounding
 }
 
 double minAngleDeg(const TriMesh& mesh) {

@@ -18,8 +18,11 @@ struct EdgeStats {
   double min = 0, median = 0, max = 0;  // mm, over undirected edges
 };
 EdgeStats edgeStats(const TriMesh& mesh);
-double minAngleDeg(const TriMesh& mesh);
-double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c);  // radians, robust for slivers  // smallest interior angle over all triangles, degrees
+double minAngleDeg(const TriMesh& mesh);  // smallest interior angle over all triangles, degrees
+double triangleMinAngle(const Vec3& a, const Vec3& b, const Vec3& c);  // radians, robust for slivers
+// tan of the smallest interior angle (at most 60 degrees): orders triangles as triangleMinAngle does,
+// without a trigonometric call; 0 for a degenerate triangle.
+double triangleMinAngleTan(const Vec3& a, const Vec3& b, const Vec3& c);
 // Triangles with a repeated vertex, area <= minArea (mm^2), or numerically collinear corners.
 size_t nDegenerateTriangles(const TriMesh& mesh, double minArea = 0.0);
 
