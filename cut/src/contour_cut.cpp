@@ -1431,6 +1431,298 @@ struct ContourCutSession::Impl {
     return bad;
   }
 
+  // === Dropping a node: where the insertion would join two nodes that are not consecutive on the contour
+  // by an edge shorter than tau (crossings a and c of two edges of one triangle round a vertex V the
+  // contour passes, a V or V c running along an edge of that triangle), a or c is left out and its
+  // neighbours are joined directly, inside the triangle they share, when that chord keeps every promise.
+  // Whether node n (node k of the track) lies in working triangle t.
+  bool nodeIn(const Track& track, size_t k, const Node& n, uint32_t t) const {
+    if (t == kNone) return false;
+    if (n.kind == NodeKind::Vertex) return work.cornerOf(t, n.a) >= 0;
+    if (n.kind == NodeKind::Edge) return work.cornerOf(t, n.a) >= 0 && work.cornerOf(t, n.b) >= 0;
+    const auto [before, after] = gapsAround(track, k);
+    return t == before || t == after;
+  }
+  // Whether the nodes [lo, hi] of the track (indices may run past the end of a closed contour; for an open
+  // one, lo may be 0 or hi m - 1: an end goes) may be replaced by repl: every new chord tau long (or an
+  // input edge) and within tau of the traced contour, and the traced contour within tau of the new chords.
+  bool replacementOk(const Track& track, long lo, long hi, const std::vector<Node>& repl) const {
+    const long m = long(track.nodes.size());
+    const bool closed = track.closed;
+    const uint32_t nT = uint32_t(track.points.size()), nSeg = closed ? nT : nT - 1;
+    auto at = [&](long i) -> const Node& { return track.nodes[size_t(((i % m) + m) % m)]; };
+    const bool hasLeft = closed || lo > 0, hasRight = closed || hi + 1 < m;
+    std::vector<const Node*> chain;
+    if (hasLeft) chain.push_back(&at(lo - 1));
+    for (const Node& n : repl) chain.push_back(&n);
+    if (hasRight) chain.push_back(&at(hi + 1));
+    if (chain.empty()) return false;
+    std::vector<uint32_t> segs;
+    {
+      const long s0 = long(at(hasLeft ? lo - 1 : lo).seg) - 3;
+      long s1 = long(at(hasRight ? hi + 1 : hi).seg) + 3;
+      if (closed && s1 < s0 + 3) s1 += nT;
+      for (long x = s0; x <= s1 && segs.size() < nSeg; ++x) {
+        if (closed) {
+          segs.push_back(uint32_t(((x % long(nT)) + long(nT)) % long(nT)));
+        } else if (x >= 0 && x < long(nSeg)) {
+          segs.push_back(uint32_t(x));
+        }
+      }
+    }
+    const double limit = tau * (1 - 1e-6);
+    auto tracedDistance = [&](const Vec3& x) {
+      double best = 1e300;
+      for (uint32_t q : segs)
+        best = std::min(best, pointSegmentDistance(x, track.points[q], track.points[(q + 1) % nT]));
+      return best;
+    };
+    for (size_t i = 0; i + 1 < chain.size(); ++i) {
+      const Node &x = *chain[i], &y = *chain[i + 1];
+      if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return false;
+      for (int j = 0; j <= 8; ++j)
+        if (tracedDistance(x.p + (j / 8.0) * (y.p - x.p)) > limit) return false;
+    }
+    // No fold: the contour never turns straight back.
+    std::vector<Vec3> wide;
+    if (closed || lo - 2 >= 0) wide.push_back(at(lo - 2).p);
+    for (const Node* n : chain) wide.push_back(n->p);
+    if (closed || hi + 2 < m) wide.push_back(at(hi + 2).p);
+    for (size_t i = 0; i + 2 < wide.size(); ++i) {
+      const Vec3 u = wide[i + 1] - wide[i], v = wide[i + 2] - wide[i + 1];
+      if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v)) return false;
+    }
+    std::vector<std::pair<Vec3, Vec3>> around, oldChords, newChords;
+    for (long d = 1; d <= 4; ++d) {
+      const long a = lo - 1 - d, b = hi + 1 + d;
+      if (closed || a >= 0) around.push_back({at(a).p, at(a + 1).p});
+      if (closed || b < m) around.push_back({at(b - 1).p, at(b).p});
+    }
+    for (long i = hasLeft ? lo - 1 : lo; i < (hasRight ? hi + 1 : hi); ++i) oldChords.push_back({at(i).p, at(i + 1).p});
+    for (size_t i = 0; i + 1 < chain.size(); ++i) newChords.push_back({chain[i]->p, chain[i + 1]->p});
+    std::vector<Vec3> probes;
+    for (uint32_t q : segs)
+      for (int i = 0; i <= 4; ++i)
+        probes.push_back(track.points[q] + (i / 4.0) * (track.points[(q + 1) % nT] - track.points[q]));
+    for (const Vec3& x : probes) {
+      double was = 1e300;
+      for (const auto& [a, b] : around) was = std::min(was, pointSegmentDistance(x, a, b));
+      double now = was;
+      for (const auto& [a, b] : oldChords) was = std::min(was, pointSegmentDistance(x, a, b));
+      if (was > tau) continue;
+      for (const auto& [a, b] : newChords) now = std::min(now, pointSegmentDistance(x, a, b));
+      if (chain.size() == 1) now = std::min(now, glm::length(x - chain[0]->p));
+      if (now > limit) return false;
+    }
+    return true;
+  }
+  // Leaves node k of the track out (not an end of an open one), its neighbours joined inside a triangle
+  // they share, not along an edge of it.
+  bool dropNode(Track& track, size_t k) {
+    const size_t m = track.nodes.size();
+    if (m < (track.closed ? 4u : 3u) || (!track.closed && (k == 0 || k + 1 >= m))) return false;
+    const size_t p = (k + m - 1) % m, q = (k + 1) % m;
+    const Node &P = track.nodes[p], &Q = track.nodes[q];
+    uint32_t t = kNone;
+    for (uint32_t c : {track.gaps[p].triangle, track.gaps[k].triangle})
+      if (nodeIn(track, p, P, c) && nodeIn(track, q, Q, c)) {
+        t = c;
+        break;
+      }
+    if (t == kNone || frozenTriangles.count(t)) return false;
+    // Along an edge of t (both on one edge): the chord is that edge, no constraint; a crossing on it is
+    // joined to the corners opposite it on both sides, which must be tau from it.
+    bool along = false;
+    if (P.kind != NodeKind::Inside && Q.kind != NodeKind::Inside) {
+      std::set<uint32_t> ends{P.a, Q.a};
+      if (P.kind == NodeKind::Edge) ends.insert(P.b);
+      if (Q.kind == NodeKind::Edge) ends.insert(Q.b);
+      along = ends.size() <= 2;
+      if (along) {
+        if (ends.size() < 2) return false;
+        const uint32_t u = *ends.begin(), v = *ends.rbegin();
+        for (int e = 0; e < 3; ++e) {
+          const uint32_t x = work.tri[t][e], y = work.tri[t][(e + 1) % 3];
+          if (std::minmax(x, y) != std::minmax(u, v)) continue;
+          const uint32_t o = work.opp[3 * t + uint32_t(e)];
+          for (const Node* n : {&P, &Q}) {
+            if (n->kind != NodeKind::Edge) continue;
+            if (glm::length(work.pos[work.tri[t][(e + 2) % 3]] - n->p) < tau) return false;
+            if (o < engine::kNonManifold &&
+                glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - n->p) < tau)
+              return false;
+          }
+        }
+      }
+    }
+    if (!along && !chordEdgesOk(P, Q, t)) return false;
+    if (!replacementOk(track, long(k), long(k), {})) return false;
+    const std::vector<Node> nodes = track.nodes;
+    const std::vector<Gap> gaps = track.gaps;
+    const std::vector<uint8_t> badWas = badNodes(track);
+    const size_t badBefore = size_t(std::count(badWas.begin(), badWas.end(), uint8_t(1)));
+    track.gaps[p] = {t, along};
+    track.nodes.erase(track.nodes.begin() + long(k));
+    track.gaps.erase(track.gaps.begin() + long(k));
+    const std::vector<uint8_t> bad = badNodes(track);
+    if (size_t(std::count(bad.begin(), bad.end(), uint8_t(1))) > badBefore) {
+      track.nodes = nodes;
+      track.gaps = gaps;
+      return false;
+    }
+    return true;
+  }
+  // Slides crossing k of the track along its edge until it is tau from point away (another node of one of
+  // its triangles), keeping every promise (the least move that does); false when none does.
+  bool slideApart(Track& track, size_t k, const Vec3& away) {
+    const size_t m = track.nodes.size();
+    if (!track.closed && (k == 0 || k + 1 >= m)) return false;
+    const Node n = track.nodes[k];
+    if (n.kind != NodeKind::Edge) return false;
+    const size_t p = (k + m - 1) % m, q = (k + 1) % m;
+    const Vec3 x = work.pos[n.a], y = work.pos[n.b];
+    if (frozenTriangles.count(track.gaps[p].triangle) || frozenTriangles.count(track.gaps[k].triangle)) return false;
+    const double len = glm::length(y - x);
+    if (len < 2 * tau) return false;
+    const double s0 = glm::dot(n.p - x, y - x) / (len * len);
+    std::vector<double> ss;
+    for (int j = 0; j <= 64; ++j) ss.push_back(tau / len * (1 + 1e-9) + j / 64.0 * (1 - 2 * tau / len * (1 + 1e-9)));
+    std::sort(ss.begin(), ss.end(), [&](double u, double v) { return std::abs(u - s0) < std::abs(v - s0); });
+    const std::vector<Node> nodes = track.nodes;
+    const std::vector<uint8_t> badWas = badNodes(track);
+    const size_t badBefore = size_t(std::count(badWas.begin(), badWas.end(), uint8_t(1)));
+    for (double sv : ss) {
+      Node c = n;
+      c.p = x + sv * (y - x);
+      if (glm::length(c.p - away) < tau) continue;
+      if (!track.gaps[p].alongEdge && !chordEdgesOk(track.nodes[p], c, track.gaps[p].triangle)) continue;
+      if (!track.gaps[k].alongEdge && !chordEdgesOk(c, track.nodes[q], track.gaps[k].triangle)) continue;
+      bool clear = true;
+      const std::array<uint32_t, 2> ct = nodeTriangles(track, k, c);
+      for (int u = 0; u < nTracks && clear; ++u)
+        for (size_t i = 0; i < tracks[u].nodes.size() && clear; ++i) {
+          if (&tracks[u] == &track && (i == k || i == p || i == q)) continue;
+          const Node& o = tracks[u].nodes[i];
+          if (glm::length(o.p - c.p) < tau && shareTriangle(o, nodeTriangles(tracks[u], i, o), ct)) clear = false;
+        }
+      if (!clear || !replacementOk(track, long(k), long(k), {c})) continue;
+      track.nodes[k] = c;
+      const std::vector<uint8_t> bad = badNodes(track);
+      if (size_t(std::count(bad.begin(), bad.end(), uint8_t(1))) <= badBefore) return true;
+      track.nodes = nodes;
+    }
+    return false;
+  }
+  // The ends of an incision (an open contour's end not on the mesh border) may go: where the end or its
+  // neighbour would give a new edge shorter than tau, the end is left out or moved onto a corner of its
+  // stretch's triangle (within tau of the traced contour, a vertex not taken), one or two steps, when the
+  // contour's short stretches become fewer.
+  bool onBorder(const Track& track, size_t k) const {
+    const Node& n = track.nodes[k];
+    const uint32_t t = track.gaps[std::min(k, track.gaps.size() - 1)].triangle;
+    if (n.kind == NodeKind::Vertex) return isBorderVertex(n.a, t);
+    if (n.kind != NodeKind::Edge) return false;
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t x = work.tri[t][e], y = work.tri[t][(e + 1) % 3];
+      if (std::minmax(x, y) == std::minmax(n.a, n.b)) return work.opp[3 * t + uint32_t(e)] == engine::kBorder;
+    }
+    return false;
+  }
+  size_t badCount(const Track& track) const {
+    const std::vector<uint8_t> bad = badNodes(track);
+    return size_t(std::count(bad.begin(), bad.end(), uint8_t(1)));
+  }
+  // One step at an end (front or back): drop it (which < 0) or move it onto corner `which` of its
+  // stretch's triangle.
+  bool endStep(Track& track, bool front, int which) {
+    const size_t m = track.nodes.size();
+    if (m < 3) return false;
+    const size_t e = front ? 0 : m - 1, nb = front ? 1 : m - 2, g = front ? 0 : m - 2;
+    if (onBorder(track, e)) return false;
+    if (which < 0) {
+      if (!replacementOk(track, long(e), long(e), {})) return false;
+      track.nodes.erase(track.nodes.begin() + long(e));
+      track.gaps.erase(track.gaps.begin() + long(g));
+      return true;
+    }
+    const uint32_t t = track.gaps[g].triangle;
+    if (t == kNone || frozenTriangles.count(t)) return false;
+    const uint32_t w = work.tri[t][size_t(which)];
+    const Node& N = track.nodes[nb];
+    const Node E = track.nodes[e];
+    if (E.kind == NodeKind::Vertex && E.a == w) return false;
+    for (int u = 0; u < nTracks; ++u)
+      for (const Node& o : tracks[u].nodes)
+        if (o.kind == NodeKind::Vertex && o.a == w) return false;
+    if (frozenVertices.count(w)) return false;
+    Node V{NodeKind::Vertex, w, 0, work.pos[w], E.seg, kNone};
+    std::set<uint32_t> ends{w, N.a};
+    if (N.kind == NodeKind::Edge) ends.insert(N.b);
+    const bool along = N.kind != NodeKind::Inside && ends.size() <= 2;
+    if (along && N.kind == NodeKind::Edge) {
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t x = work.tri[t][k], y = work.tri[t][(k + 1) % 3];
+        if (std::minmax(x, y) != std::minmax(N.a, N.b)) continue;
+        const uint32_t o = work.opp[3 * t + uint32_t(k)];
+        if (glm::length(work.pos[work.tri[t][(k + 2) % 3]] - N.p) < tau) return false;
+        if (o < engine::kNonManifold &&
+            glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - N.p) < tau)
+          return false;
+      }
+    }
+    if (!along && !chordEdgesOk(N, V, t)) return false;
+    if (!replacementOk(track, long(e), long(e), {V})) return false;
+    track.nodes[e] = V;
+    track.gaps[g] = {t, along};
+    return true;
+  }
+  void trimIncisionEnds(Track& track) {
+    if (track.closed || track.endsOnBorder) return;
+    for (bool front : {true, false}) {
+      for (int guard = 0; guard < 3; ++guard) {
+        const size_t m = track.nodes.size();
+        if (m < 3) break;
+        const std::vector<uint8_t> bad = badNodes(track);
+        const size_t e = front ? 0 : m - 1, nb = front ? 1 : m - 2;
+        if (!bad[e] && !bad[nb]) break;
+        const size_t before = size_t(std::count(bad.begin(), bad.end(), uint8_t(1)));
+        const std::vector<Node> nodes = track.nodes;
+        const std::vector<Gap> gaps = track.gaps;
+        bool done = false;
+        for (int first = -1; first < 3 && !done; ++first)
+          for (int second = -2; second < 3 && !done; ++second) {
+            track.nodes = nodes;
+            track.gaps = gaps;
+            if (!endStep(track, front, first)) continue;
+            if (second > -2 && !endStep(track, front, second)) continue;
+            done = badCount(track) < before;
+          }
+        if (!done) {
+          track.nodes = nodes;
+          track.gaps = gaps;
+          break;
+        }
+      }
+    }
+  }
+  // Nodes a and c round a node V (k - 1, k, k + 1) that the insertion would join by an edge shorter than
+  // tau (both new, sharing a triangle): a or c is dropped where it can be.
+  void dropCloseNeighbours(Track& track) {
+    for (int guard = 0; guard < 16; ++guard) {
+      bool changed = false;
+      const size_t m = track.nodes.size();
+      for (size_t k = 0; k < m && !changed; ++k) {
+        if (!track.closed && (k == 0 || k + 1 >= m)) continue;
+        const size_t a = (k + m - 1) % m, c = (k + 1) % m;
+        const Node &A = track.nodes[a], &C = track.nodes[c];
+        if (A.kind == NodeKind::Vertex || C.kind == NodeKind::Vertex || glm::length(A.p - C.p) >= tau) continue;
+        if (!shareTriangle(A, nodeTriangles(track, a, A), nodeTriangles(track, c, C))) continue;
+        changed = dropNode(track, a) || dropNode(track, c) || slideApart(track, c, A.p) || slideApart(track, a, C.p);
+      }
+      if (!changed) break;
+    }
+  }
+
   // Re-routes every stretch of nodes that would give a new edge shorter than tau (see above).
   void rerouteShortSegments() {
     for (int t = 0; t < nTracks; ++t) {
@@ -1501,6 +1793,15 @@ struct ContourCutSession::Impl {
         }
         if (!changed && pass > 0) break;
       }
+      // What the re-routing leaves: incision ends, and nodes that the insertion would join though they are
+      // not consecutive. Counted as re-routed, so that a contour that then crosses itself falls back.
+      const std::vector<Node> nodes = track.nodes;
+      trimIncisionEnds(track);
+      dropCloseNeighbours(track);
+      if (track.nodes.size() != nodes.size() ||
+          !std::equal(nodes.begin(), nodes.end(), track.nodes.begin(),
+                      [](const Node& x, const Node& y) { return x.p == y.p && x.kind == y.kind; }))
+        ++rerouted;
     }
   }
 
