@@ -1851,6 +1851,13 @@ struct ContourCutSession::Impl {
       oldSmallest =
           std::min(oldSmallest, engine::triangleMinAngle(work.corner(g, 0), work.corner(g, 1), work.corner(g, 2)));
     const double smallest = std::min(oldSmallest, kSmallestFanAngle);
+    // The traced points in the fan: a fan triangle may grow past delta where it then holds none of them
+    // (3.3.2 bounds the triangles that hold the contour's points).
+    std::vector<Vec3> points;
+    for (int k = 0; k < nTracks; ++k)
+      for (uint32_t g : fs)
+        if (auto it = tracks[k].pointsIn.find(g); it != tracks[k].pointsIn.end())
+          for (uint32_t pi : it->second) points.push_back(tracks[k].points[pi]);
     for (uint32_t g : fs) {
       std::array<Vec3, 3> c{work.corner(g, 0), work.corner(g, 1), work.corner(g, 2)};
       const int k = work.cornerOf(g, v);
@@ -1860,7 +1867,14 @@ struct ContourCutSession::Impl {
       const Vec3 e = glm::cross(c[1] - c[0], c[2] - c[0]);
       if (!(glm::dot(e, n) > 0)) return false;
       const double area = 0.5 * glm::length(e);
-      if (area > std::max(delta, oldArea)) return false;
+      if (area > std::max(delta, oldArea)) {
+        for (const Vec3& q : points) {
+          bool in = true;
+          for (int i = 0; i < 3 && in; ++i)
+            in = glm::dot(glm::cross(c[(i + 1) % 3] - c[i], q - c[i]), n) >= -1e-9 * glm::dot(e, e);
+          if (in) return false;
+        }
+      }
       if (engine::triangleMinAngle(c[0], c[1], c[2]) < smallest) return false;
       if (glm::length(c[(k + 1) % 3] - to) < tau || glm::length(c[(k + 2) % 3] - to) < tau) return false;
     }
