@@ -311,15 +311,12 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
       EXPECT_EQ(refused, 0u);
     }
     EXPECT_GE(stats.cuts, 2u);
-    // New edges shorter than tau: re-routed where a route within tau allows it, crossings of an edge the
-    // contour runs along left out, and refinement vertices beside the contour moved out of its way (none
-    // on the CT skull, the phantom, bunny00, femur, fandisk, knot1, and in the thin-corner case below).
-    // why not none: what is left are edges inside a triangle between two crossings that are not
-    // consecutive on the contour (docs/contour-cut.md, known weaknesses). The bounds are the counts
-    // measured (before the re-routing 0.2-2.2 % of the new edges, 55 on the CT skull, 98 on the phantom).
-    const std::map<std::string, size_t> measured = {{"skull (CT)", 0}, {"phantom", 0}, {"bunny00", 0},   {"femur", 0},
-                                                    {"elephant", 1},   {"fandisk", 0}, {"sphere966", 2}, {"knot1", 0}};
-    EXPECT_LE(stats.shortEdges, measured.at(m.name)) << stats.shortEdges << " of " << stats.newEdges;
+    // New edges shorter than tau: none. Re-routed where a route within tau allows it, crossings of an edge
+    // the contour runs along left out, refinement vertices beside the contour moved out of its way, and
+    // nodes the insertion would join though not consecutive (round a vertex the contour passes) dropped
+    // or slid apart (before the re-routing 0.2-2.2 % of the new edges, 55 on the CT skull, 98 on the
+    // phantom; before the last step 1 on elephant, 2 on sphere966).
+    EXPECT_EQ(stats.shortEdges, 0u) << stats.shortEdges << " of " << stats.newEdges;
   }
 }
 
@@ -407,10 +404,9 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
   }
   print("open meshes", stats);
   EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti today
-  // why not none: 4 on three_peaks, where the contour passes a refinement vertex at 1.05 tau and crosses
-  // four of its edges within a tau; 1 on nefertiti, as on the closed meshes; 1 at the end of lion-head's
-  // incision (before the re-routing 96)
-  EXPECT_LE(stats.shortEdges, 6u) << stats.shortEdges << " of " << stats.newEdges;
+  // None (before the re-routing 96; before three_peaks' refinement vertex could move past delta where
+  // its triangle holds no traced point, and incision ends could go, 6)
+  EXPECT_EQ(stats.shortEdges, 0u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
 TEST(ContourCut, ContoursOnAnOpenHalfTubeSeparateFromBorderToBorderOnly) {
@@ -454,8 +450,9 @@ TEST(ContourCut, AnOpenContourOnAClosedMeshIsKeptAsAnIncision) {
   EXPECT_FALSE(r.report.closed);
   expectPromises(m.mesh, r, 0.25, false);
   EXPECT_GT(r.vertexContour.size(), 10u);
-  // why not none: two thin corners of the phantom passed at tau to 2 tau (see the closed contours)
-  EXPECT_LE(r.report.newEdgesShorterThanTau, 2u);
+  // None: the incision's ends, a crossing within tau of the vertex after it and a sample within tau of
+  // the vertex before it, are left out (before, 2)
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u);
 }
 
 TEST(ContourCut, AContourInsideOneTriangleCutsAPolygonOutOfIt) {
