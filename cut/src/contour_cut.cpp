@@ -949,6 +949,30 @@ struct ContourCutSession::Impl {
     std::array<uint32_t, 2> triangles;
   };
 
+  // The traced segments of the track from segment lo - 3 to hi + 3, in order along the contour (round the
+  // start of a closed one, clipped to the ends of an open one).
+  static std::vector<uint32_t> tracedSegmentsAround(const Track& track, long lo, long hi) {
+    const uint32_t nT = uint32_t(track.points.size()), nSeg = track.closed ? nT : nT - 1;
+    std::vector<uint32_t> segs;
+    lo -= 3, hi += 3;
+    if (track.closed && hi < lo + 3) hi += nT;
+    for (long s = lo; s <= hi && segs.size() < nSeg; ++s) {
+      if (track.closed) {
+        segs.push_back(uint32_t(((s % long(nT)) + long(nT)) % long(nT)));
+      } else if (s >= 0 && s < long(nSeg)) {
+        segs.push_back(uint32_t(s));
+      }
+    }
+    return segs;
+  }
+  // Distance (mm) from x to the traced segments segs of the track.
+  static double tracedDistanceTo(const Track& track, const std::vector<uint32_t>& segs, const Vec3& x) {
+    const uint32_t nT = uint32_t(track.points.size());
+    double best = 1e300;
+    for (uint32_t s : segs) best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
+    return best;
+  }
+
   // Re-routes nodes [from, from + count) of the track (the others stay) by dynamic programming over
   // their options (stay, slide along the edge, move onto an end of it; consecutive crossings that move
   // onto the same corner merge into it): each chord tau long at least and within tau of the traced
@@ -957,7 +981,7 @@ struct ContourCutSession::Impl {
                       bool expand) {
     const size_t m = track.nodes.size();
     const bool closed = track.closed;
-    const uint32_t nT = uint32_t(track.points.size()), nSeg = closed ? nT : nT - 1;
+    const uint32_t nT = uint32_t(track.points.size());
     if (count == 0 || count + 2 > m) return false;
     if (!closed && (from == 0 || from + count >= m)) return false;  // an open contour's ends stay on the border
     if (closed && (from == 0 || from + count + 1 > m)) {  // no wrap: rotate the start (gaps follow their nodes)
@@ -972,27 +996,10 @@ struct ContourCutSession::Impl {
     const bool hasLeft = from > 0, hasRight = from + count < m;
     const Node* left = hasLeft ? &track.nodes[from - 1] : nullptr;
     const Node* right = hasRight ? &track.nodes[from + count] : nullptr;
-    // Traced segments around the stretch, in order along the contour.
-    std::vector<uint32_t> segs;
-    {
-      const long lo = long((left ? *left : track.nodes[from]).seg) - 3;
-      long hi = long((right ? *right : track.nodes[from + count - 1]).seg) + 3;
-      if (closed && hi < lo + 3) hi += nT;
-      for (long s = lo; s <= hi && segs.size() < nSeg; ++s) {
-        if (closed) {
-          segs.push_back(uint32_t(((s % long(nT)) + long(nT)) % long(nT)));
-        } else if (s >= 0 && s < long(nSeg)) {
-          segs.push_back(uint32_t(s));
-        }
-      }
-    }
+    const std::vector<uint32_t> segs = tracedSegmentsAround(track, long((left ? *left : track.nodes[from]).seg),
+                                                            long((right ? *right : track.nodes[from + count - 1]).seg));
     const double limit = tau * (1 - 1e-6);
-    auto tracedDistance = [&](const Vec3& x) {
-      double best = 1e300;
-      for (uint32_t s : segs)
-        best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
-      return best;
-    };
+    auto tracedDistance = [&](const Vec3& x) { return tracedDistanceTo(track, segs, x); };
     auto chordDeviation = [&](const Vec3& a, const Vec3& b) {
       double worst = 0;
       for (int j : {4, 2, 6, 1, 3, 5, 7}) {  // the ends are within tau already (options)
@@ -1449,7 +1456,7 @@ struct ContourCutSession::Impl {
   bool replacementOk(const Track& track, long lo, long hi, const std::vector<Node>& repl) const {
     const long m = long(track.nodes.size());
     const bool closed = track.closed;
-    const uint32_t nT = uint32_t(track.points.size()), nSeg = closed ? nT : nT - 1;
+    const uint32_t nT = uint32_t(track.points.size());
     auto at = [&](long i) -> const Node& { return track.nodes[size_t(((i % m) + m) % m)]; };
     const bool hasLeft = closed || lo > 0, hasRight = closed || hi + 1 < m;
     std::vector<const Node*> chain;
@@ -1457,26 +1464,10 @@ struct ContourCutSession::Impl {
     for (const Node& n : repl) chain.push_back(&n);
     if (hasRight) chain.push_back(&at(hi + 1));
     if (chain.empty()) return false;
-    std::vector<uint32_t> segs;
-    {
-      const long s0 = long(at(hasLeft ? lo - 1 : lo).seg) - 3;
-      long s1 = long(at(hasRight ? hi + 1 : hi).seg) + 3;
-      if (closed && s1 < s0 + 3) s1 += nT;
-      for (long x = s0; x <= s1 && segs.size() < nSeg; ++x) {
-        if (closed) {
-          segs.push_back(uint32_t(((x % long(nT)) + long(nT)) % long(nT)));
-        } else if (x >= 0 && x < long(nSeg)) {
-          segs.push_back(uint32_t(x));
-        }
-      }
-    }
+    const std::vector<uint32_t> segs =
+        tracedSegmentsAround(track, long(at(hasLeft ? lo - 1 : lo).seg), long(at(hasRight ? hi + 1 : hi).seg));
     const double limit = tau * (1 - 1e-6);
-    auto tracedDistance = [&](const Vec3& x) {
-      double best = 1e300;
-      for (uint32_t q : segs)
-        best = std::min(best, pointSegmentDistance(x, track.points[q], track.points[(q + 1) % nT]));
-      return best;
-    };
+    auto tracedDistance = [&](const Vec3& x) { return tracedDistanceTo(track, segs, x); };
     for (size_t i = 0; i + 1 < chain.size(); ++i) {
       const Node &x = *chain[i], &y = *chain[i + 1];
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return false;
@@ -1934,8 +1925,8 @@ struct ContourCutSession::Impl {
       return n;
     };
     std::vector<std::vector<uint8_t>> bad = allBad();
-    const size_t before = total(bad);
-    if (before == 0) return;
+    const size_t badAtStart = total(bad);
+    if (badAtStart == 0) return;
     struct Candidate {
       uint32_t v, f;
       Vec3 home;
