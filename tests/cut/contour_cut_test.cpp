@@ -483,10 +483,13 @@ TEST(ContourCut, AContourInsideOneTriangleCutsAPolygonOutOfIt) {
   EXPECT_EQ(r.report.refinementSplits, 0u);
   EXPECT_EQ(r.report.intersectionPoints, 0u);
   EXPECT_GE(r.vertexContour.size(), 3u);
-  expectPromises(tet, r, params.tau, true);
-  // why not none: the contour, 10 mm round with tau = 3.2 mm, is three samples inside the face, and
-  // samples inside a triangle are not re-routed: two of their chords are 0.71 tau
-  EXPECT_LE(r.report.newEdgesShorterThanTau, 2u);
+  PromiseStats stats;
+  expectPromises(tet, r, params.tau, true, &stats);
+  print("tetrahedron face", stats);
+  // why none: the contour, 10 mm round with tau = 3.2 mm, is three samples inside the face, two of their
+  // chords 0.71 tau; a sample inside a triangle moves off the traced contour (within tau of it, tau from
+  // the face's corners) until every chord is tau long
+  EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u);
   for (uint32_t p : r.fragmentParent) EXPECT_EQ(p, 0u);  // all of it from the bottom face
 }
 
