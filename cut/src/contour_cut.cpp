@@ -1563,6 +1563,18 @@ struct ContourCutSession::Impl {
     }
     return true;
   }
+  // Whether a node at x in triangles ct stays tau from every other node sharing a triangle with it (the
+  // nodes `mine` of the track, the one that moves and its neighbours, left out).
+  bool clearOfOtherNodes(const Track& track, std::array<size_t, 3> mine, const Vec3& x,
+                         const std::array<uint32_t, 2>& ct) const {
+    for (int u = 0; u < nTracks; ++u)
+      for (size_t i = 0; i < tracks[u].nodes.size(); ++i) {
+        if (&tracks[u] == &track && (i == mine[0] || i == mine[1] || i == mine[2])) continue;
+        const Node& o = tracks[u].nodes[i];
+        if (glm::length(o.p - x) < tau && shareTriangle(o, nodeTriangles(tracks[u], i, o), ct)) return false;
+      }
+    return true;
+  }
   // Slides crossing k of the track along its edge until it is tau from point away (another node of one of
   // its triangles), keeping every promise (the least move that does); false when none does.
   bool slideApart(Track& track, size_t k, const Vec3& away) {
@@ -1588,15 +1600,9 @@ struct ContourCutSession::Impl {
       if (glm::length(c.p - away) < tau) continue;
       if (!track.gaps[p].alongEdge && !chordEdgesOk(track.nodes[p], c, track.gaps[p].triangle)) continue;
       if (!track.gaps[k].alongEdge && !chordEdgesOk(c, track.nodes[q], track.gaps[k].triangle)) continue;
-      bool clear = true;
-      const std::array<uint32_t, 2> ct = nodeTriangles(track, k, c);
-      for (int u = 0; u < nTracks && clear; ++u)
-        for (size_t i = 0; i < tracks[u].nodes.size() && clear; ++i) {
-          if (&tracks[u] == &track && (i == k || i == p || i == q)) continue;
-          const Node& o = tracks[u].nodes[i];
-          if (glm::length(o.p - c.p) < tau && shareTriangle(o, nodeTriangles(tracks[u], i, o), ct)) clear = false;
-        }
-      if (!clear || !replacementOk(track, long(k), long(k), {c})) continue;
+      if (!clearOfOtherNodes(track, {k, p, q}, c.p, nodeTriangles(track, k, c)) ||
+          !replacementOk(track, long(k), long(k), {c}))
+        continue;
       track.nodes[k] = c;
       const std::vector<uint8_t> bad = badNodes(track);
       if (size_t(std::count(bad.begin(), bad.end(), uint8_t(1))) <= badBefore) return true;
@@ -1801,14 +1807,8 @@ struct ContourCutSession::Impl {
         for (uint32_t v : work.tri[t])
           if (glm::length(work.pos[v] - c.p) < tau) ok = false;
         if (!ok || !chordEdgesOk(track.nodes[p], c, t) || !chordEdgesOk(c, track.nodes[q], t)) continue;
-        const std::array<uint32_t, 2> ct{t, kNone};
-        for (int u = 0; u < nTracks && ok; ++u)
-          for (size_t i = 0; i < tracks[u].nodes.size() && ok; ++i) {
-            if (&tracks[u] == &track && (i == k || i == p || i == q)) continue;
-            const Node& o = tracks[u].nodes[i];
-            if (glm::length(o.p - c.p) < tau && shareTriangle(o, nodeTriangles(tracks[u], i, o), ct)) ok = false;
-          }
-        if (!ok || !replacementOk(track, long(k), long(k), {c})) continue;
+        if (!clearOfOtherNodes(track, {k, p, q}, c.p, {t, kNone}) || !replacementOk(track, long(k), long(k), {c}))
+          continue;
         track.nodes[k] = c;
         for (uint32_t s : segs)
           for (int i = 0; i <= 8 && ok; ++i) {
