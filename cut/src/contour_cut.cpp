@@ -1183,18 +1183,8 @@ struct ContourCutSession::Impl {
       if (same(x, y) || !onEdge(x, e) || !onEdge(y, e)) return inf;
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
       if (glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
-      for (const Node* n : {&x, &y}) {
-        if (n->kind != NodeKind::Edge) continue;
-        for (int k = 0; k < 3; ++k) {
-          const uint32_t u = work.tri[t][k], v = work.tri[t][(k + 1) % 3];
-          if (std::pair(std::min(u, v), std::max(u, v)) != e) continue;
-          const uint32_t o = work.opp[3 * t + uint32_t(k)];
-          if (glm::length(work.pos[work.tri[t][(k + 2) % 3]] - n->p) < tau) return inf;
-          if (o < engine::kNonManifold &&
-              glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - n->p) < tau)
-            return inf;
-        }
-      }
+      for (const Node* n : {&x, &y})
+        if (n->kind == NodeKind::Edge && !oppositeCornersClear(t, e.first, e.second, n->p)) return inf;
       const double d = chordDeviation(x.p, y.p);
       return d <= limit ? d : inf;
     };
@@ -1531,19 +1521,8 @@ struct ContourCutSession::Impl {
       along = ends.size() <= 2;
       if (along) {
         if (ends.size() < 2) return false;
-        const uint32_t u = *ends.begin(), v = *ends.rbegin();
-        for (int e = 0; e < 3; ++e) {
-          const uint32_t x = work.tri[t][e], y = work.tri[t][(e + 1) % 3];
-          if (std::minmax(x, y) != std::minmax(u, v)) continue;
-          const uint32_t o = work.opp[3 * t + uint32_t(e)];
-          for (const Node* n : {&P, &Q}) {
-            if (n->kind != NodeKind::Edge) continue;
-            if (glm::length(work.pos[work.tri[t][(e + 2) % 3]] - n->p) < tau) return false;
-            if (o < engine::kNonManifold &&
-                glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - n->p) < tau)
-              return false;
-          }
-        }
+        for (const Node* n : {&P, &Q})
+          if (n->kind == NodeKind::Edge && !oppositeCornersClear(t, *ends.begin(), *ends.rbegin(), n->p)) return false;
       }
     }
     if (!along && !chordEdgesOk(P, Q, t)) return false;
@@ -1560,6 +1539,18 @@ struct ContourCutSession::Impl {
       track.nodes = nodes;
       track.gaps = gaps;
       return false;
+    }
+    return true;
+  }
+  // Whether p, a point on edge (u, v) of working triangle t, is tau from the corners opposite that edge in
+  // t and in the triangle across it (the insertion joins a crossing to both); true when t lacks the edge.
+  bool oppositeCornersClear(uint32_t t, uint32_t u, uint32_t v, const Vec3& p) const {
+    for (int k = 0; k < 3; ++k) {
+      if (std::minmax(work.tri[t][k], work.tri[t][(k + 1) % 3]) != std::minmax(u, v)) continue;
+      const uint32_t o = work.opp[3 * t + uint32_t(k)];
+      if (glm::length(work.pos[work.tri[t][(k + 2) % 3]] - p) < tau) return false;
+      if (o < engine::kNonManifold && glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - p) < tau)
+        return false;
     }
     return true;
   }
@@ -1656,17 +1647,7 @@ struct ContourCutSession::Impl {
     std::set<uint32_t> ends{w, N.a};
     if (N.kind == NodeKind::Edge) ends.insert(N.b);
     const bool along = N.kind != NodeKind::Inside && ends.size() <= 2;
-    if (along && N.kind == NodeKind::Edge) {
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t x = work.tri[t][k], y = work.tri[t][(k + 1) % 3];
-        if (std::minmax(x, y) != std::minmax(N.a, N.b)) continue;
-        const uint32_t o = work.opp[3 * t + uint32_t(k)];
-        if (glm::length(work.pos[work.tri[t][(k + 2) % 3]] - N.p) < tau) return false;
-        if (o < engine::kNonManifold &&
-            glm::length(work.pos[work.tri[engine::triangleOf(o)][(o % 3 + 2) % 3]] - N.p) < tau)
-          return false;
-      }
-    }
+    if (along && N.kind == NodeKind::Edge && !oppositeCornersClear(t, N.a, N.b, N.p)) return false;
     if (!along && !chordEdgesOk(N, V, t)) return false;
     if (!replacementOk(track, long(e), long(e), {V})) return false;
     track.nodes[e] = V;
