@@ -1203,6 +1203,27 @@ struct ContourCutSession::Impl {
     std::vector<std::vector<int>> back(N);
     std::vector<std::vector<long>> backNode(N);  // the node the route comes from (i - 1, or before when skipping)
     std::vector<size_t> order;                   // options of node i - 1 by their cost
+    // Routes to y (an option of node i, or right when i is N; oy its node as sampled) that skip crossings
+    // of one edge just before it: the cheapest lowers best, with the option and the node it comes from
+    // (-1 and -1: from left).
+    auto relaxSkips = [&](long i, const Node& y, const Node& oy, double& best, int& fromOption, long& fromNode) {
+      for (long j = i - 2; j >= -1; --j) {
+        const auto e = skippedEdge(j, i);
+        if (!e) break;  // more skipped nodes cannot all be on one edge either
+        if (!onEdge(y, *e)) continue;
+        if (j < 0) {
+          const double c = alongStep(*left, y, *left, oy, *e, gapBefore);
+          if (c < best) best = c, fromOption = -1, fromNode = -1;
+          continue;
+        }
+        for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
+          const double bound = cost[size_t(j)][a];
+          if (bound >= best) continue;
+          const double c = std::max(bound, alongStep(options[size_t(j)][a], y, sn[size_t(j)], oy, *e, sg[size_t(j)]));
+          if (c < best) best = c, fromOption = int(a), fromNode = j;
+        }
+      }
+    };
     for (size_t i = 0; i < N; ++i) {
       cost[i].assign(options[i].size(), inf);
       back[i].assign(options[i].size(), -1);
@@ -1225,23 +1246,7 @@ struct ContourCutSession::Impl {
             if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
           }
         }
-        for (long j = long(i) - 2; j >= -1; --j) {
-          const auto e = skippedEdge(j, long(i));
-          if (!e) break;  // more skipped nodes cannot all be on one edge either
-          if (!onEdge(y, *e)) continue;
-          if (j < 0) {
-            const double c = alongStep(*left, y, *left, sn[i], *e, gapBefore);
-            if (c < cost[i][b]) cost[i][b] = c, back[i][b] = -1, backNode[i][b] = -1;
-            continue;
-          }
-          for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
-            const double bound = cost[size_t(j)][a];
-            if (bound >= cost[i][b]) continue;
-            const double c =
-                std::max(bound, alongStep(options[size_t(j)][a], y, sn[size_t(j)], sn[i], *e, sg[size_t(j)]));
-            if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a), backNode[i][b] = j;
-          }
-        }
+        relaxSkips(long(i), y, sn[i], cost[i][b], back[i][b], backNode[i][b]);
       }
     }
     int at = -1;
@@ -1254,23 +1259,7 @@ struct ContourCutSession::Impl {
       c = std::max(c, step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1]));
       if (c < bestCost) bestCost = c, at = int(b);
     }
-    for (long j = long(N) - 2; j >= -1; --j) {  // skipping the last nodes
-      const auto e = skippedEdge(j, long(N));
-      if (!e) break;
-      if (!onEdge(*right, *e)) continue;
-      if (j < 0) {
-        const double c = alongStep(*left, *right, *left, *right, *e, gapBefore);
-        if (c < bestCost) bestCost = c, at = -1, atNode = -1;
-        continue;
-      }
-      for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
-        const double bound = cost[size_t(j)][a];
-        if (bound >= bestCost) continue;
-        const double c =
-            std::max(bound, alongStep(options[size_t(j)][a], *right, sn[size_t(j)], *right, *e, sg[size_t(j)]));
-        if (c < bestCost) bestCost = c, at = int(a), atNode = j;
-      }
-    }
+    relaxSkips(long(N), *right, *right, bestCost, at, atNode);  // skipping the last nodes
     if (bestCost >= inf) return false;
     // The route, node by node (skipped nodes left out); a skip makes the stretch before it run along an edge.
     std::vector<std::pair<size_t, Node>> route;
@@ -1529,13 +1518,11 @@ struct ContourCutSession::Impl {
     if (!replacementOk(track, long(k), long(k), {})) return false;
     const std::vector<Node> nodes = track.nodes;
     const std::vector<Gap> gaps = track.gaps;
-    const std::vector<uint8_t> badWas = badNodes(track);
-    const size_t badBefore = size_t(std::count(badWas.begin(), badWas.end(), uint8_t(1)));
+    const size_t badBefore = badCount(track);
     track.gaps[p] = {t, along};
     track.nodes.erase(track.nodes.begin() + long(k));
     track.gaps.erase(track.gaps.begin() + long(k));
-    const std::vector<uint8_t> bad = badNodes(track);
-    if (size_t(std::count(bad.begin(), bad.end(), uint8_t(1))) > badBefore) {
+    if (badCount(track) > badBefore) {
       track.nodes = nodes;
       track.gaps = gaps;
       return false;
@@ -1583,8 +1570,7 @@ struct ContourCutSession::Impl {
     for (int j = 0; j <= 64; ++j) ss.push_back(tau / len * (1 + 1e-9) + j / 64.0 * (1 - 2 * tau / len * (1 + 1e-9)));
     std::sort(ss.begin(), ss.end(), [&](double u, double v) { return std::abs(u - s0) < std::abs(v - s0); });
     const std::vector<Node> nodes = track.nodes;
-    const std::vector<uint8_t> badWas = badNodes(track);
-    const size_t badBefore = size_t(std::count(badWas.begin(), badWas.end(), uint8_t(1)));
+    const size_t badBefore = badCount(track);
     for (double sv : ss) {
       Node c = n;
       c.p = x + sv * (y - x);
@@ -1595,8 +1581,7 @@ struct ContourCutSession::Impl {
           !replacementOk(track, long(k), long(k), {c}))
         continue;
       track.nodes[k] = c;
-      const std::vector<uint8_t> bad = badNodes(track);
-      if (size_t(std::count(bad.begin(), bad.end(), uint8_t(1))) <= badBefore) return true;
+      if (badCount(track) <= badBefore) return true;
       track.nodes = nodes;
     }
     return false;
