@@ -9,6 +9,7 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -50,6 +51,28 @@ double pointSegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
   const double len2 = glm::dot(ab, ab);
   const double t = len2 > 0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
   return glm::length(p - (a + t * ab));
+}
+
+// max(worst, distance from x to the nearest segment seg(s) for s in ids): the segments are visited from
+// *hint (the nearest one, left there) and the scan stops at the first one no farther than worst, which
+// cannot raise it; the result is the full maximum all the same.
+template <class Seg>
+double raiseToNearest(double worst, const Vec3& x, std::span<const uint32_t> ids, const Seg& seg, size_t* hint) {
+  const size_t n = ids.size(), start = hint && *hint < n ? *hint : 0;
+  double best = 1e300;
+  size_t nearest = start;
+  for (size_t k = 0; k < n; ++k) {
+    const size_t i = start + k < n ? start + k : start + k - n;
+    const auto [a, b] = seg(ids[i]);
+    const double d = pointSegmentDistance(x, a, b);
+    if (d <= worst) {
+      if (hint) *hint = i;
+      return worst;
+    }
+    if (d < best) best = d, nearest = i;
+  }
+  if (hint) *hint = nearest;
+  return std::max(worst, best);
 }
 
 // Parameter s in [0, 1] of the point of segment p0 p1 closest to segment q0 q1 (Ericson, 5.1.9).
@@ -972,6 +995,35 @@ struct ContourCutSession::Impl {
     for (uint32_t s : segs) best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
     return best;
   }
+  // Whether x lies within r (mm) of one of the traced segments segs: the first one near enough answers,
+  // tried from *hint on (where the last such test found one, left there; null: from the start).
+  static bool tracedWithin(const Track& track, const std::vector<uint32_t>& segs, const Vec3& x, double r,
+                           size_t* hint = nullptr) {
+    const uint32_t nT = uint32_t(track.points.size());
+    const size_t n = segs.size(), start = hint && *hint < n ? *hint : 0;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = start + k < n ? start + k : start + k - n;
+      if (pointSegmentDistance(x, track.points[segs[i]], track.points[(segs[i] + 1) % nT]) <= r) {
+        if (hint) *hint = i;
+        return true;
+      }
+    }
+    return false;
+  }
+  // The largest distance from the traced segments segs of samples along chord a b (the ends excluded:
+  // they are within tau already), or a value above budget or limit as soon as it exceeds one of them.
+  static double chordDeviationFrom(const Track& track, const std::vector<uint32_t>& segs, const Vec3& a, const Vec3& b,
+                                   double limit, double budget) {
+    const uint32_t nT = uint32_t(track.points.size());
+    auto seg = [&](uint32_t s) { return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]}; };
+    double worst = 0;
+    size_t hint = 0;
+    for (int j : {4, 2, 6, 1, 3, 5, 7}) {
+      worst = raiseToNearest(worst, a + (j / 8.0) * (b - a), segs, seg, &hint);
+      if (worst > limit || worst >= budget) break;
+    }
+    return worst;
+  }
 
   // Re-routes nodes [from, from + count) of the track (the others stay) by dynamic programming over
   // their options (stay, slide along the edge, move onto an end of it; consecutive crossings that move
@@ -1000,13 +1052,11 @@ struct ContourCutSession::Impl {
                                                             long((right ? *right : track.nodes[from + count - 1]).seg));
     const double limit = tau * (1 - 1e-6);
     auto tracedDistance = [&](const Vec3& x) { return tracedDistanceTo(track, segs, x); };
-    auto chordDeviation = [&](const Vec3& a, const Vec3& b) {
-      double worst = 0;
-      for (int j : {4, 2, 6, 1, 3, 5, 7}) {  // the ends are within tau already (options)
-        worst = std::max(worst, tracedDistance(a + (j / 8.0) * (b - a)));
-        if (worst > limit) break;
-      }
-      return worst;
+    size_t withinHint = 0;
+    auto withinLimit = [&](const Vec3& x) { return tracedWithin(track, segs, x, limit, &withinHint); };
+    // The chord's deviation; past budget (a route no cheaper than one found) its exact value is not needed.
+    auto chordDeviation = [&](const Vec3& a, const Vec3& b, double budget) {
+      return chordDeviationFrom(track, segs, a, b, limit, budget);
     };
     // New nodes outside the stretch near it, with their triangles: an option must keep tau from those
     // that share a triangle with it (the insertion joins points of one triangle only).
@@ -1114,7 +1164,7 @@ struct ContourCutSession::Impl {
             if (glm::length(work.pos[c] - q) < tau) return false;
           for (const Near& o : others)
             if (glm::length(o.p - q) < tau && shareTriangle(probe, ot, o.triangles)) return false;
-          return tracedDistance(q) <= limit;
+          return withinLimit(q);
         };
         const int steps = std::max(1, std::min(96, int(std::ceil((len - 2 * tau) / (tau / 8)))));
         const double lo = tau * (1 + 1e-9), hi = len - tau * (1 + 1e-9), h = (hi - lo) / steps;
@@ -1147,7 +1197,7 @@ struct ContourCutSession::Impl {
           for (uint32_t c : corners) ok = ok && glm::length(work.pos[c] - o.p) >= tau;
         const std::array<uint32_t, 2> ot = trianglesAround(o, beforeOf(i), sg[i]);
         for (const Near& q : others) ok = ok && !(glm::length(q.p - o.p) < tau && shareTriangle(o, ot, q.triangles));
-        if (ok && tracedDistance(o.p) <= limit) options[i].push_back(o);
+        if (ok && withinLimit(o.p)) options[i].push_back(o);
       }
       if (options[i].empty()) return false;
     }
@@ -1162,13 +1212,13 @@ struct ContourCutSession::Impl {
       if (x.kind == NodeKind::Vertex) return x.a == y.a || x.a == y.b;
       return x.kind == NodeKind::Edge && std::minmax(x.a, x.b) == std::minmax(y.a, y.b);
     };
-    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, uint32_t t) {
+    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, uint32_t t, double budget) {
       if (same(x, y)) return 0.0;
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
       if (!chordEdgesOk(x, y, t)) return inf;
       // Along an edge the contour keeps its direction (else it would fold back over itself).
       if ((onEdgeOf(x, y) || onEdgeOf(y, x)) && glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
-      const double d = chordDeviation(x.p, y.p);
+      const double d = chordDeviation(x.p, y.p, budget);
       return d <= limit ? d : inf;
     };
     // Skipping nodes: crossings of one edge E (where the contour runs along it, weaving over it) may be
@@ -1179,13 +1229,13 @@ struct ContourCutSession::Impl {
       return x.kind == NodeKind::Edge && std::pair(std::min(x.a, x.b), std::max(x.a, x.b)) == e;
     };
     auto alongStep = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, std::pair<uint32_t, uint32_t> e,
-                         uint32_t t) {
+                         uint32_t t, double budget) {
       if (same(x, y) || !onEdge(x, e) || !onEdge(y, e)) return inf;
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
       if (glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
       for (const Node* n : {&x, &y})
         if (n->kind == NodeKind::Edge && !oppositeCornersClear(t, e.first, e.second, n->p)) return inf;
-      const double d = chordDeviation(x.p, y.p);
+      const double d = chordDeviation(x.p, y.p, budget);
       return d <= limit ? d : inf;
     };
     // The edge shared by nodes (j, i) exclusive, all crossings of it; none when they are not.
@@ -1212,14 +1262,15 @@ struct ContourCutSession::Impl {
         if (!e) break;  // more skipped nodes cannot all be on one edge either
         if (!onEdge(y, *e)) continue;
         if (j < 0) {
-          const double c = alongStep(*left, y, *left, oy, *e, gapBefore);
+          const double c = alongStep(*left, y, *left, oy, *e, gapBefore, best);
           if (c < best) best = c, fromOption = -1, fromNode = -1;
           continue;
         }
         for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
           const double bound = cost[size_t(j)][a];
           if (bound >= best) continue;
-          const double c = std::max(bound, alongStep(options[size_t(j)][a], y, sn[size_t(j)], oy, *e, sg[size_t(j)]));
+          const double c =
+              std::max(bound, alongStep(options[size_t(j)][a], y, sn[size_t(j)], oy, *e, sg[size_t(j)], best));
           if (c < best) best = c, fromOption = int(a), fromNode = j;
         }
       }
@@ -1236,12 +1287,12 @@ struct ContourCutSession::Impl {
       for (size_t b = 0; b < options[i].size(); ++b) {
         const Node& y = options[i][b];
         if (i == 0) {
-          if (!same(*left, y)) cost[i][b] = step(*left, y, *left, sn[0], gapBefore);
+          if (!same(*left, y)) cost[i][b] = step(*left, y, *left, sn[0], gapBefore, inf);
         } else {
           for (size_t a : order) {  // the cheapest routes first: the rest cannot do better once bound >= best
             const double bound = cost[i - 1][a];
             if (bound >= inf || bound >= cost[i][b]) break;
-            const double s = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1]);
+            const double s = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1], cost[i][b]);
             const double c = std::max(bound, s);
             if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
           }
@@ -1256,7 +1307,7 @@ struct ContourCutSession::Impl {
       double c = cost[N - 1][b];
       if (c >= inf) continue;
       if (same(options[N - 1][b], *right)) continue;
-      c = std::max(c, step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1]));
+      c = std::max(c, step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1], bestCost));
       if (c < bestCost) bestCost = c, at = int(b);
     }
     relaxSkips(long(N), *right, *right, bestCost, at, atNode);  // skipping the last nodes
@@ -1446,12 +1497,12 @@ struct ContourCutSession::Impl {
     const std::vector<uint32_t> segs =
         tracedSegmentsAround(track, long(at(hasLeft ? lo - 1 : lo).seg), long(at(hasRight ? hi + 1 : hi).seg));
     const double limit = tau * (1 - 1e-6);
-    auto tracedDistance = [&](const Vec3& x) { return tracedDistanceTo(track, segs, x); };
     for (size_t i = 0; i + 1 < chain.size(); ++i) {
       const Node &x = *chain[i], &y = *chain[i + 1];
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return false;
+      size_t hint = 0;
       for (int j = 0; j <= 8; ++j)
-        if (tracedDistance(x.p + (j / 8.0) * (y.p - x.p)) > limit) return false;
+        if (!tracedWithin(track, segs, x.p + (j / 8.0) * (y.p - x.p), limit, &hint)) return false;
     }
     // No fold: the contour never turns straight back.
     std::vector<Vec3> wide;
@@ -2407,7 +2458,6 @@ struct ContourCutSession::Impl {
     const size_t nT = track.points.size(), nN = track.nodes.size();
     const size_t nSeg = track.closed ? nT : nT - 1, nChord = track.closed ? nN : nN - 1;
     if (nSeg == 0 || nChord == 0) return 0.0;
-    std::vector<std::vector<uint32_t>> chordsAt(nSeg);
     auto segWindow = [&](size_t k, auto&& visit) {
       const long sA = long(track.nodes[k].seg), sB0 = long(track.nodes[(k + 1) % nN].seg);
       long sB = sB0;
@@ -2423,31 +2473,36 @@ struct ContourCutSession::Impl {
         visit(size_t(w));
       }
     };
+    auto traced = [&](uint32_t s) {
+      return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]};
+    };
+    auto chord = [&](uint32_t k) {
+      return std::pair<const Vec3&, const Vec3&>{track.nodes[k].p, track.nodes[(k + 1) % nN].p};
+    };
     double worst = 0;
+    std::vector<uint32_t> window, chordAt(nSeg + 1, 0), windows;  // windows: each chord's segments in turn
     for (size_t k = 0; k < nChord; ++k) {
       const Vec3 a = track.nodes[k].p, b = track.nodes[(k + 1) % nN].p;
-      std::vector<size_t> window;
+      window.clear();
       segWindow(k, [&](size_t s) {
-        window.push_back(s);
-        chordsAt[s].push_back(uint32_t(k));
+        window.push_back(uint32_t(s));
+        ++chordAt[s + 1];
       });
-      for (int i = 0; i <= 8; ++i) {
-        const Vec3 x = a + (i / 8.0) * (b - a);
-        double best = 1e300;
-        for (size_t s : window)
-          best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
-        if (best < 1e300) worst = std::max(worst, best);
-      }
+      windows.insert(windows.end(), window.begin(), window.end());
+      size_t hint = 0;
+      if (!window.empty())
+        for (int i = 0; i <= 8; ++i) worst = raiseToNearest(worst, a + (i / 8.0) * (b - a), window, traced, &hint);
     }
+    // The chords whose window holds each segment (chordAt: offsets into chords), for the other direction.
+    for (size_t s = 0; s < nSeg; ++s) chordAt[s + 1] += chordAt[s];
+    std::vector<uint32_t> chords(windows.size()), fill(chordAt.begin(), chordAt.end() - 1);
+    for (size_t k = 0; k < nChord; ++k) segWindow(k, [&](size_t s) { chords[fill[s]++] = uint32_t(k); });
     for (size_t s = 0; s < nSeg; ++s) {
       const Vec3 a = track.points[s], b = track.points[(s + 1) % nT];
-      for (int i = 0; i <= 4; ++i) {
-        const Vec3 x = a + (i / 4.0) * (b - a);
-        double best = 1e300;
-        for (uint32_t k : chordsAt[s])
-          best = std::min(best, pointSegmentDistance(x, track.nodes[k].p, track.nodes[(k + 1) % nN].p));
-        if (best < 1e300) worst = std::max(worst, best);
-      }
+      const std::span<const uint32_t> near(chords.data() + chordAt[s], chordAt[s + 1] - chordAt[s]);
+      size_t hint = 0;
+      if (!near.empty())
+        for (int i = 0; i <= 4; ++i) worst = raiseToNearest(worst, a + (i / 4.0) * (b - a), near, chord, &hint);
     }
     return worst;
   }

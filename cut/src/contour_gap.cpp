@@ -76,10 +76,27 @@ std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& posit
   return strip;
 }
 
-std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& positions,
-                                             const std::vector<engine::Tri>& strip,
-                                             const std::vector<engine::Tri>& surface,
+std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& allPositions,
+                                             const std::vector<engine::Tri>& globalStrip,
+                                             const std::vector<engine::Tri>& globalSurface,
                                              const std::vector<std::vector<uint32_t>>& candidates) {
+  // The strip and the surface near it in a local numbering of their vertices: the tests below then cost
+  // what the strip does, not the size of the mesh.
+  std::vector<uint32_t> ids;
+  ids.reserve(3 * (globalStrip.size() + globalSurface.size()));
+  for (const auto* tris : {&globalStrip, &globalSurface})
+    for (const engine::Tri& t : *tris) ids.insert(ids.end(), t.begin(), t.end());
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  auto localTris = [&](const std::vector<engine::Tri>& tris) {
+    std::vector<engine::Tri> out(tris);
+    for (engine::Tri& t : out)
+      for (uint32_t& v : t) v = uint32_t(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
+    return out;
+  };
+  const std::vector<engine::Tri> strip = localTris(globalStrip), surface = localTris(globalSurface);
+  std::vector<engine::Vec3> positions(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) positions[i] = allPositions[ids[i]];
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
   auto point = [&](uint32_t v) { return K::Point_3(positions[v].x, positions[v].y, positions[v].z); };
   auto triangle = [&](const engine::Tri& t) { return K::Triangle_3(point(t[0]), point(t[1]), point(t[2])); };
@@ -99,23 +116,40 @@ std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& po
   auto overlap = [](const Box& a, const Box& b) {
     return glm::all(glm::lessThanEqual(a.lo, b.hi)) && glm::all(glm::lessThanEqual(b.lo, a.hi));
   };
+  // Whether triangle b lies clearly on one side of a's plane, in floating point with a margin far above
+  // its rounding (scaled by a's edges and b's distance from a): then the two cannot meet, and the exact
+  // test is skipped. A degenerate a has no margin to clear and always goes to the exact test.
+  auto clearOfPlane = [&](const engine::Tri& a, const engine::Tri& b) {
+    const engine::Vec3 &p0 = positions[a[0]], e1 = positions[a[1]] - p0, e2 = positions[a[2]] - p0;
+    const engine::Vec3 nrm = glm::cross(e1, e2);
+    const double scale = 1e-9 * (glm::length(e1) * glm::length(e2) + glm::length(nrm)), reach = glm::length(e1) + glm::length(e2);
+    int above = 0, below = 0;
+    for (uint32_t v : b) {
+      const engine::Vec3 d = positions[v] - p0;
+      const double h = glm::dot(nrm, d), margin = scale * (glm::length(d) + reach);
+      above += h > margin, below += h < -margin;
+    }
+    return above == 3 || below == 3;
+  };
+  auto apart = [&](const engine::Tri& a, const engine::Tri& b) { return clearOfPlane(a, b) || clearOfPlane(b, a); };
   std::vector<uint8_t> bad(strip.size(), 0);
   // Neighbours (a common vertex or edge): the plane cut's cap test, as it is.
   const std::vector<uint8_t> tilted(positions.size(), 1);  // the strip is not planar: every pair is tested
   for (const auto& [s, f] : detail::crossingCapTriangles(positions, tilted, surface, strip)) bad[s] = 1;
-  std::vector<Box> boxes(strip.size());
+  std::vector<Box> boxes(strip.size()), surfaceBoxes(surface.size());
   for (size_t s = 0; s < strip.size(); ++s) boxes[s] = box(strip[s]);
+  for (size_t f = 0; f < surface.size(); ++f) surfaceBoxes[f] = box(surface[f]);
   for (size_t s = 0; s < strip.size(); ++s) {
     const K::Triangle_3 ts = triangle(strip[s]);
     if (ts.is_degenerate()) continue;
     for (uint32_t f : candidates[s]) {
       if (bad[s]) break;
-      if (shares(strip[s], surface[f]) || !overlap(boxes[s], box(surface[f]))) continue;
+      if (shares(strip[s], surface[f]) || !overlap(boxes[s], surfaceBoxes[f]) || apart(strip[s], surface[f])) continue;
       const K::Triangle_3 tf = triangle(surface[f]);
       if (!tf.is_degenerate() && CGAL::do_intersect(ts, tf)) bad[s] = 1;
     }
     for (size_t o = s + 1; o < strip.size(); ++o) {  // the strip against itself
-      if (shares(strip[s], strip[o]) || !overlap(boxes[s], boxes[o])) continue;
+      if (shares(strip[s], strip[o]) || !overlap(boxes[s], boxes[o]) || apart(strip[s], strip[o])) continue;
       const K::Triangle_3 to = triangle(strip[o]);
       if (!to.is_degenerate() && CGAL::do_intersect(ts, to)) bad[s] = bad[o] = 1;
     }

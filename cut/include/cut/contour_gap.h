@@ -29,6 +29,7 @@ std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& posit
 // pairs sharing a vertex or an edge as in the plane cut's cap test (an opposite edge meets the other
 // triangle; coplanar triangles fold onto each other). candidates[s]: the surface triangles (indices
 // into surface) near strip triangle s; surface must hold every triangle with a vertex on the strip.
+// Cost: the strip and the surface given, whatever the size of positions.
 std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& positions,
                                              const std::vector<engine::Tri>& strip,
                                              const std::vector<engine::Tri>& surface,
