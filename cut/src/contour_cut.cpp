@@ -1010,14 +1010,15 @@ struct ContourCutSession::Impl {
     }
     return false;
   }
-  // The largest distance from the traced segments segs of samples along chord a b (the ends excluded:
-  // they are within tau already), or a value above budget or limit as soon as it exceeds one of them.
+  // max(floor, the largest distance from the traced segments segs of samples along chord a b): the ends
+  // are left out (they are within tau already); a value above budget or limit as soon as it exceeds one
+  // of them. The scans start at traced segment near (one near a).
   static double chordDeviationFrom(const Track& track, const std::vector<uint32_t>& segs, const Vec3& a, const Vec3& b,
-                                   double limit, double budget) {
+                                   uint32_t near, double limit, double floor, double budget) {
     const uint32_t nT = uint32_t(track.points.size());
     auto seg = [&](uint32_t s) { return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]}; };
-    double worst = 0;
-    size_t hint = 0;
+    double worst = floor;
+    size_t hint = segs.empty() ? 0 : (near + nT - segs[0]) % nT;  // segs run on from segs[0]
     for (int j : {4, 2, 6, 1, 3, 5, 7}) {
       worst = raiseToNearest(worst, a + (j / 8.0) * (b - a), segs, seg, &hint);
       if (worst > limit || worst >= budget) break;
@@ -1054,9 +1055,10 @@ struct ContourCutSession::Impl {
     auto tracedDistance = [&](const Vec3& x) { return tracedDistanceTo(track, segs, x); };
     size_t withinHint = 0;
     auto withinLimit = [&](const Vec3& x) { return tracedWithin(track, segs, x, limit, &withinHint); };
-    // The chord's deviation; past budget (a route no cheaper than one found) its exact value is not needed.
-    auto chordDeviation = [&](const Vec3& a, const Vec3& b, double budget) {
-      return chordDeviationFrom(track, segs, a, b, limit, budget);
+    // max(floor, the chord's deviation): below floor (the route's cost so far) and past budget (a route no
+    // cheaper than one found) its exact value is not needed.
+    auto chordDeviation = [&](const Node& a, const Node& b, double floor, double budget) {
+      return chordDeviationFrom(track, segs, a.p, b.p, a.seg, limit, floor, budget);
     };
     // New nodes outside the stretch near it, with their triangles: an option must keep tau from those
     // that share a triangle with it (the insertion joins points of one triangle only).
@@ -1212,13 +1214,15 @@ struct ContourCutSession::Impl {
       if (x.kind == NodeKind::Vertex) return x.a == y.a || x.a == y.b;
       return x.kind == NodeKind::Edge && std::minmax(x.a, x.b) == std::minmax(y.a, y.b);
     };
-    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, uint32_t t, double budget) {
-      if (same(x, y)) return 0.0;
+    // max(floor, the deviation of the chord x -> y), or inf where it may not be taken.
+    auto step = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, uint32_t t, double floor,
+                    double budget) {
+      if (same(x, y)) return floor;
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
       if (!chordEdgesOk(x, y, t)) return inf;
       // Along an edge the contour keeps its direction (else it would fold back over itself).
       if ((onEdgeOf(x, y) || onEdgeOf(y, x)) && glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
-      const double d = chordDeviation(x.p, y.p, budget);
+      const double d = chordDeviation(x, y, floor, budget);
       return d <= limit ? d : inf;
     };
     // Skipping nodes: crossings of one edge E (where the contour runs along it, weaving over it) may be
@@ -1229,13 +1233,13 @@ struct ContourCutSession::Impl {
       return x.kind == NodeKind::Edge && std::pair(std::min(x.a, x.b), std::max(x.a, x.b)) == e;
     };
     auto alongStep = [&](const Node& x, const Node& y, const Node& ox, const Node& oy, std::pair<uint32_t, uint32_t> e,
-                         uint32_t t, double budget) {
+                         uint32_t t, double floor, double budget) {
       if (same(x, y) || !onEdge(x, e) || !onEdge(y, e)) return inf;
       if (glm::length(y.p - x.p) < tau && !inputEdge(x, y)) return inf;
       if (glm::dot(y.p - x.p, oy.p - ox.p) <= 0) return inf;
       for (const Node* n : {&x, &y})
         if (n->kind == NodeKind::Edge && !oppositeCornersClear(t, e.first, e.second, n->p)) return inf;
-      const double d = chordDeviation(x.p, y.p, budget);
+      const double d = chordDeviation(x, y, floor, budget);
       return d <= limit ? d : inf;
     };
     // The edge shared by nodes (j, i) exclusive, all crossings of it; none when they are not.
@@ -1262,15 +1266,14 @@ struct ContourCutSession::Impl {
         if (!e) break;  // more skipped nodes cannot all be on one edge either
         if (!onEdge(y, *e)) continue;
         if (j < 0) {
-          const double c = alongStep(*left, y, *left, oy, *e, gapBefore, best);
+          const double c = alongStep(*left, y, *left, oy, *e, gapBefore, 0.0, best);
           if (c < best) best = c, fromOption = -1, fromNode = -1;
           continue;
         }
         for (size_t a = 0; a < options[size_t(j)].size(); ++a) {
           const double bound = cost[size_t(j)][a];
           if (bound >= best) continue;
-          const double c =
-              std::max(bound, alongStep(options[size_t(j)][a], y, sn[size_t(j)], oy, *e, sg[size_t(j)], best));
+          const double c = alongStep(options[size_t(j)][a], y, sn[size_t(j)], oy, *e, sg[size_t(j)], bound, best);
           if (c < best) best = c, fromOption = int(a), fromNode = j;
         }
       }
@@ -1287,13 +1290,12 @@ struct ContourCutSession::Impl {
       for (size_t b = 0; b < options[i].size(); ++b) {
         const Node& y = options[i][b];
         if (i == 0) {
-          if (!same(*left, y)) cost[i][b] = step(*left, y, *left, sn[0], gapBefore, inf);
+          if (!same(*left, y)) cost[i][b] = step(*left, y, *left, sn[0], gapBefore, 0.0, inf);
         } else {
           for (size_t a : order) {  // the cheapest routes first: the rest cannot do better once bound >= best
             const double bound = cost[i - 1][a];
             if (bound >= inf || bound >= cost[i][b]) break;
-            const double s = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1], cost[i][b]);
-            const double c = std::max(bound, s);
+            const double c = step(options[i - 1][a], y, sn[i - 1], sn[i], sg[i - 1], bound, cost[i][b]);
             if (c < cost[i][b]) cost[i][b] = c, back[i][b] = int(a);
           }
         }
@@ -1307,7 +1309,7 @@ struct ContourCutSession::Impl {
       double c = cost[N - 1][b];
       if (c >= inf) continue;
       if (same(options[N - 1][b], *right)) continue;
-      c = std::max(c, step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1], bestCost));
+      c = step(options[N - 1][b], *right, sn[N - 1], *right, sg[N - 1], c, bestCost);
       if (c < bestCost) bestCost = c, at = int(b);
     }
     relaxSkips(long(N), *right, *right, bestCost, at, atNode);  // skipping the last nodes

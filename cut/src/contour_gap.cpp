@@ -6,8 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <glm/geometric.hpp>
 #include <limits>
+#include <thread>
 
 #include "cap_check.h"
 #include "engine/error.h"
@@ -35,8 +37,12 @@ std::vector<engine::Tri> minimumAreaStrip(const std::vector<engine::Vec3>& posit
     const double d = glm::length(positions[q[j]] - positions[p[0]]);
     if (d < best) best = d, start = j;
   }
-  auto P = [&](size_t i) { return p[i % n]; };
-  auto Q = [&](size_t j) { return q[(j + start) % m]; };
+  // The loops' vertices by step, q rotated to start at its vertex nearest p0 (no division per cell).
+  std::vector<uint32_t> pAt(n + 1), qAt(m + 1);
+  for (size_t i = 0; i <= n; ++i) pAt[i] = p[i % n];
+  for (size_t j = 0; j <= m; ++j) qAt[j] = q[(j + start) % m];
+  auto P = [&](size_t i) { return pAt[i]; };
+  auto Q = [&](size_t j) { return qAt[j]; };
   const double inf = std::numeric_limits<double>::infinity();
   auto area = [&](uint32_t a, uint32_t b, uint32_t c) {
     if (!forbidden.empty() && forbidden.count(sorted({a, b, c}))) return inf;
@@ -139,21 +145,43 @@ std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& al
   std::vector<Box> boxes(strip.size()), surfaceBoxes(surface.size());
   for (size_t s = 0; s < strip.size(); ++s) boxes[s] = box(strip[s]);
   for (size_t f = 0; f < surface.size(); ++f) surfaceBoxes[f] = box(surface[f]);
-  for (size_t s = 0; s < strip.size(); ++s) {
-    const K::Triangle_3 ts = triangle(strip[s]);
-    if (ts.is_degenerate()) continue;
-    for (uint32_t f : candidates[s]) {
-      if (bad[s]) break;
-      if (shares(strip[s], surface[f]) || !overlap(boxes[s], surfaceBoxes[f]) || apart(strip[s], surface[f])) continue;
-      const K::Triangle_3 tf = triangle(surface[f]);
-      if (!tf.is_degenerate() && CGAL::do_intersect(ts, tf)) bad[s] = 1;
+  // Strip triangles s = first, first + 2, ... against their candidates and the strip after them; the two
+  // halves on two threads, each marking its own copy of bad (merged after).
+  auto check = [&](size_t first, std::vector<uint8_t>& mark) {
+    for (size_t s = first; s < strip.size(); s += 2) {
+      const K::Triangle_3 ts = triangle(strip[s]);
+      if (ts.is_degenerate()) continue;
+      for (uint32_t f : candidates[s]) {
+        if (mark[s]) break;
+        if (shares(strip[s], surface[f]) || !overlap(boxes[s], surfaceBoxes[f]) || apart(strip[s], surface[f])) continue;
+        const K::Triangle_3 tf = triangle(surface[f]);
+        if (!tf.is_degenerate() && CGAL::do_intersect(ts, tf)) mark[s] = 1;
+      }
+      for (size_t o = s + 1; o < strip.size(); ++o) {  // the strip against itself
+        if (shares(strip[s], strip[o]) || !overlap(boxes[s], boxes[o]) || apart(strip[s], strip[o])) continue;
+        const K::Triangle_3 to = triangle(strip[o]);
+        if (!to.is_degenerate() && CGAL::do_intersect(ts, to)) mark[s] = mark[o] = 1;
+      }
     }
-    for (size_t o = s + 1; o < strip.size(); ++o) {  // the strip against itself
-      if (shares(strip[s], strip[o]) || !overlap(boxes[s], boxes[o]) || apart(strip[s], strip[o])) continue;
-      const K::Triangle_3 to = triangle(strip[o]);
-      if (!to.is_degenerate() && CGAL::do_intersect(ts, to)) bad[s] = bad[o] = 1;
+  };
+  std::vector<uint8_t> odd = bad;
+  std::exception_ptr failed;
+  std::thread thread([&] {
+    try {
+      check(1, odd);
+    } catch (...) {
+      failed = std::current_exception();
     }
+  });
+  try {
+    check(0, bad);
+  } catch (...) {
+    thread.join();
+    throw;
   }
+  thread.join();
+  if (failed) std::rethrow_exception(failed);
+  for (size_t s = 0; s < strip.size(); ++s) bad[s] |= odd[s];
   std::vector<uint32_t> out;
   for (uint32_t s = 0; s < strip.size(); ++s)
     if (bad[s]) out.push_back(s);
