@@ -1016,7 +1016,9 @@ struct ContourCutSession::Impl {
   static double chordDeviationFrom(const Track& track, const std::vector<uint32_t>& segs, const Vec3& a, const Vec3& b,
                                    uint32_t near, double limit, double floor, double budget) {
     const uint32_t nT = uint32_t(track.points.size());
-    auto seg = [&](uint32_t s) { return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]}; };
+    auto seg = [&](uint32_t s) {
+      return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]};
+    };
     double worst = floor;
     size_t hint = segs.empty() ? 0 : (near + nT - segs[0]) % nT;  // segs run on from segs[0]
     for (int j : {4, 2, 6, 1, 3, 5, 7}) {

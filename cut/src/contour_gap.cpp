@@ -128,7 +128,8 @@ std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& al
   auto clearOfPlane = [&](const engine::Tri& a, const engine::Tri& b) {
     const engine::Vec3 &p0 = positions[a[0]], e1 = positions[a[1]] - p0, e2 = positions[a[2]] - p0;
     const engine::Vec3 nrm = glm::cross(e1, e2);
-    const double scale = 1e-9 * (glm::length(e1) * glm::length(e2) + glm::length(nrm)), reach = glm::length(e1) + glm::length(e2);
+    const double scale = 1e-9 * (glm::length(e1) * glm::length(e2) + glm::length(nrm)),
+                 reach = glm::length(e1) + glm::length(e2);
     int above = 0, below = 0;
     for (uint32_t v : b) {
       const engine::Vec3 d = positions[v] - p0;
@@ -153,7 +154,8 @@ std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& al
       if (ts.is_degenerate()) continue;
       for (uint32_t f : candidates[s]) {
         if (mark[s]) break;
-        if (shares(strip[s], surface[f]) || !overlap(boxes[s], surfaceBoxes[f]) || apart(strip[s], surface[f])) continue;
+        if (shares(strip[s], surface[f]) || !overlap(boxes[s], surfaceBoxes[f]) || apart(strip[s], surface[f]))
+          continue;
         const K::Triangle_3 tf = triangle(surface[f]);
         if (!tf.is_degenerate() && CGAL::do_intersect(ts, tf)) mark[s] = 1;
       }
