@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cut/plane_cut.h"
 #include "engine/mesh.h"
 
 namespace app {
@@ -29,5 +30,9 @@ double medianMs(int repetitions, const std::function<void()>& run);
 // The CT skull meshed on a grid^3 resampling of the CT at the default iso: 330 gives ~1.03M triangles,
 // the size the issues' targets are stated for.
 engine::TriMesh ctSkullMesh(int grid);
+
+// The plane bench's planes on mesh: across the longest axis of its bounding box, tilted by 0.1 and 0.05
+// about the other two, through the middle of the box, or 5% of that axis from its end (a small piece).
+cut::Plane benchCutPlane(const engine::TriMesh& mesh, bool smallPiece);
 
 }  // namespace app

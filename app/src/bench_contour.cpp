@@ -1,7 +1,9 @@
 // skullcut bench contour: the blade on the CT skull meshed at 1M triangles. A 60 mm closed contour on
 // the cranial vault, traced a point every tau/2 and fed one point at a time to a ContourCutSession (the
 // blade tool's path); figures: the cost of each point (refine + intersect), and of finish() after the
-// blade lifts (sampling, insertion, separation, gap, parts), for a surface and a solid cut.
+// blade lifts (sampling, insertion, separation, gap, parts), for a surface and a solid cut. CGAL's clip of
+// the same mesh, timed in the same process, is the machine's yardstick: the figures come from a
+// machine where it takes about 1.9 s, and each finish is also given scaled to that machine.
 
 #include <algorithm>
 #include <chrono>
@@ -12,6 +14,7 @@
 #include "bench.h"
 #include "cli.h"
 #include "cut/contour_cut.h"
+#include "cut/reference_clip.h"
 #include "engine/aabb_tree.h"
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
@@ -120,17 +123,33 @@ nlohmann::ordered_json benchContour(int repetitions) {
                           std::to_string(median(perPointMax)) + "), finish " + std::to_string(median(finishMs)) +
                           " ms after the blade lifts");
   }
-  return {{"bench", "contour"},     {"repetitions", repetitions},
-          {"mesh", "ct-skull-330"}, {"triangles", mesh.nTriangles()},
-          {"mesh_ms", meshMs},      {"prepare_target_and_tree_ms", prepareMs},
+  // The yardstick: one capped side of the skull by the plane bench's middle plane (at most 3 runs).
+  constexpr double kReferenceCgalMs = 1900.0;
+  const cut::Plane middle = benchCutPlane(mesh, false);
+  const double cgalMs = medianMs(std::min(repetitions, 3), [&] { cut::clipWithCgal(mesh, middle); });
+  for (auto& c : cases)
+    c["finish_scaled_to_reference_ms"] = c["finish_after_lift_ms"].get<double>() * kReferenceCgalMs / cgalMs;
+  progress("bench", "contour: CGAL's clip of the same mesh " + std::to_string(cgalMs) + " ms here (" +
+                        std::to_string(kReferenceCgalMs) + " on the reference machine)");
+  return {{"bench", "contour"},
+          {"repetitions", repetitions},
+          {"mesh", "ct-skull-330"},
+          {"triangles", mesh.nTriangles()},
+          {"mesh_ms", meshMs},
+          {"prepare_target_and_tree_ms", prepareMs},
+          {"cgal_clip_one_side_ms", cgalMs},
+          {"reference_cgal_clip_ms", kReferenceCgalMs},
           {"cases", cases}};
 }
 
-const RegisterBenchSuite kContour({"contour",
-                                   "the blade on the CT skull meshed at 330^3 (1M triangles): a 60 mm closed contour\n"
-                                   "         on the vault fed a point at a time (cost per point), then finish() after\n"
-                                   "         the blade lifts, as a surface and as a solid cut",
-                                   benchContour});
+const RegisterBenchSuite kContour(
+    {"contour",
+     "the blade on the CT skull meshed at 330^3 (1M triangles): a 60 mm closed contour\n"
+     "         on the vault fed a point at a time (cost per point), then finish() after\n"
+     "         the blade lifts, as a surface and as a solid cut; CGAL's clip of the same\n"
+     "         mesh in this process as the machine's yardstick (finishes also scaled to a\n"
+     "         machine where it takes 1.9 s, the issues' reference)",
+     benchContour});
 
 }  // namespace
 }  // namespace app

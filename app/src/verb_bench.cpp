@@ -37,18 +37,11 @@ nlohmann::ordered_json benchPlane(int repetitions) {
   meshes.push_back({"ct-skull-330", ctSkullMesh(330)});
   nlohmann::ordered_json cases = nlohmann::ordered_json::array();
   for (const Named& m : meshes) {
-    const engine::Aabb box = m.mesh.bounds();
-    const engine::Vec3 size = box.size();
-    const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
-    engine::Vec3 normal(0.0);
-    normal[axis] = 1.0, normal[(axis + 1) % 3] = 0.1, normal[(axis + 2) % 3] = 0.05;
-    const double rho = 1e-4 * glm::length(size);
+    const double rho = 1e-4 * glm::length(m.mesh.bounds().size());
     const engine::AabbTree tree(m.mesh);  // the fragment's tree, as the scene keeps one
     const cut::CutTarget target(m.mesh, &tree);
     for (const char* kind : {"middle", "small-piece"}) {
-      engine::Vec3 point = box.center();
-      if (std::string(kind) == "small-piece") point[axis] = box.hi[axis] - 0.05 * size[axis];
-      const cut::Plane plane{point, normal};
+      const cut::Plane plane = benchCutPlane(m.mesh, std::string(kind) == "small-piece");
       cut::PlaneCutResult result;
       const double oneShot = medianMs(repetitions, [&] { result = cut::cutByPlane(m.mesh, plane, {rho}); });
       const double prepared = medianMs(repetitions, [&] { result = cut::cutByPlane(target, plane, {rho}); });
@@ -159,6 +152,17 @@ const RegisterVerb kRegister({"bench", "the benchmarks (plane, contour, haptics,
 }  // namespace
 
 engine::TriMesh ctSkullMesh(int grid) { return engine::extractIsosurface(ctAt(grid), {engine::kDefaultSkullIso, 2}); }
+
+cut::Plane benchCutPlane(const engine::TriMesh& mesh, bool smallPiece) {
+  const engine::Aabb box = mesh.bounds();
+  const engine::Vec3 size = box.size();
+  const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
+  engine::Vec3 normal(0.0);
+  normal[axis] = 1.0, normal[(axis + 1) % 3] = 0.1, normal[(axis + 2) % 3] = 0.05;
+  engine::Vec3 point = box.center();
+  if (smallPiece) point[axis] = box.hi[axis] - 0.05 * size[axis];
+  return {point, normal};
+}
 
 std::vector<BenchSuite>& benchSuites() {
   static std::vector<BenchSuite> suites;
