@@ -2484,7 +2484,7 @@ struct ContourCutSession::Impl {
       return std::pair<const Vec3&, const Vec3&>{track.nodes[k].p, track.nodes[(k + 1) % nN].p};
     };
     double worst = 0;
-    std::vector<uint32_t> window, chordAt(nSeg + 1, 0), windows;  // windows: each chord's segments in turn
+    std::vector<uint32_t> window, chordAt(nSeg + 1, 0);
     for (size_t k = 0; k < nChord; ++k) {
       const Vec3 a = track.nodes[k].p, b = track.nodes[(k + 1) % nN].p;
       window.clear();
@@ -2492,14 +2492,13 @@ struct ContourCutSession::Impl {
         window.push_back(uint32_t(s));
         ++chordAt[s + 1];
       });
-      windows.insert(windows.end(), window.begin(), window.end());
       size_t hint = 0;
       if (!window.empty())
         for (int i = 0; i <= 8; ++i) worst = raiseToNearest(worst, a + (i / 8.0) * (b - a), window, traced, &hint);
     }
     // The chords whose window holds each segment (chordAt: offsets into chords), for the other direction.
     for (size_t s = 0; s < nSeg; ++s) chordAt[s + 1] += chordAt[s];
-    std::vector<uint32_t> chords(windows.size()), fill(chordAt.begin(), chordAt.end() - 1);
+    std::vector<uint32_t> chords(chordAt[nSeg]), fill(chordAt.begin(), chordAt.end() - 1);
     for (size_t k = 0; k < nChord; ++k) segWindow(k, [&](size_t s) { chords[fill[s]++] = uint32_t(k); });
     for (size_t s = 0; s < nSeg; ++s) {
       const Vec3 a = track.points[s], b = track.points[(s + 1) % nT];
