@@ -995,20 +995,16 @@ struct ContourCutSession::Impl {
     for (uint32_t s : segs) best = std::min(best, pointSegmentDistance(x, track.points[s], track.points[(s + 1) % nT]));
     return best;
   }
+  // Traced segment s of the track (the last one of a closed track runs back to its start).
+  static std::pair<const Vec3&, const Vec3&> tracedSegment(const Track& track, uint32_t s) {
+    return {track.points[s], track.points[(s + 1) % track.points.size()]};
+  }
   // Whether x lies within r (mm) of one of the traced segments segs: the first one near enough answers,
-  // tried from *hint on (where the last such test found one, left there; null: from the start).
+  // tried from *hint on (null: from the start; see raiseToNearest).
   static bool tracedWithin(const Track& track, const std::vector<uint32_t>& segs, const Vec3& x, double r,
                            size_t* hint = nullptr) {
-    const uint32_t nT = uint32_t(track.points.size());
-    const size_t n = segs.size(), start = hint && *hint < n ? *hint : 0;
-    for (size_t k = 0; k < n; ++k) {
-      const size_t i = start + k < n ? start + k : start + k - n;
-      if (pointSegmentDistance(x, track.points[segs[i]], track.points[(segs[i] + 1) % nT]) <= r) {
-        if (hint) *hint = i;
-        return true;
-      }
-    }
-    return false;
+    auto seg = [&](uint32_t s) { return tracedSegment(track, s); };
+    return raiseToNearest(r, x, segs, seg, hint) <= r;
   }
   // max(floor, the largest distance from the traced segments segs of samples along chord a b): the ends
   // are left out (they are within tau already); a value above budget or limit as soon as it exceeds one
@@ -1016,9 +1012,7 @@ struct ContourCutSession::Impl {
   static double chordDeviationFrom(const Track& track, const std::vector<uint32_t>& segs, const Vec3& a, const Vec3& b,
                                    uint32_t near, double limit, double floor, double budget) {
     const uint32_t nT = uint32_t(track.points.size());
-    auto seg = [&](uint32_t s) {
-      return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]};
-    };
+    auto seg = [&](uint32_t s) { return tracedSegment(track, s); };
     double worst = floor;
     size_t hint = segs.empty() ? 0 : (near + nT - segs[0]) % nT;  // segs run on from segs[0]
     for (int j : {4, 2, 6, 1, 3, 5, 7}) {
@@ -2477,9 +2471,7 @@ struct ContourCutSession::Impl {
         visit(size_t(w));
       }
     };
-    auto traced = [&](uint32_t s) {
-      return std::pair<const Vec3&, const Vec3&>{track.points[s], track.points[(s + 1) % nT]};
-    };
+    auto traced = [&](uint32_t s) { return tracedSegment(track, s); };
     auto chord = [&](uint32_t k) {
       return std::pair<const Vec3&, const Vec3&>{track.nodes[k].p, track.nodes[(k + 1) % nN].p};
     };
