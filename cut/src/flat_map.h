@@ -28,6 +28,13 @@ class FlatMap {
     slots_[i] = {key, value};
     used_[i] = 1;
   }
+  // The key's value, the given one inserted when the key is new; and whether it was.
+  std::pair<Value*, bool> emplace(const Key& key, const Value& value) {
+    const size_t i = index(key);
+    const bool fresh = !used_[i];
+    if (fresh) slots_[i] = {key, value}, used_[i] = 1;
+    return {&slots_[i].second, fresh};
+  }
   const Value* find(const Key& key) const {
     if (slots_.empty()) return nullptr;
     const size_t i = index(key);

@@ -16,7 +16,6 @@
 #include <stdexcept>
 #include <thread>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "cap_check.h"
 #include "cut/section_cap.h"
@@ -114,21 +113,17 @@ void sortByEdge(std::vector<std::pair<uint64_t, T>>& entries, size_t nVertices) 
   entries = std::move(sorted);
 }
 
-// The solid each component belongs to: a component facing outward (positive volume) is a solid of its
-// own; a cavity (negative volume) belongs to the smallest solid whose bounding box holds it.
-std::vector<uint32_t> solidOfComponent(const CutTarget& target) {
-  const uint32_t count = target.components().count;
-  std::vector<uint32_t> solid(count);
-  for (uint32_t c = 0; c < count; ++c) {
-    solid[c] = c;
-    if (target.componentVolume(c) >= 0) continue;
-    double best = 1e300;
-    for (uint32_t o = 0; o < count; ++o) {
-      const Aabb &bo = target.componentBounds(o), &bc = target.componentBounds(c);
-      const bool holds = target.componentVolume(o) > 0 && glm::all(glm::lessThanEqual(bo.lo, bc.lo)) &&
-                         glm::all(glm::greaterThanEqual(bo.hi, bc.hi));
-      if (holds && target.componentVolume(o) < best) best = target.componentVolume(o), solid[c] = o;
-    }
+// The solid component c belongs to: a component facing outward (positive volume) is a solid of its
+// own; a cavity (negative volume) belongs to the smallest solid whose bounding box holds it. O(#components).
+uint32_t solidOfComponent(const CutTarget& target, uint32_t c) {
+  if (target.componentVolume(c) >= 0) return c;
+  uint32_t solid = c;
+  double best = 1e300;
+  for (uint32_t o = 0; o < target.components().count; ++o) {
+    const Aabb &bo = target.componentBounds(o), &bc = target.componentBounds(c);
+    const bool holds = target.componentVolume(o) > 0 && glm::all(glm::lessThanEqual(bo.lo, bc.lo)) &&
+                       glm::all(glm::greaterThanEqual(bo.hi, bc.hi));
+    if (holds && target.componentVolume(o) < best) best = target.componentVolume(o), solid = o;
   }
   return solid;
 }
@@ -197,13 +192,14 @@ struct SectionCut {
 // the local input vertices whose triangles may differ from the last attempt's, so that only pairs with
 // a cap or surface triangle that changed are tested again.
 std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec3& n, double rho, bool capped,
-                                  const std::unordered_set<uint32_t>& released, bool releaseAll, SectionCapper& capper,
-                                  const std::vector<uint8_t>* changed, std::vector<uint32_t>& retry,
-                                  PlaneCutReport& report, std::map<std::string, double>& timings) {
+                                  const std::vector<uint8_t>& released, size_t nReleased, bool releaseAll,
+                                  SectionCapper& capper, const std::vector<uint8_t>* changed,
+                                  std::vector<uint32_t>& retry, PlaneCutReport& report,
+                                  std::map<std::string, double>& timings) {
   const double tAttempt = nowMs();
   const engine::Components& inputComponents = target.components();
   SectionCut out;
-  report.releasedVertices = released.size();
+  report.releasedVertices = nReleased;
   const uint32_t nv = s.nInput;
   std::vector<Vec3>& positions = s.positions;
   const std::vector<double>& dist = s.dist;
@@ -212,7 +208,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   std::vector<int8_t> label(nv);
   for (uint32_t v = 0; v < nv; ++v) {
     label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
-    if (label[v] == 0 && dist[v] != 0.0 && (releaseAll || released.count(v))) {
+    if (label[v] == 0 && dist[v] != 0.0 && (releaseAll || released[v])) {
       label[v] = dist[v] > 0 ? 1 : -1;
       report.releasedVertices += releaseAll;
     }
@@ -221,10 +217,11 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
 
   // === Split: each edge from above to below once, each straddling triangle into two or three.
   positions.resize(nv);  // an earlier attempt may have appended to them
-  std::unordered_map<uint64_t, uint32_t> splitVertex;
+  detail::FlatMap<uint64_t, uint32_t> splitVertex;  // at most two split edges per section triangle
+  splitVertex.reset(2 * s.triangles.size());
   std::vector<std::pair<uint32_t, uint32_t>> newFrom;  // per new vertex, the edge it splits
   auto splitPoint = [&](uint32_t a, uint32_t b) {
-    auto [it, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
+    const auto [vertex, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
     if (inserted) {
       newFrom.emplace_back(a, b);
       // The same point from both triangles: interpolate from the vertex of smaller input index.
@@ -233,7 +230,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       const double t = std::clamp(dist[lo] / (dist[lo] - dist[hi]), 0.0, 1.0);
       positions.push_back(positions[lo] + t * (positions[hi] - positions[lo]));
     }
-    return it->second;
+    return *vertex;
   };
   std::vector<Tri>& tris = out.tris;
   std::vector<int8_t>& side = out.side;
@@ -423,9 +420,13 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       cap = capper.cap(positions, border, &capIsNew);
     } catch (const engine::GeometryError&) {
       capIsNew.clear();
-      const std::vector<uint32_t> solid = solidOfComponent(target);
       std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> bySolid;
-      for (size_t i = 0; i < border.size(); ++i) bySolid[solid[borderComponent[i]]].push_back(border[i]);
+      std::map<uint32_t, uint32_t> solidOf;
+      for (size_t i = 0; i < border.size(); ++i) {
+        auto [it, fresh] = solidOf.emplace(borderComponent[i], 0);
+        if (fresh) it->second = solidOfComponent(target, borderComponent[i]);
+        bySolid[it->second].push_back(border[i]);
+      }
       for (const auto& [id, edges] : bySolid) {
         try {
           const std::vector<Tri> part = capSection(positions, edges, n);
@@ -464,7 +465,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     for (const auto& [c, t] : crossing)
       for (const Tri* tri : {&cap[c], &nearBorder[t]})
         for (uint32_t v : *tri)
-          if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released.count(v)) retry.push_back(v);
+          if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]) retry.push_back(v);
     if (!crossing.empty()) {
       if (retry.empty()) {
         const Vec3& p = positions[cap[crossing[0].first][0]];
@@ -556,6 +557,11 @@ class Floods {
     f = find(f);
     seeded_ += reach(f, t);
   }
+  // Searches f and g (any two) are one from now on, as when they meet.
+  void join(uint32_t f, uint32_t g) {
+    f = find(f), g = find(g);
+    if (f != g) merge(f, g);
+  }
   // Runs the searches in turns, on this thread, until at most one is still running: returns that
   // one (the largest piece's), or kFree. (Both sides in one round-robin: the work is then at most
   // twice what the finished searches took, whatever the scheduler does; with the patches taken whole
@@ -563,45 +569,52 @@ class Floods {
   uint32_t run() {
     std::vector<uint32_t> running;
     for (uint32_t f = 0; f < root_.size(); ++f)
-      if (find(f) == f && head_[f] < queue_[f].size()) running.push_back(f);
-    constexpr size_t kTurn = 256;  // triangles per search and turn (the last cell of a turn may add its
-                                   // patch's neighbours whole)
-    size_t taken = 0;
+      if (live(f)) running.push_back(f);
     while (running.size() > 1) {
       for (uint32_t& f : running) {
-        if (f == kFree || find(f) != f) {
+        if (f == kFree || !live(f)) {  // merged, or ended (listed twice)
           f = kFree;
           continue;
         }
-        for (const size_t before = taken; taken - before < kTurn && head_[f] < queue_[f].size();) {
-          const uint32_t c = queue_[f][head_[f]++];
-          if (c < nt_) {
-            for (uint32_t i = 0; i < 3; ++i) {
-              const uint32_t o = adjacency_.opposite(3 * c + i);
-              if (o < engine::kNonManifold) taken += reach(f, engine::triangleOf(o));
-            }
-          } else {
-            // A neighbour patch away from the plane is taken whole at once; in the others, the
-            // triangles next to this patch one by one.
-            const uint32_t p = c - nt_;
-            for (uint32_t k = patches_.neighbourBegin[p]; k < patches_.neighbourBegin[p + 1]; ++k) {
-              if (own_.whole(patches_.neighbour[k])) {
-                taken += reach(f, patches_.boundary[patches_.runBegin[k]]);
-                continue;
-              }
-              for (uint32_t b = patches_.runBegin[k]; b < patches_.runBegin[k + 1]; ++b)
-                taken += reach(f, patches_.boundary[b]);
-            }
-          }
-        }
+        for (size_t spent = 0; spent < kTurn && head_[f] < queue_[f].size();) spent += step(f);
         if (head_[f] == queue_[f].size()) f = kFree;
       }
       std::erase(running, kFree);
       std::sort(running.begin(), running.end());
       running.erase(std::unique(running.begin(), running.end()), running.end());
     }
-    searched_ = taken + seeded_;
-    return running.empty() ? kFree : running[0];
+    return running.size() == 1 ? running[0] : kFree;
+  }
+  // The same by class (classOf, per search; searches that meet must be of one class): the classes
+  // take turns, each one search at a time, until at most one class still runs, or until stop turns
+  // true (seen between turns). ended(f) is called with each search f (a root) as it ends, its cells
+  // final. So the work is the old one with a class for a piece, however many searches a class has.
+  template <class Ended>
+  void runByClass(const std::vector<uint32_t>& classOf, const std::atomic<bool>& stop, const Ended& ended) {
+    struct Class {
+      std::vector<uint32_t> searches;
+      size_t next = 0;  // searches before it have ended or merged
+    };
+    std::map<uint32_t, Class> classes;
+    for (uint32_t f = 0; f < root_.size(); ++f)
+      if (live(f)) classes[classOf[f]].searches.push_back(f);
+    auto current = [&](Class& c) {  // the class's next live search, or kFree
+      for (; c.next < c.searches.size(); ++c.next)
+        if (live(c.searches[c.next])) return c.searches[c.next];
+      return kFree;
+    };
+    for (;;) {
+      size_t running = 0;
+      for (auto& [id, c] : classes) running += current(c) != kFree;
+      if (running <= 1 || stop.load(std::memory_order_relaxed)) return;
+      for (auto& [id, c] : classes) {
+        size_t spent = 0;
+        for (uint32_t f = current(c); f != kFree && spent < kTurn; f = current(c)) {
+          while (spent < kTurn && head_[f] < queue_[f].size()) spent += step(f);  // f: the one it merged into
+          if (head_[f] == queue_[f].size()) ended(f);
+        }
+      }
+    }
   }
   // Every cell search f (a root) took, when it has finished: wholePatch(patch) or triangle(t).
   template <class PatchVisitor, class TriangleVisitor>
@@ -621,10 +634,39 @@ class Floods {
         },
         visit);
   }
-  size_t searched() const { return searched_; }        // triangles taken by all searches
+  size_t searched() const { return seeded_ + searched_; }  // triangles taken by all searches
   size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
 
  private:
+  static constexpr size_t kTurn = 256;  // triangles per search and turn (the last cell of a turn may add
+                                        // its patch's neighbours whole)
+  bool live(uint32_t f) { return find(f) == f && head_[f] < queue_[f].size(); }
+  // Search f takes its next cell's neighbours; f becomes the search it merged into, if it did. Returns
+  // the triangles taken.
+  size_t step(uint32_t& f) {
+    const uint32_t c = queue_[f][head_[f]++];
+    size_t taken = 0;
+    if (c < nt_) {
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t o = adjacency_.opposite(3 * c + i);
+        if (o < engine::kNonManifold) taken += reach(f, engine::triangleOf(o));
+      }
+    } else {
+      // A neighbour patch away from the plane is taken whole at once; in the others, the triangles
+      // next to this patch one by one.
+      const uint32_t p = c - nt_;
+      for (uint32_t k = patches_.neighbourBegin[p]; k < patches_.neighbourBegin[p + 1]; ++k) {
+        if (own_.whole(patches_.neighbour[k])) {
+          taken += reach(f, patches_.boundary[patches_.runBegin[k]]);
+          continue;
+        }
+        for (uint32_t b = patches_.runBegin[k]; b < patches_.runBegin[k + 1]; ++b)
+          taken += reach(f, patches_.boundary[b]);
+      }
+    }
+    searched_ += taken;
+    return taken;
+  }
   // Search f reaches triangle u: takes it (or its patch, when no section triangle is in it) if free,
   // or merges with the search that has it. Returns the triangles taken.
   uint32_t reach(uint32_t& f, uint32_t u) {
@@ -933,6 +975,96 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
                    " it or within rho of it");
   const double tFound = nowMs();
 
+  // === Separate, first part, beside the cut of the section (section 3.3.6's searches). Who took each
+  // triangle (kNear: the section's) and each patch (kNear: those of the components the plane does not
+  // reach, where no search goes): see Floods. Each far triangle next to the section (a far use: it
+  // shares an edge with a section triangle) seeds a search of its own; searches that meet merge, so
+  // each is one connected region away from the plane. None of this depends on the attempts, so it
+  // runs on a second thread while they do: the searches in turns until those still running are all
+  // of one class (one solid, one side: the largest piece is among them), each region found whole
+  // that is small enough to copy copied as it ends. After the attempts, the section's elements tell
+  // which regions are one piece, and the searches go on from there (see "Separate, second part").
+  const CutTarget::Patches& patches = target.patches();
+  const auto ownership = std::make_shared<Ownership>();
+  ownership->patches = target.sharedPatches();
+  std::vector<uint32_t>& patchOwner = ownership->patchOwner;
+  patchOwner.assign(patches.count(), Floods::kFree);
+  ownership->nearBase.assign(patches.count(), Ownership::kNone);
+  uint32_t nearTriangles = 0;
+  for (uint32_t t : s.triangles) {
+    uint32_t& base = ownership->nearBase[patches.of[t]];
+    if (base == Ownership::kNone) base = nearTriangles, nearTriangles += patches.size(patches.of[t]);
+  }
+  ownership->owner.assign(nearTriangles, Floods::kFree);
+  for (uint32_t t : s.triangles) ownership->triangleOwner(t) = Floods::kNear;
+  for (uint32_t c = 0; c < target.components().count; ++c)
+    if (!touched[c])
+      for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
+        patchOwner[patches.componentPatches[k]] = Floods::kNear;
+  struct FarUse {
+    uint32_t triangle;  // the far triangle
+    uint64_t edge;      // the edge it shares with the section triangle, in local ids
+    bool forward;       // the far triangle runs it from its smaller vertex to its larger
+    int8_t side;
+  };
+  std::vector<FarUse> farUses;
+  std::vector<uint32_t> classOf;  // per far use: 2 solid + (above)
+  std::vector<uint32_t> solidOf(target.components().count, Floods::kFree);
+  for (size_t k = 0; k < s.triangles.size(); ++k) {
+    const uint32_t t = s.triangles[k];
+    for (uint32_t i = 0; i < 3; ++i) {
+      const uint32_t o = adjacency.opposite(3 * t + i);
+      if (o >= engine::kNonManifold || ownership->of(engine::triangleOf(o)) == Floods::kNear) continue;
+      const uint32_t a = s.local[k][i], b = s.local[k][(i + 1) % 3];
+      // The far triangle runs the shared edge b -> a; a is beyond rho on its side.
+      farUses.push_back({engine::triangleOf(o), edgeKey(a, b), b < a, int8_t(s.dist[a] > 0 ? 1 : -1)});
+      uint32_t& solid = solidOf[target.components().ofTriangle[t]];
+      if (solid == Floods::kFree) solid = solidOfComponent(target, target.components().ofTriangle[t]);
+      classOf.push_back(2 * solid + (farUses.back().side > 0));
+    }
+  }
+  const uint32_t nFar = uint32_t(farUses.size());
+  Floods floods(adjacency, *ownership, nFar);
+  // A far region copied beside the attempts: its triangles, vertices in order of first use.
+  struct RegionCopy {
+    uint32_t search = 0;  // the search that took it
+    TriMesh mesh;
+    std::vector<uint32_t> parent, globalOf;  // per triangle its input triangle; per vertex its input id
+    double volume = 0.0;
+  };
+  std::vector<RegionCopy> copies;
+  thread_local IdMap regionId;  // this thread's, lent to the other while the attempts run
+  IdMap& copyId = regionId;
+  std::atomic<bool> failed{false};  // the attempts threw: the searches beside stop
+  double besideMs = 0.0;
+  auto searchBeside = [&] {
+    const double tBegin = nowMs();
+    for (uint32_t u = 0; u < nFar; ++u) floods.seed(u, farUses[u].triangle);
+    floods.runByClass(classOf, failed, [&](uint32_t f) {
+      if (floods.size(f) > nt / 4) return;  // a large piece is left as marks (see below)
+      RegionCopy& r = copies.emplace_back();
+      r.search = f;
+      r.mesh.triangles.reserve(floods.size(f));
+      r.parent.reserve(floods.size(f));
+      copyId.begin(nv);
+      floods.forEachTaken(f, [&](uint32_t t) {
+        Tri tri = mesh.triangles[t];
+        for (uint32_t& v : tri) {
+          if (!copyId.has(v)) {
+            copyId.set(v, uint32_t(r.globalOf.size()));
+            r.globalOf.push_back(v);
+            r.mesh.positions.push_back(mesh.positions[v]);
+          }
+          v = copyId.get(v);
+        }
+        r.mesh.triangles.push_back(tri);
+        r.parent.push_back(t);
+      });
+      r.volume = engine::signedVolume(r.mesh);
+    });
+    besideMs = nowMs() - tBegin;
+  };
+
   // === Cut the section. A few attempts at most: each releases the vertices whose tilt made the cap
   // cross the surface. Should the section still fold within rho (its border crossing itself once
   // projected, or the cap still crossing the surface), the last attempt releases every vertex off the
@@ -942,7 +1074,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   PlaneCutReport& report = result.report;
   std::map<std::string, double>& timings = report.timingsMs;
   std::optional<SectionCut> cutSection;
-  std::unordered_set<uint32_t> released;
+  std::vector<uint8_t> released(s.nInput, 0);  // per local input vertex
+  size_t nReleased = 0;
   size_t attempts = 0;
   double tLast = tFound;
   SectionCapper capper(n);
@@ -952,56 +1085,66 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     tLast = nowMs();
     ++attempts;
     const std::vector<uint8_t>* since = attempts > 1 && !releaseAll ? &changed : nullptr;
-    return attempt(s, target, n, rho, capped, released, releaseAll, capper, since, retry, report, timings);
+    return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, since, retry, report, timings);
   };
-  try {
-    for (int round = 0; round < 4 && !cutSection; ++round) {
-      std::vector<uint32_t> retry;
-      cutSection = run(false, retry);
-      // Release the vertices of the crossing pairs and their neighbours in the band: the surface next
-      // to a crossing is shallow there, and releasing only the pair's corners tends to move the
-      // crossing one vertex over (the 1M skull's middle plane: two attempts instead of three, with 27
-      // vertices released instead of 25).
-      std::vector<uint32_t> fresh;
-      auto release = [&](uint32_t v) {
-        if (released.insert(v).second) fresh.push_back(v);
-      };
-      for (uint32_t v : retry) release(v);
-      if (!retry.empty()) {
-        const std::unordered_set<uint32_t> crossingCorners(retry.begin(), retry.end());
+  auto cutTheSection = [&] {
+    // The searches beside stop early only when this throws: when and where they stop must not
+    // depend on how fast the attempts are, so that a cut gives the same pieces every time.
+    struct Failed {
+      std::atomic<bool>& flag;
+      ~Failed() {
+        if (std::uncaught_exceptions() > 0) flag.store(true, std::memory_order_relaxed);
+      }
+    } guard{failed};
+    try {
+      for (int round = 0; round < 4 && !cutSection; ++round) {
+        std::vector<uint32_t> retry;
+        cutSection = run(false, retry);
+        if (cutSection) break;
+        // Release the vertices of the crossing pairs and their neighbours in the band: the surface next
+        // to a crossing is shallow there, and releasing only the pair's corners tends to move the
+        // crossing one vertex over (the 1M skull's middle plane: two attempts instead of three, with 27
+        // vertices released instead of 25).
+        std::vector<uint32_t> fresh;
+        auto release = [&](uint32_t v) {
+          if (!released[v]) released[v] = 1, ++nReleased, fresh.push_back(v);
+        };
+        std::vector<uint8_t> crossingCorner(s.nInput, 0);
+        for (uint32_t v : retry) release(v), crossingCorner[v] = 1;
         for (const Tri& t : s.local)
-          if (crossingCorners.count(t[0]) || crossingCorners.count(t[1]) || crossingCorners.count(t[2]))
+          if (crossingCorner[t[0]] || crossingCorner[t[1]] || crossingCorner[t[2]])
             for (uint32_t v : t)
               if (s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho) release(v);
+        // What the next attempt changes: the triangles at the vertices released now, and their corners.
+        changed.assign(s.nInput, 0);
+        for (uint32_t v : fresh) changed[v] = 2;
+        for (const Tri& t : s.local)
+          if (changed[t[0]] == 2 || changed[t[1]] == 2 || changed[t[2]] == 2)
+            for (uint32_t v : t) changed[v] = std::max<uint8_t>(changed[v], 1);
       }
-      // What the next attempt changes: the triangles at the vertices released now, and their corners.
-      changed.assign(s.nInput, 0);
-      for (uint32_t v : fresh) changed[v] = 2;
-      for (const Tri& t : s.local)
-        if (changed[t[0]] == 2 || changed[t[1]] == 2 || changed[t[2]] == 2)
-          for (uint32_t v : t) changed[v] = std::max<uint8_t>(changed[v], 1);
+    } catch (const CutError&) {
+      // fall through to the last attempt; a plane that misses fails the same way there
     }
-  } catch (const CutError&) {
-    // fall through to the last attempt; a plane that misses fails the same way there
-  }
-  if (!cutSection) {
-    std::vector<uint32_t> retry;
-    try {
-      cutSection = run(true, retry);
-    } catch (const CutError& e) {
-      // With every vertex off the plane released, the border is the exact section: if it still crosses
-      // itself, the surface does.
-      if (std::string(e.what()).find("crosses itself") != std::string::npos)
+    if (!cutSection) {
+      std::vector<uint32_t> retry;
+      try {
+        cutSection = run(true, retry);
+      } catch (const CutError& e) {
+        // With every vertex off the plane released, the border is the exact section: if it still crosses
+        // itself, the surface does.
+        if (std::string(e.what()).find("crosses itself") != std::string::npos)
+          throw CutError(
+              "the section crosses itself: the surface intersects itself at the plane; repair the mesh "
+              "first (skullcut repair) or move the plane");
+        throw;
+      }
+      if (!cutSection)
         throw CutError(
-            "the section crosses itself: the surface intersects itself at the plane; repair the mesh "
-            "first (skullcut repair) or move the plane");
-      throw;
+            "the cap keeps crossing the surface next to it (the plane grazes it); move the plane by more "
+            "than rho");
     }
-    if (!cutSection)
-      throw CutError(
-          "the cap keeps crossing the surface next to it (the plane grazes it); move the plane by more "
-          "than rho");
-  }
+  };
+  runBoth(searchBeside, cutTheSection);
   const SectionCut& sc = *cutSection;
   const std::vector<Vec3>& positions = s.positions;
   const double tCut = nowMs();
@@ -1036,40 +1179,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     addUses(capFor(c, 1), capBase + c, 1);
     addUses(capFor(c, -1), capBase + nCap + c, -1);
   }
-  // Who took each triangle (kNear: the section's) and each patch (kNear: those of the components the
-  // plane does not reach, where no search goes); see Floods.
-  const CutTarget::Patches& patches = target.patches();
-  const auto ownership = std::make_shared<Ownership>();
-  ownership->patches = target.sharedPatches();
-  std::vector<uint32_t>& patchOwner = ownership->patchOwner;
-  patchOwner.assign(patches.count(), Floods::kFree);
-  ownership->nearBase.assign(patches.count(), Ownership::kNone);
-  uint32_t nearTriangles = 0;
-  for (uint32_t t : s.triangles) {
-    uint32_t& base = ownership->nearBase[patches.of[t]];
-    if (base == Ownership::kNone) base = nearTriangles, nearTriangles += patches.size(patches.of[t]);
-  }
-  ownership->owner.assign(nearTriangles, Floods::kFree);
-  for (uint32_t t : s.triangles) ownership->triangleOwner(t) = Floods::kNear;
-  for (uint32_t c = 0; c < target.components().count; ++c)
-    if (!touched[c])
-      for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
-        patchOwner[patches.componentPatches[k]] = Floods::kNear;
-  std::vector<uint32_t> farOfUse;  // the far triangle of each far use
-  std::vector<int8_t> farSide;     // and its side
-  for (size_t k = 0; k < s.triangles.size(); ++k) {
-    const uint32_t t = s.triangles[k];
-    for (uint32_t i = 0; i < 3; ++i) {
-      const uint32_t o = adjacency.opposite(3 * t + i);
-      if (o >= engine::kNonManifold || ownership->of(engine::triangleOf(o)) == Floods::kNear) continue;
-      const uint32_t a = s.local[k][i], b = s.local[k][(i + 1) % 3];
-      // The far triangle runs the shared edge b -> a; a is beyond rho on its side.
-      farSide.push_back(s.dist[a] > 0 ? 1 : -1);
-      uses.push_back({edgeKey(a, b), {farBase + uint32_t(farOfUse.size()), farSide.back(), b < a}});
-      farOfUse.push_back(engine::triangleOf(o));
-    }
-  }
-  const uint32_t nElements = farBase + uint32_t(farOfUse.size());
+  for (uint32_t u = 0; u < nFar; ++u)
+    uses.push_back({farUses[u].edge, {farBase + u, farUses[u].side, farUses[u].forward}});
+  const uint32_t nElements = farBase + nFar;
   std::vector<uint32_t> root(nElements);
   std::iota(root.begin(), root.end(), 0u);
   auto find = [&](uint32_t x) {
@@ -1102,7 +1214,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       }
     }
   }
-  // One search per group of section elements, seeded by its far neighbours.
+  // The groups: elements joined through the section on one side (far uses are elements too).
   std::vector<uint32_t> groupOf(nElements);
   std::vector<uint32_t> groupIndex(nElements, Floods::kFree);
   std::vector<int8_t> groupSide;
@@ -1113,12 +1225,20 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       const uint32_t first = find(e);  // the group's smallest element: local, cap above, cap below or far
       groupSide.push_back(first < nLocal
                               ? sc.side[first]
-                              : (first < capBase + nCap ? 1 : (first < farBase ? -1 : farSide[first - farBase])));
+                              : (first < capBase + nCap ? 1 : (first < farBase ? -1 : farUses[first - farBase].side)));
     }
     groupOf[e] = g;
   }
-  Floods floods(adjacency, *ownership, uint32_t(groupSide.size()));
-  for (uint32_t e = farBase; e < nElements; ++e) floods.seed(groupOf[e], farOfUse[e - farBase]);
+  // === Separate, second part: the searches of each group are one (its far regions are one piece's),
+  // and go on in turns until at most one is still running, the largest piece's.
+  std::vector<uint32_t> searchOfGroup(groupSide.size(), Floods::kFree);  // one of its far uses
+  for (uint32_t u = 0; u < nFar; ++u) {
+    uint32_t& first = searchOfGroup[groupOf[farBase + u]];
+    if (first == Floods::kFree)
+      first = u;
+    else
+      floods.join(first, u);
+  }
   const uint32_t largest = floods.run();
   report.searchedTriangles = floods.searched();
   const double tFlood = nowMs();
@@ -1132,7 +1252,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   };
   std::vector<PlaneCutPiece> pieces;
   std::vector<size_t> pieceTriangles;  // per piece, without compacting the largest
-  std::vector<uint32_t> pieceOfSearch(groupSide.size(), Floods::kFree);
+  std::vector<uint32_t> pieceOfSearch(nFar, Floods::kFree);             // per search (a root)
+  std::vector<uint32_t> pieceOfGroup(groupSide.size(), Floods::kFree);  // per group without a search
   std::vector<std::vector<uint32_t>> sectionElements;    // per piece: local and cap elements
   std::vector<std::shared_ptr<MarkedPiece>> deferredOf;  // per piece left as marks: the marks
   auto newPiece = [&](bool above) {
@@ -1143,9 +1264,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     pieceTriangles.push_back(0);
     return uint32_t(pieces.size() - 1);
   };
-  auto pieceOf = [&](uint32_t search) {
-    uint32_t& p = pieceOfSearch[floods.find(search)];
-    if (p == Floods::kFree) p = newPiece(groupSide[search] > 0);
+  auto pieceOf = [&](uint32_t group) {
+    const uint32_t search = searchOfGroup[group];
+    uint32_t& p = search == Floods::kFree ? pieceOfGroup[group] : pieceOfSearch[floods.find(search)];
+    if (p == Floods::kFree) p = newPiece(groupSide[group] > 0);
     return p;
   };
   for (uint32_t e = 0; e < farBase; ++e) sectionElements[pieceOf(groupOf[e])].push_back(e);
@@ -1175,8 +1297,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     piece.parent.push_back(from);
   };
   const uint32_t largestPiece = largest == Floods::kFree ? Floods::kFree : pieceOfSearch[floods.find(largest)];
-  std::vector<uint32_t> searchRoot(groupSide.size());  // found once: find() compresses paths
-  for (uint32_t f = 0; f < groupSide.size(); ++f) searchRoot[f] = floods.find(f);
+  std::vector<uint32_t> searchRoot(nFar);  // found once: find() compresses paths
+  for (uint32_t f = 0; f < nFar; ++f) searchRoot[f] = floods.find(f);
   // Components the plane does not reach: a solid is a piece of its own; a cavity (capped cuts) goes
   // into the piece around it, below, and is a piece of its own only when none holds it.
   std::vector<uint32_t> untouchedSolid, untouchedCavity;
@@ -1194,8 +1316,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     m.ownership = ownership;
     m.keepFree = keepFree;
     m.newPositions = newPositions;
-    m.keepSearch.resize(groupSide.size());
-    for (uint32_t f = 0; f < groupSide.size(); ++f) m.keepSearch[f] = pieceOfSearch[searchRoot[f]] == p;
+    m.keepSearch.resize(nFar);
+    for (uint32_t f = 0; f < nFar; ++f) m.keepSearch[f] = pieceOfSearch[searchRoot[f]] == p;
     for (uint32_t e : sectionElements[p]) {
       uint32_t from;
       m.section.push_back(sectionTriangle(e, from));
@@ -1215,17 +1337,18 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // partition the solid), so that no pass goes over the largest piece. One that is a large part of the
   // input is left as marks, like the largest.
   size_t othersFar = 0;
-  for (uint32_t f = 0; f < groupSide.size(); ++f)
+  for (uint32_t f = 0; f < nFar; ++f)
     if (searchRoot[f] == f && pieceOfSearch[f] != largestPiece) othersFar += floods.size(f);
   for (uint32_t p = 0; p < pieces.size(); ++p) {
     if (p == largestPiece) continue;
     PlaneCutPiece::Storage& piece = *pieces[p].storage;
     startPiece();
+    double knownVolume = std::nan("");  // from the copies made beside the attempts
     if (p >= firstUntouched) {
       for (uint32_t t : target.componentTriangles(untouchedSolid[p - firstUntouched])) add(p, mesh.triangles[t], t);
     } else {
       size_t far = 0;
-      for (uint32_t f = 0; f < groupSide.size(); ++f)
+      for (uint32_t f = 0; f < nFar; ++f)
         if (searchRoot[f] == f && pieceOfSearch[f] == p) far += floods.size(f);
       if (far > nt / 4) {  // left as marks too, its volume and box from the patches
         double sixVolume = 0.0;
@@ -1233,7 +1356,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
           sixVolume += glm::dot(positionOf(t[0]), glm::cross(positionOf(t[1]), positionOf(t[2])));
           for (uint32_t v : t) markBox[p].extend(positionOf(v));
         };
-        for (uint32_t f = 0; f < groupSide.size(); ++f)
+        for (uint32_t f = 0; f < nFar; ++f)
           if (searchRoot[f] == f && pieceOfSearch[f] == p)
             floods.forEachCell(
                 f,
@@ -1248,19 +1371,53 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
         pieceTriangles[p] = far + deferredOf[p]->section.size();
         continue;
       }
-      for (uint32_t f = 0; f < groupSide.size(); ++f) {
-        if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
-        piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
-        floods.forEachTaken(f, [&](uint32_t t) { add(p, mesh.triangles[t], t); });
+      // Its far triangles: the regions copied beside the attempts when they are all of them (the first
+      // taken over as it is, the others renumbered into it), else copied now.
+      std::vector<RegionCopy*> copied;
+      size_t copiedTriangles = 0;
+      for (RegionCopy& r : copies)
+        if (pieceOfSearch[searchRoot[r.search]] == p) copied.push_back(&r), copiedTriangles += r.mesh.nTriangles();
+      const bool fromCopies = !copied.empty() && copiedTriangles == far;
+      if (fromCopies) {
+        knownVolume = 0.0;
+        for (RegionCopy* r : copied) {
+          knownVolume += r->volume;
+          if (piece.mesh.positions.empty()) {
+            for (uint32_t j = 0; j < r->globalOf.size(); ++j) newId.set(r->globalOf[j], j);
+            piece.mesh = std::move(r->mesh);
+            piece.parent = std::move(r->parent);
+            continue;
+          }
+          std::vector<uint32_t> remap(r->globalOf.size());
+          for (uint32_t j = 0; j < r->globalOf.size(); ++j) {
+            const uint32_t g = r->globalOf[j];
+            if (!newId.has(g)) {
+              newId.set(g, uint32_t(piece.mesh.positions.size()));
+              piece.mesh.positions.push_back(r->mesh.positions[j]);
+            }
+            remap[j] = newId.get(g);
+          }
+          for (const Tri& t : r->mesh.triangles)
+            piece.mesh.triangles.push_back({remap[t[0]], remap[t[1]], remap[t[2]]});
+          piece.parent.insert(piece.parent.end(), r->parent.begin(), r->parent.end());
+        }
+      } else {
+        for (uint32_t f = 0; f < nFar; ++f) {
+          if (searchRoot[f] != f || pieceOfSearch[f] != p) continue;
+          piece.mesh.triangles.reserve(floods.size(f) + sectionElements[p].size());
+          floods.forEachTaken(f, [&](uint32_t t) { add(p, mesh.triangles[t], t); });
+        }
       }
+      const size_t farTriangles = piece.mesh.nTriangles();
       for (uint32_t e : sectionElements[p]) {
         uint32_t from;
         const Tri t = sectionTriangle(e, from);
         add(p, t, from);
       }
+      if (fromCopies) knownVolume += engine::signedVolume(piece.mesh, farTriangles, piece.mesh.nTriangles());
     }
     if (sc.saddle) engine::splitNonManifoldVertices(piece.mesh);  // one copy of a saddle vertex per fan
-    pieces[p].volume = engine::signedVolume(piece.mesh);
+    pieces[p].volume = std::isnan(knownVolume) ? engine::signedVolume(piece.mesh) : knownVolume;
     pieceTriangles[p] = piece.mesh.nTriangles();
   }
   // The largest piece: what to copy once asked for. Its triangles are the far ones of the components
@@ -1430,6 +1587,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   const double tEnd = nowMs();
   timings["find"] = tFound - t0;
   timings["retries"] = tLast - tFound;
+  timings["beside"] = besideMs;
   timings["separate"] = tFlood - tCut;
   timings["pieces"] = tBuilt - tFlood;
   timings["cavities"] = tPieces - tBuilt;

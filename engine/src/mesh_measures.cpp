@@ -31,11 +31,14 @@ double angleAt(const Vec3& a, const Vec3& b, const Vec3& c) {
 
 }  // namespace
 
-double signedVolume(const TriMesh& mesh) {
+double signedVolume(const TriMesh& mesh) { return signedVolume(mesh, 0, mesh.nTriangles()); }
+
+double signedVolume(const TriMesh& mesh, size_t first, size_t end) {
   // Tetrahedra from the origin: a fixed reference point, the same for every part of a cut, so the
   // parts' volumes add up (a per-part reference such as its centroid would break that).
   CompensatedSum s;
-  for (const Tri& t : mesh.triangles) {
+  for (size_t k = first; k < end; ++k) {
+    const Tri& t = mesh.triangles[k];
     const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
     s.add(glm::dot(a, glm::cross(b, c)));
   }

@@ -11,6 +11,8 @@ namespace engine {
 // Signed volume (mm^3) by the divergence theorem, positive for a closed outward mesh. Tetrahedra
 // from the origin with compensated summation, so the parts of a cut add up to 1e-9 relative.
 double signedVolume(const TriMesh& mesh);
+// The same sum over triangles [first, end) only: a mesh's volume in parts that add up as exactly.
+double signedVolume(const TriMesh& mesh, size_t first, size_t end);
 double surfaceArea(const TriMesh& mesh);  // mm^2
 double triangleArea(const TriMesh& mesh, uint32_t t);
 
