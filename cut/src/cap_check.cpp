@@ -17,7 +17,21 @@ using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
 K::Point_3 point(const engine::Vec3& p) { return {p.x, p.y, p.z}; }
 
-bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const engine::Tri& b) {
+// A triangle's plane for the float test of cross(): its (unnormalised) normal and the margin below
+// which a distance along it is not trusted.
+struct TrianglePlane {
+  engine::Vec3 normal{0.0};
+  double margin = 0.0;
+};
+TrianglePlane planeOf(const std::vector<engine::Vec3>& pos, const engine::Tri& t) {
+  const engine::Vec3 &p0 = pos[t[0]], &p1 = pos[t[1]], &p2 = pos[t[2]];
+  const engine::Vec3 nrm = glm::cross(p1 - p0, p2 - p0);
+  return {nrm, glm::length(nrm) * (glm::length(p1 - p0) + glm::length(p2 - p0)) * 1e-9};
+}
+
+// planeA, planeB: planeOf(pos, a) and planeOf(pos, b).
+bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const TrianglePlane& planeA,
+           const engine::Tri& b, const TrianglePlane& planeB) {
   int shared = 0, ia = -1, ib = -1;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -27,20 +41,38 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const eng
     // triangle's plane, that triangle meets the plane in the shared vertex only, so the two meet
     // there only; only the rest go to the exact test. (A degenerate triangle has a zero normal and
     // never passes it.)
-    auto clearOf = [&](const engine::Tri& edgeOf, int corner, const engine::Tri& planeOf) {
-      const engine::Vec3 &p0 = pos[planeOf[0]], &p1 = pos[planeOf[1]], &p2 = pos[planeOf[2]];
-      const engine::Vec3 nrm = glm::cross(p1 - p0, p2 - p0);
-      const double scale = glm::length(nrm) * (glm::length(p1 - p0) + glm::length(p2 - p0)) * 1e-9;
-      const double d1 = glm::dot(nrm, pos[edgeOf[(corner + 1) % 3]] - p0),
-                   d2 = glm::dot(nrm, pos[edgeOf[(corner + 2) % 3]] - p0);
-      return (d1 > scale && d2 > scale) || (d1 < -scale && d2 < -scale);
+    auto clearOf = [&](const engine::Tri& edgeOf, int corner, const engine::Tri& on, const TrianglePlane& plane) {
+      const engine::Vec3& p0 = pos[on[0]];
+      const double d1 = glm::dot(plane.normal, pos[edgeOf[(corner + 1) % 3]] - p0),
+                   d2 = glm::dot(plane.normal, pos[edgeOf[(corner + 2) % 3]] - p0);
+      return (d1 > plane.margin && d2 > plane.margin) || (d1 < -plane.margin && d2 < -plane.margin);
     };
-    if (clearOf(b, ib, a) || clearOf(a, ia, b)) return false;
+    if (clearOf(b, ib, a, planeA) || clearOf(a, ia, b, planeB)) return false;
+    // Then seen along a's normal d: the plane through the shared vertex that holds d and one of the four
+    // edges at it, with that edge's triangle's other corner clearly on one side and the other
+    // triangle's two clearly on the other, meets the other triangle in the shared vertex only; the
+    // two triangles then meet there only. (Margins against |d| |edge| |corner|, so a direction d
+    // nearly along the edge never passes.)
+    const engine::Vec3& d = planeA.normal;
+    const engine::Vec3& v = pos[a[ia]];
+    const engine::Vec3 toA[2] = {pos[a[(ia + 1) % 3]] - v, pos[a[(ia + 2) % 3]] - v};
+    const engine::Vec3 toB[2] = {pos[b[(ib + 1) % 3]] - v, pos[b[(ib + 2) % 3]] - v};
+    auto splits = [&](const engine::Vec3& edge, const engine::Vec3& own, const engine::Vec3(&other)[2]) {
+      const engine::Vec3 m = glm::cross(d, edge);
+      const double scale = 1e-9 * glm::length(d) * glm::length(edge);
+      const double so = glm::dot(m, own), s1 = glm::dot(m, other[0]), s2 = glm::dot(m, other[1]);
+      const double mo = scale * glm::length(own), m1 = scale * glm::length(other[0]),
+                   m2 = scale * glm::length(other[1]);
+      return (so < -mo && s1 > m1 && s2 > m2) || (so > mo && s1 < -m1 && s2 < -m2);
+    };
+    if (splits(toA[0], toA[1], toB) || splits(toA[1], toA[0], toB) || splits(toB[0], toB[1], toA) ||
+        splits(toB[1], toB[0], toA))
+      return false;
   }
   if (shared == 2) {
     // Only coplanar pairs can fold onto each other: a clearly non-zero orientation of the shared
     // edge and both third corners settles it in floating point.
-    engine::Vec3 ends[2], third[2];
+    engine::Vec3 ends[2]{}, third[2]{};
     int k = 0;
     for (int i = 0; i < 3; ++i) {
       if (std::find(b.begin(), b.end(), a[i]) == b.end())
@@ -86,6 +118,15 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
                                                                 const std::vector<uint8_t>* capIsNew,
                                                                 const std::vector<uint8_t>* surfaceIsNew) {
   auto isTilted = [&](const engine::Tri& t) { return tilted[t[0]] || tilted[t[1]] || tilted[t[2]]; };
+  // Which surface triangles are tilted, and at which vertices there is one: a cap triangle that is not
+  // tilted itself is tested only against those.
+  std::vector<uint8_t> surfaceTilted(surface.size()), tiltedAt(positions.size(), 0);
+  std::vector<TrianglePlane> surfacePlane(surface.size());
+  for (size_t t = 0; t < surface.size(); ++t) {
+    surfacePlane[t] = planeOf(positions, surface[t]);
+    if ((surfaceTilted[t] = isTilted(surface[t])))
+      for (uint32_t v : surface[t]) tiltedAt[v] = 1;
+  }
   // The surface triangles at each vertex (counted, then placed): no sort, no map.
   std::vector<uint32_t> atBegin(positions.size() + 1, 0), at(3 * surface.size());
   for (const engine::Tri& t : surface)
@@ -100,16 +141,20 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
   auto check = [&](uint32_t begin, uint32_t end, std::vector<std::pair<uint32_t, uint32_t>>& crossing) {
     std::vector<uint32_t> seen;
     for (uint32_t c = begin; c < end; ++c) {
+      const engine::Tri& tri = cap[c];
+      const bool capTilted = isTilted(tri);
+      if (!capTilted && !tiltedAt[tri[0]] && !tiltedAt[tri[1]] && !tiltedAt[tri[2]]) continue;
       seen.clear();
-      const bool capTilted = isTilted(cap[c]);
       const bool capNew = !capIsNew || (*capIsNew)[c];
-      for (uint32_t v : cap[c]) {
+      const TrianglePlane capPlane = planeOf(positions, tri);
+      for (uint32_t v : tri) {
         for (uint32_t k = atBegin[v]; k < atBegin[v + 1]; ++k) {
           const uint32_t t = at[k];
+          if (!capTilted && !surfaceTilted[t]) continue;
           if (!capNew && surfaceIsNew && !(*surfaceIsNew)[t]) continue;
           if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
           seen.push_back(t);
-          if ((capTilted || isTilted(surface[t])) && cross(positions, cap[c], surface[t])) crossing.emplace_back(c, t);
+          if (cross(positions, tri, capPlane, surface[t], surfacePlane[t])) crossing.emplace_back(c, t);
         }
       }
     }

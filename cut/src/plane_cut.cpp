@@ -365,7 +365,12 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     report.splitEdges += chordMidpoint.size();
     if (!chordMidpoint.empty()) {
       const size_t count = tris.size();
+      auto chordAt = [&](uint32_t a, uint32_t b) {
+        return onBorder(a) && onBorder(b) && chordMidpoint.count(edgeKey(a, b));
+      };
       for (size_t t = 0; t < count; ++t) {
+        const Tri& here = tris[t];
+        if (!chordAt(here[0], here[1]) && !chordAt(here[1], here[2]) && !chordAt(here[2], here[0])) continue;
         std::vector<Tri> pending{tris[t]}, done;
         while (!pending.empty()) {
           const Tri tri = pending.back();
