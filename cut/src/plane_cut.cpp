@@ -991,21 +991,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // which regions are one piece, and the searches go on from there (see "Separate, second part").
   const CutTarget::Patches& patches = target.patches();
   const auto ownership = std::make_shared<Ownership>();
-  ownership->patches = target.sharedPatches();
   std::vector<uint32_t>& patchOwner = ownership->patchOwner;
-  patchOwner.assign(patches.count(), Floods::kFree);
-  ownership->nearBase.assign(patches.count(), Ownership::kNone);
-  uint32_t nearTriangles = 0;
-  for (uint32_t t : s.triangles) {
-    uint32_t& base = ownership->nearBase[patches.of[t]];
-    if (base == Ownership::kNone) base = nearTriangles, nearTriangles += patches.size(patches.of[t]);
-  }
-  ownership->owner.assign(nearTriangles, Floods::kFree);
-  for (uint32_t t : s.triangles) ownership->triangleOwner(t) = Floods::kNear;
-  for (uint32_t c = 0; c < target.components().count; ++c)
-    if (!touched[c])
-      for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
-        patchOwner[patches.componentPatches[k]] = Floods::kNear;
   struct FarUse {
     uint32_t triangle;  // the far triangle
     uint64_t edge;      // the edge it shares with the section triangle, in local ids
@@ -1014,22 +1000,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   };
   std::vector<FarUse> farUses;
   std::vector<uint32_t> classOf;  // per far use: 2 solid + (above)
-  std::vector<uint32_t> solidOf(target.components().count, Floods::kFree);
-  for (size_t k = 0; k < s.triangles.size(); ++k) {
-    const uint32_t t = s.triangles[k];
-    for (uint32_t i = 0; i < 3; ++i) {
-      const uint32_t o = adjacency.opposite(3 * t + i);
-      if (o >= engine::kNonManifold || ownership->of(engine::triangleOf(o)) == Floods::kNear) continue;
-      const uint32_t a = s.local[k][i], b = s.local[k][(i + 1) % 3];
-      // The far triangle runs the shared edge b -> a; a is beyond rho on its side.
-      farUses.push_back({engine::triangleOf(o), edgeKey(a, b), b < a, int8_t(s.dist[a] > 0 ? 1 : -1)});
-      uint32_t& solid = solidOf[target.components().ofTriangle[t]];
-      if (solid == Floods::kFree) solid = solidOfComponent(target, target.components().ofTriangle[t]);
-      classOf.push_back(2 * solid + (farUses.back().side > 0));
-    }
-  }
-  const uint32_t nFar = uint32_t(farUses.size());
-  Floods floods(adjacency, *ownership, nFar);
+  uint32_t nFar = 0;
+  std::optional<Floods> searches;  // made on the second thread
   // A far region copied beside the attempts: its triangles, vertices in order of first use.
   struct RegionCopy {
     uint32_t search = 0;  // the search that took it
@@ -1044,6 +1016,36 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   double besideMs = 0.0;
   auto searchBeside = [&] {
     const double tBegin = nowMs();
+    ownership->patches = target.sharedPatches();
+    patchOwner.assign(patches.count(), Floods::kFree);
+    ownership->nearBase.assign(patches.count(), Ownership::kNone);
+    uint32_t nearTriangles = 0;
+    for (uint32_t t : s.triangles) {
+      uint32_t& base = ownership->nearBase[patches.of[t]];
+      if (base == Ownership::kNone) base = nearTriangles, nearTriangles += patches.size(patches.of[t]);
+    }
+    ownership->owner.assign(nearTriangles, Floods::kFree);
+    for (uint32_t t : s.triangles) ownership->triangleOwner(t) = Floods::kNear;
+    for (uint32_t c = 0; c < target.components().count; ++c)
+      if (!touched[c])
+        for (uint32_t k = patches.componentBegin[c]; k < patches.componentBegin[c + 1]; ++k)
+          patchOwner[patches.componentPatches[k]] = Floods::kNear;
+    std::vector<uint32_t> solidOf(target.components().count, Floods::kFree);
+    for (size_t k = 0; k < s.triangles.size(); ++k) {
+      const uint32_t t = s.triangles[k];
+      for (uint32_t i = 0; i < 3; ++i) {
+        const uint32_t o = adjacency.opposite(3 * t + i);
+        if (o >= engine::kNonManifold || ownership->of(engine::triangleOf(o)) == Floods::kNear) continue;
+        const uint32_t a = s.local[k][i], b = s.local[k][(i + 1) % 3];
+        // The far triangle runs the shared edge b -> a; a is beyond rho on its side.
+        farUses.push_back({engine::triangleOf(o), edgeKey(a, b), b < a, int8_t(s.dist[a] > 0 ? 1 : -1)});
+        uint32_t& solid = solidOf[target.components().ofTriangle[t]];
+        if (solid == Floods::kFree) solid = solidOfComponent(target, target.components().ofTriangle[t]);
+        classOf.push_back(2 * solid + (farUses.back().side > 0));
+      }
+    }
+    nFar = uint32_t(farUses.size());
+    Floods& floods = searches.emplace(adjacency, *ownership, nFar);
     for (uint32_t u = 0; u < nFar; ++u) floods.seed(u, farUses[u].triangle);
     floods.runByClass(classOf, failed, [&](uint32_t f) {
       if (floods.size(f) > nt / 4) return;  // a large piece is left as marks (see below)
@@ -1150,12 +1152,78 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     }
   };
   runBoth(searchBeside, cutTheSection);
+  Floods& floods = *searches;
   const SectionCut& sc = *cutSection;
   const std::vector<Vec3>& positions = s.positions;
   const double tCut = nowMs();
   report.rho = rho;
   report.capped = capped;
   report.attempts = attempts;
+
+  // === Measures of what the cut created, on a second thread while this one separates (they read the
+  // section's cut only and write report fields of their own).
+  double measureMs = 0.0;
+  std::exception_ptr measureFailed;
+  std::jthread measuring([&] {
+    try {
+      const double tMeasure = nowMs();
+      // A new vertex within rho of an input vertex can only be near an input vertex that is itself
+      // within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where a
+      // disc of radius rho meets at most four cells.
+      {
+        const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+        const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
+        auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
+        std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
+        for (uint32_t v = 0; v < s.nInput; ++v)
+          if (std::abs(s.dist[v]) <= rho) {
+            const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
+            near.emplace_back(cellKey(int64_t(std::floor(x)), int64_t(std::floor(y))), v);
+          }
+        std::sort(near.begin(), near.end());
+        detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
+        firstIn.reset(near.size());
+        for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
+        for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
+          const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
+          const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
+          const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
+          bool close = false;
+          for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {
+            const uint32_t* first = firstIn.find(key);
+            for (size_t k = first ? *first : near.size(); k < near.size() && near[k].first == key && !close; ++k)
+              close = glm::length(positions[near[k].second] - positions[v]) < rho;
+          }
+          report.newVerticesNearInput += close;
+        }
+      }
+      report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
+      double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();
+      auto measure = [&](const Tri& t, bool capTriangle) {
+        const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
+        smallestTan = std::min(smallestTan, triangleMinAngleTan(a, b, c));
+        for (int i = 0; i < 3; ++i) {
+          const uint32_t u = t[i], w = t[(i + 1) % 3];
+          if (capTriangle || u >= s.nInput || w >= s.nInput)
+            shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
+        }
+      };
+      for (size_t t = 0; t < sc.tris.size(); ++t)
+        if (sc.isNew[t]) measure(sc.tris[t], false);
+      for (const Tri& c : sc.cap) {
+        measure(c, true);
+        report.capArea +=
+            0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
+      }
+      report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
+      report.smallestNewAngleDeg = std::isinf(smallestTan) ? 180.0 : std::atan(smallestTan) * 180.0 / M_PI;
+      report.inputVolume = target.volume();
+      report.inputArea = target.area();
+      measureMs = nowMs() - tMeasure;
+    } catch (...) {
+      measureFailed = std::current_exception();
+    }
+  });
 
   // === Separate. Section elements are the local elements and the cap triangles once per side; a
   // union-find joins those that share an edge on the same side, and the far triangles next to them
@@ -1537,58 +1605,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   }
   const double tPieces = nowMs();
 
-  // === Measures of what the cut created. A new vertex within rho of an input vertex can only be near
-  // an input vertex that is itself within rho of the plane: look among those, on a grid in the plane
-  // of cells 2 rho wide, where a disc of radius rho meets at most four cells.
-  {
-    const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-    const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
-    auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
-    std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
-    for (uint32_t v = 0; v < s.nInput; ++v)
-      if (std::abs(s.dist[v]) <= rho) {
-        const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-        near.emplace_back(cellKey(int64_t(std::floor(x)), int64_t(std::floor(y))), v);
-      }
-    std::sort(near.begin(), near.end());
-    detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
-    firstIn.reset(near.size());
-    for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
-    for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
-      const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-      const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
-      const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
-      bool close = false;
-      for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {
-        const uint32_t* first = firstIn.find(key);
-        for (size_t k = first ? *first : near.size(); k < near.size() && near[k].first == key && !close; ++k)
-          close = glm::length(positions[near[k].second] - positions[v]) < rho;
-      }
-      report.newVerticesNearInput += close;
-    }
-  }
-  report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
-  double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();
-  auto measure = [&](const Tri& t, bool capTriangle) {
-    const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
-    smallestTan = std::min(smallestTan, triangleMinAngleTan(a, b, c));
-    for (int i = 0; i < 3; ++i) {
-      const uint32_t u = t[i], w = t[(i + 1) % 3];
-      if (capTriangle || u >= s.nInput || w >= s.nInput)
-        shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
-    }
-  };
-  for (size_t t = 0; t < sc.tris.size(); ++t)
-    if (sc.isNew[t]) measure(sc.tris[t], false);
-  for (const Tri& c : sc.cap) {
-    measure(c, true);
-    report.capArea +=
-        0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
-  }
-  report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
-  report.smallestNewAngleDeg = std::isinf(smallestTan) ? 180.0 : std::atan(smallestTan) * 180.0 / M_PI;
-  report.inputVolume = target.volume();
-  report.inputArea = target.area();
+  measuring.join();
+  if (measureFailed) std::rethrow_exception(measureFailed);
   const double tEnd = nowMs();
   timings["find"] = tFound - t0;
   timings["retries"] = tLast - tFound;
@@ -1596,7 +1614,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   timings["separate"] = tFlood - tCut;
   timings["pieces"] = tBuilt - tFlood;
   timings["cavities"] = tPieces - tBuilt;
-  timings["measure"] = tEnd - tPieces;
+  timings["measure"] = measureMs;
   timings["cut"] = tEnd - t0;
   return result;
 }
