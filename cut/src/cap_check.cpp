@@ -111,21 +111,31 @@ bool cross(const std::vector<engine::Vec3>& pos, const engine::Tri& a, const Tri
 
 }  // namespace
 
-std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
-                                                                const std::vector<uint8_t>& tilted,
-                                                                const std::vector<engine::Tri>& surface,
-                                                                const std::vector<engine::Tri>& cap,
-                                                                const std::vector<uint8_t>* capIsNew,
-                                                                const std::vector<uint8_t>* surfaceIsNew) {
+std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(
+    const std::vector<engine::Vec3>& positions, const std::vector<uint8_t>& tilted,
+    const std::vector<engine::Tri>& surface, const std::vector<engine::Tri>& cap, const std::vector<uint8_t>* capIsNew,
+    const std::vector<uint8_t>* surfaceIsNew, bool twoThreads) {
   auto isTilted = [&](const engine::Tri& t) { return tilted[t[0]] || tilted[t[1]] || tilted[t[2]]; };
   // Which surface triangles are tilted, and at which vertices there is one: a cap triangle that is not
   // tilted itself is tested only against those.
   std::vector<uint8_t> surfaceTilted(surface.size()), tiltedAt(positions.size(), 0);
-  std::vector<TrianglePlane> surfacePlane(surface.size());
-  for (size_t t = 0; t < surface.size(); ++t) {
-    surfacePlane[t] = planeOf(positions, surface[t]);
+  for (size_t t = 0; t < surface.size(); ++t)
     if ((surfaceTilted[t] = isTilted(surface[t])))
       for (uint32_t v : surface[t]) tiltedAt[v] = 1;
+  // The planes of the surface triangles that may be tested: tilted, or at a tilted cap triangle; and,
+  // given what changed, new or at a new cap triangle.
+  std::vector<uint8_t> atTiltedCap(positions.size(), 0), atNewCap(positions.size(), 0);
+  for (size_t c = 0; c < cap.size(); ++c)
+    for (uint32_t v : cap[c]) {
+      atTiltedCap[v] |= isTilted(cap[c]);
+      atNewCap[v] |= !capIsNew || (*capIsNew)[c];
+    }
+  std::vector<TrianglePlane> surfacePlane(surface.size());
+  for (size_t t = 0; t < surface.size(); ++t) {
+    const engine::Tri& s = surface[t];
+    const bool tested = (surfaceTilted[t] || atTiltedCap[s[0]] || atTiltedCap[s[1]] || atTiltedCap[s[2]]) &&
+                        (!surfaceIsNew || (*surfaceIsNew)[t] || atNewCap[s[0]] || atNewCap[s[1]] || atNewCap[s[2]]);
+    if (tested) surfacePlane[t] = planeOf(positions, s);
   }
   // The surface triangles at each vertex (counted, then placed): no sort, no map.
   std::vector<uint32_t> atBegin(positions.size() + 1, 0), at(3 * surface.size());
@@ -161,7 +171,7 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
   };
   std::vector<std::pair<uint32_t, uint32_t>> crossing, second;
   const uint32_t half = uint32_t(cap.size() / 2);
-  if (cap.size() < 2048) {
+  if (cap.size() < 2048 || !twoThreads) {
     check(0, uint32_t(cap.size()), crossing);
   } else {
     std::exception_ptr failed;

@@ -16,12 +16,14 @@ namespace cut::detail {
 // neither triangle has such a vertex is not tested: the cap triangle then lies in the plane and the
 // surface triangle on one side of it, meeting it on the border only. capIsNew, surfaceIsNew (one flag
 // per triangle, or null for all ones): a pair of which neither triangle is new is not tested (it was,
-// in an attempt before).
+// in an attempt before). twoThreads: a cap of 2048 triangles or more is checked in two halves, one on a
+// thread of its own (false where the caller keeps the other core busy).
 std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vector<engine::Vec3>& positions,
                                                                 const std::vector<uint8_t>& tilted,
                                                                 const std::vector<engine::Tri>& surface,
                                                                 const std::vector<engine::Tri>& cap,
                                                                 const std::vector<uint8_t>* capIsNew = nullptr,
-                                                                const std::vector<uint8_t>* surfaceIsNew = nullptr);
+                                                                const std::vector<uint8_t>* surfaceIsNew = nullptr,
+                                                                bool twoThreads = true);
 
 }  // namespace cut::detail

@@ -465,8 +465,10 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       for (const Tri& t : nearBorder)
         surfaceIsNew.push_back(vertexChanged[t[0]] || vertexChanged[t[1]] || vertexChanged[t[2]]);
     }
-    const auto crossing = detail::crossingCapTriangles(
-        positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr, incremental ? &surfaceIsNew : nullptr);
+    // On one thread: the other core runs the searches beside the attempts.
+    const auto crossing =
+        detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
+                                     incremental ? &surfaceIsNew : nullptr, false);
     for (const auto& [c, t] : crossing)
       for (const Tri* tri : {&cap[c], &nearBorder[t]})
         for (uint32_t v : *tri)
