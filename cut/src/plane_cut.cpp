@@ -173,6 +173,7 @@ struct Section {
   std::vector<double> dist;         // signed distance of each local input vertex from the plane (mm)
   std::vector<Vec3> positions;      // local input vertices, then the attempt's new vertices
   uint32_t nInput = 0;
+  std::vector<int8_t> sideByArea;  // per triangle, once an attempt needed it: the side with more of its area
 };
 
 // What an attempt made of the section: the local elements (the section's triangles, split), the cap,
@@ -236,6 +237,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   std::vector<int8_t>& side = out.side;
   std::vector<uint32_t>& parent = out.parent;
   std::vector<char>& isNew = out.isNew;
+  const size_t expected = 2 * s.triangles.size();  // a straddling triangle gives two or three
+  tris.reserve(expected), side.reserve(expected), parent.reserve(expected), isNew.reserve(expected);
   auto emit = [&](const Tri& t, int8_t sd, uint32_t from, bool created) {
     tris.push_back(t);
     side.push_back(sd);
@@ -250,9 +253,13 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     if (!(hasAbove && hasBelow)) {
       int8_t sd = hasAbove ? 1 : -1;
       if (!hasAbove && !hasBelow) {  // within rho of the plane: the side with more of its area
-        const Vec3 p[3] = {positions[tri[0]], positions[tri[1]], positions[tri[2]]};
-        const double d[3] = {dist[tri[0]], dist[tri[1]], dist[tri[2]]};
-        sd = areaAbove(p, d) >= 0.5 * engine::triangleArea(target.mesh(), t) ? 1 : -1;
+        int8_t& byArea = s.sideByArea[k];
+        if (byArea == 0) {
+          const Vec3 p[3] = {positions[tri[0]], positions[tri[1]], positions[tri[2]]};
+          const double d[3] = {dist[tri[0]], dist[tri[1]], dist[tri[2]]};
+          byArea = areaAbove(p, d) >= 0.5 * engine::triangleArea(target.mesh(), t) ? 1 : -1;
+        }
+        sd = byArea;
       }
       emit(tri, sd, t, false);
       continue;
@@ -966,6 +973,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     s.local.push_back(l);
   }
   s.nInput = uint32_t(s.globalOf.size());
+  s.sideByArea.assign(s.triangles.size(), 0);
   // Components the plane does not reach lie wholly beyond rho on one side: a piece each.
   std::vector<uint8_t> touched(target.components().count, 0);
   for (uint32_t t : s.triangles) touched[target.components().ofTriangle[t]] = 1;
