@@ -571,6 +571,7 @@ class Floods {
     f = find(f);
     seeded_ += reach(f, t);
   }
+  bool running(uint32_t f) { return live(f); }  // f is a search that has not ended or merged
   // Searches f and g (any two) are one from now on, as when they meet.
   void join(uint32_t f, uint32_t g) {
     f = find(f), g = find(g);
@@ -996,8 +997,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // shares an edge with a section triangle) seeds a search of its own; searches that meet merge, so
   // each is one connected region away from the plane. None of this depends on the attempts, so it
   // runs on a second thread while they do: the searches in turns until those still running are all
-  // of one class (one solid, one side: the largest piece is among them), each region found whole
-  // that is small enough to copy copied as it ends. After the attempts, the section's elements tell
+  // of one class (one solid, one side: the largest piece is among them), then the regions of the
+  // classes that ended copied when small enough. After the attempts, the section's elements tell
   // which regions are one piece, and the searches go on from there (see "Separate, second part").
   const CutTarget::Patches& patches = target.patches();
   const auto ownership = std::make_shared<Ownership>();
@@ -1057,8 +1058,18 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     nFar = uint32_t(farUses.size());
     Floods& floods = searches.emplace(adjacency, *ownership, nFar);
     for (uint32_t u = 0; u < nFar; ++u) floods.seed(u, farUses[u].triangle);
-    floods.runByClass(classOf, failed, [&](uint32_t f) {
-      if (floods.size(f) > nt / 4) return;  // a large piece is left as marks (see below)
+    std::vector<uint32_t> ended;
+    floods.runByClass(classOf, failed, [&](uint32_t f) { ended.push_back(f); });
+    if (failed.load(std::memory_order_relaxed)) return;
+    // Copy the regions of the classes that ended: the one still running holds the largest piece, and a
+    // class of more than a quarter of the mesh may be one piece, which is left as marks (see below).
+    std::vector<uint8_t> classRunning(2 * target.components().count, 0);
+    for (uint32_t f = 0; f < nFar; ++f)
+      if (floods.running(f)) classRunning[classOf[f]] = 1;
+    std::vector<size_t> classSize(2 * target.components().count, 0);
+    for (uint32_t f : ended) classSize[classOf[f]] += floods.size(f);
+    for (uint32_t f : ended) {
+      if (classRunning[classOf[f]] || classSize[classOf[f]] > nt / 4) continue;
       RegionCopy& r = copies.emplace_back();
       r.search = f;
       r.mesh.triangles.reserve(floods.size(f));
@@ -1078,7 +1089,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
         r.parent.push_back(t);
       });
       r.volume = engine::signedVolume(r.mesh);
-    });
+    }
     besideMs = nowMs() - tBegin;
   };
 
@@ -1235,9 +1246,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     }
   });
 
-  // === Separate. Section elements are the local elements and the cap triangles once per side; a
-  // union-find joins those that share an edge on the same side, and the far triangles next to them
-  // seed one search each (Floods). Checking that each section edge has two uses of opposite direction
+  // === Separate, second part. Section elements are the local elements and the cap triangles once per
+  // side, and the far uses (whose searches ran beside the attempts); a union-find joins those that
+  // share an edge on the same side. Checking that each section edge has two uses of opposite direction
   // per side shows the pieces are closed and oriented (the far region inherits that from the input).
   const uint32_t nLocal = uint32_t(sc.tris.size()), nCap = uint32_t(sc.cap.size());
   const uint32_t capBase = nLocal, farBase = nLocal + 2 * nCap;  // cap above, cap below, then far uses
@@ -1312,8 +1323,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     }
     groupOf[e] = g;
   }
-  // === Separate, second part: the searches of each group are one (its far regions are one piece's),
-  // and go on in turns until at most one is still running, the largest piece's.
+  // The searches of each group are one (its far regions are one piece's), and go on in turns until
+  // at most one is still running, the largest piece's.
   std::vector<uint32_t> searchOfGroup(groupSide.size(), Floods::kFree);  // one of its far uses
   for (uint32_t u = 0; u < nFar; ++u) {
     uint32_t& first = searchOfGroup[groupOf[farBase + u]];

@@ -506,8 +506,9 @@ TEST(PlaneCut, PatchesPartitionTheMeshIntoConnectedPatches) {
   }
 }
 
-// Section 3.3.6: the searches from both sides run in turns and stop when only the largest piece's is
-// left, so a cut taking a small piece off searches about twice that piece, not the whole skull.
+// Section 3.3.6: the searches from both sides run in turns (by solid and side while the section is
+// cut, then by piece) and stop when only the largest piece's is left, so a cut taking a small piece
+// off searches about twice that piece, not the whole skull.
 TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
   const TriMesh skull = defaultSkullMesh();
   const Aabb box = skull.bounds();
