@@ -5,9 +5,9 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
-#include <exception>
 #include <glm/geometric.hpp>
-#include <thread>
+
+#include "run_both.h"
 
 namespace cut::detail {
 
@@ -124,12 +124,14 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(
       for (uint32_t v : surface[t]) tiltedAt[v] = 1;
   // The planes of the surface triangles that may be tested: tilted, or at a tilted cap triangle; and,
   // given what changed, new or at a new cap triangle.
-  std::vector<uint8_t> atTiltedCap(positions.size(), 0), atNewCap(positions.size(), 0);
-  for (size_t c = 0; c < cap.size(); ++c)
+  std::vector<uint8_t> capTilted(cap.size()), atTiltedCap(positions.size(), 0), atNewCap(positions.size(), 0);
+  for (size_t c = 0; c < cap.size(); ++c) {
+    capTilted[c] = isTilted(cap[c]);
     for (uint32_t v : cap[c]) {
-      atTiltedCap[v] |= isTilted(cap[c]);
+      atTiltedCap[v] |= capTilted[c];
       atNewCap[v] |= !capIsNew || (*capIsNew)[c];
     }
+  }
   std::vector<TrianglePlane> surfacePlane(surface.size());
   for (size_t t = 0; t < surface.size(); ++t) {
     const engine::Tri& s = surface[t];
@@ -152,15 +154,15 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(
     std::vector<uint32_t> seen;
     for (uint32_t c = begin; c < end; ++c) {
       const engine::Tri& tri = cap[c];
-      const bool capTilted = isTilted(tri);
-      if (!capTilted && !tiltedAt[tri[0]] && !tiltedAt[tri[1]] && !tiltedAt[tri[2]]) continue;
+      const bool tiltedCap = capTilted[c];
+      if (!tiltedCap && !tiltedAt[tri[0]] && !tiltedAt[tri[1]] && !tiltedAt[tri[2]]) continue;
       seen.clear();
       const bool capNew = !capIsNew || (*capIsNew)[c];
       const TrianglePlane capPlane = planeOf(positions, tri);
       for (uint32_t v : tri) {
         for (uint32_t k = atBegin[v]; k < atBegin[v + 1]; ++k) {
           const uint32_t t = at[k];
-          if (!capTilted && !surfaceTilted[t]) continue;
+          if (!tiltedCap && !surfaceTilted[t]) continue;
           if (!capNew && surfaceIsNew && !(*surfaceIsNew)[t]) continue;
           if (std::find(seen.begin(), seen.end(), t) != seen.end()) continue;
           seen.push_back(t);
@@ -174,22 +176,7 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(
   if (cap.size() < 2048 || !twoThreads) {
     check(0, uint32_t(cap.size()), crossing);
   } else {
-    std::exception_ptr failed;
-    std::thread thread([&] {
-      try {
-        check(half, uint32_t(cap.size()), second);
-      } catch (...) {
-        failed = std::current_exception();
-      }
-    });
-    try {
-      check(0, half, crossing);
-    } catch (...) {
-      thread.join();
-      throw;
-    }
-    thread.join();
-    if (failed) std::rethrow_exception(failed);
+    runBoth([&] { check(half, uint32_t(cap.size()), second); }, [&] { check(0, half, crossing); });
     crossing.insert(crossing.end(), second.begin(), second.end());
   }
   return crossing;

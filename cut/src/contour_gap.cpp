@@ -6,13 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <glm/geometric.hpp>
 #include <limits>
-#include <thread>
 
 #include "cap_check.h"
 #include "engine/error.h"
+#include "run_both.h"
 
 namespace cut {
 
@@ -167,22 +166,7 @@ std::vector<uint32_t> crossingStripTriangles(const std::vector<engine::Vec3>& al
     }
   };
   std::vector<uint8_t> odd = bad;
-  std::exception_ptr failed;
-  std::thread thread([&] {
-    try {
-      check(1, odd);
-    } catch (...) {
-      failed = std::current_exception();
-    }
-  });
-  try {
-    check(0, bad);
-  } catch (...) {
-    thread.join();
-    throw;
-  }
-  thread.join();
-  if (failed) std::rethrow_exception(failed);
+  detail::runBoth([&] { check(1, odd); }, [&] { check(0, bad); });
   for (size_t s = 0; s < strip.size(); ++s) bad[s] |= odd[s];
   std::vector<uint32_t> out;
   for (uint32_t s = 0; s < strip.size(); ++s)

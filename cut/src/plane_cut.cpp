@@ -14,7 +14,6 @@
 #include <numeric>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 #include <unordered_map>
 
 #include "cap_check.h"
@@ -22,6 +21,7 @@
 #include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
 #include "flat_map.h"
+#include "run_both.h"
 
 namespace cut {
 
@@ -499,28 +499,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   return out;
 }
 
-// Runs first on a thread of its own and second on this one; waits for both, then rethrows what either
-// threw (the first's first).
-template <class First, class Second>
-void runBoth(const First& first, const Second& second) {
-  std::exception_ptr failed;
-  std::thread thread([&] {
-    try {
-      first();
-    } catch (...) {
-      failed = std::current_exception();
-    }
-  });
-  try {
-    second();
-  } catch (...) {
-    thread.join();
-    if (failed) std::rethrow_exception(failed);
-    throw;
-  }
-  thread.join();
-  if (failed) std::rethrow_exception(failed);
-}
+using detail::runBoth;
 
 // Who took each triangle and each patch when the searches ended; shared by the pieces compacted
 // from it (the largest piece keeps it until it is asked for).
@@ -1184,66 +1163,61 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // === Measures of what the cut created, on a second thread while this one separates (they read the
   // section's cut only and write report fields of their own).
   double measureMs = 0.0;
-  std::exception_ptr measureFailed;
-  std::jthread measuring([&] {
-    try {
-      const double tMeasure = nowMs();
-      // A new vertex within rho of an input vertex can only be near an input vertex that is itself
-      // within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where a
-      // disc of radius rho meets at most four cells.
-      {
-        const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-        const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
-        auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
-        std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
-        for (uint32_t v = 0; v < s.nInput; ++v)
-          if (std::abs(s.dist[v]) <= rho) {
-            const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-            near.emplace_back(cellKey(int64_t(std::floor(x)), int64_t(std::floor(y))), v);
-          }
-        std::sort(near.begin(), near.end());
-        detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
-        firstIn.reset(near.size());
-        for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
-        for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
+  detail::Beside measuring([&] {
+    const double tMeasure = nowMs();
+    // A new vertex within rho of an input vertex can only be near an input vertex that is itself
+    // within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where a
+    // disc of radius rho meets at most four cells.
+    {
+      const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+      const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
+      auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
+      std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
+      for (uint32_t v = 0; v < s.nInput; ++v)
+        if (std::abs(s.dist[v]) <= rho) {
           const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-          const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
-          const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
-          bool close = false;
-          for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {
-            const uint32_t* first = firstIn.find(key);
-            for (size_t k = first ? *first : near.size(); k < near.size() && near[k].first == key && !close; ++k)
-              close = glm::length(positions[near[k].second] - positions[v]) < rho;
-          }
-          report.newVerticesNearInput += close;
+          near.emplace_back(cellKey(int64_t(std::floor(x)), int64_t(std::floor(y))), v);
         }
-      }
-      report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
-      double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();
-      auto measure = [&](const Tri& t, bool capTriangle) {
-        const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
-        smallestTan = std::min(smallestTan, triangleMinAngleTan(a, b, c));
-        for (int i = 0; i < 3; ++i) {
-          const uint32_t u = t[i], w = t[(i + 1) % 3];
-          if (capTriangle || u >= s.nInput || w >= s.nInput)
-            shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
+      std::sort(near.begin(), near.end());
+      detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
+      firstIn.reset(near.size());
+      for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
+      for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
+        const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
+        const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
+        const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
+        bool close = false;
+        for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {
+          const uint32_t* first = firstIn.find(key);
+          for (size_t k = first ? *first : near.size(); k < near.size() && near[k].first == key && !close; ++k)
+            close = glm::length(positions[near[k].second] - positions[v]) < rho;
         }
-      };
-      for (size_t t = 0; t < sc.tris.size(); ++t)
-        if (sc.isNew[t]) measure(sc.tris[t], false);
-      for (const Tri& c : sc.cap) {
-        measure(c, true);
-        report.capArea +=
-            0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
+        report.newVerticesNearInput += close;
       }
-      report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
-      report.smallestNewAngleDeg = std::isinf(smallestTan) ? 180.0 : std::atan(smallestTan) * 180.0 / M_PI;
-      report.inputVolume = target.volume();
-      report.inputArea = target.area();
-      measureMs = nowMs() - tMeasure;
-    } catch (...) {
-      measureFailed = std::current_exception();
     }
+    report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
+    double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();
+    auto measure = [&](const Tri& t, bool capTriangle) {
+      const Vec3 &a = positions[t[0]], &b = positions[t[1]], &c = positions[t[2]];
+      smallestTan = std::min(smallestTan, triangleMinAngleTan(a, b, c));
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t u = t[i], w = t[(i + 1) % 3];
+        if (capTriangle || u >= s.nInput || w >= s.nInput)
+          shortest = std::min(shortest, glm::length(positions[u] - positions[w]));
+      }
+    };
+    for (size_t t = 0; t < sc.tris.size(); ++t)
+      if (sc.isNew[t]) measure(sc.tris[t], false);
+    for (const Tri& c : sc.cap) {
+      measure(c, true);
+      report.capArea +=
+          0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
+    }
+    report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
+    report.smallestNewAngleDeg = std::isinf(smallestTan) ? 180.0 : std::atan(smallestTan) * 180.0 / M_PI;
+    report.inputVolume = target.volume();
+    report.inputArea = target.area();
+    measureMs = nowMs() - tMeasure;
   });
 
   // === Separate, second part. Section elements are the local elements and the cap triangles once per
@@ -1627,7 +1601,6 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   const double tPieces = nowMs();
 
   measuring.join();
-  if (measureFailed) std::rethrow_exception(measureFailed);
   const double tEnd = nowMs();
   timings["find"] = tFound - t0;
   timings["retries"] = tLast - tFound;
