@@ -191,12 +191,13 @@ struct SectionCut {
 // plane even within rho. When the cap would cross the surface next to it, returns nothing and fills
 // retry with the vertices to release. capper keeps the last attempt's cap; changed (null: all) marks
 // the local input vertices whose triangles may differ from the last attempt's, so that only pairs with
-// a cap or surface triangle that changed are tested again.
+// a cap or surface triangle that changed are tested again. restarts: how often this attempt began again
+// with lone flat triangles moved to the other side (once at most).
 std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec3& n, double rho, bool capped,
                                   const std::vector<uint8_t>& released, size_t nReleased, bool releaseAll,
                                   SectionCapper& capper, const std::vector<uint8_t>* changed,
                                   std::vector<uint32_t>& retry, PlaneCutReport& report,
-                                  std::map<std::string, double>& timings) {
+                                  std::map<std::string, double>& timings, int restarts = 0) {
   const double tAttempt = nowMs();
   const engine::Components& inputComponents = target.components();
   SectionCut out;
@@ -217,7 +218,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   const double t1 = nowMs();
 
   // === Split: each edge from above to below once, each straddling triangle into two or three.
-  positions.resize(nv);  // an earlier attempt may have appended to them
+  positions.resize(nv);                             // an earlier attempt may have appended to them
   detail::FlatMap<uint64_t, uint32_t> splitVertex;  // at most two split edges per section triangle
   splitVertex.reset(2 * s.triangles.size());
   std::vector<std::pair<uint32_t, uint32_t>> newFrom;  // per new vertex, the edge it splits
@@ -245,6 +246,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     parent.push_back(from);
     isNew.push_back(created);
   };
+  std::vector<std::pair<uint32_t, uint32_t>> flatElements;  // (element, section triangle) wholly within rho
   for (size_t k = 0; k < s.triangles.size(); ++k) {
     const Tri& tri = s.local[k];
     const uint32_t t = s.triangles[k];
@@ -261,6 +263,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
         }
         sd = byArea;
       }
+      if (!hasAbove && !hasBelow) flatElements.emplace_back(uint32_t(tris.size()), uint32_t(k));
       emit(tri, sd, t, false);
       continue;
     }
@@ -299,25 +302,25 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
   struct BandUse {
     int8_t side;
-    uint32_t from, to, parent;  // as the triangle runs the edge; its input triangle
+    uint32_t from, to, element;  // as the triangle runs the edge; the triangle
   };
-  std::vector<std::pair<uint64_t, BandUse>> bandUses;
-  for (size_t t = 0; t < tris.size(); ++t) {
-    const Tri& tri = tris[t];
-    if (int(onPlane(tri[0])) + onPlane(tri[1]) + onPlane(tri[2]) < 2) continue;
-    for (int i = 0; i < 3; ++i) {
-      const uint32_t a = tri[i], b = tri[(i + 1) % 3];
-      if (onPlane(a) && onPlane(b)) bandUses.push_back({edgeKey(a, b), {side[t], a, b, parent[t]}});
-    }
-  }
-  sortByEdge(bandUses, positions.size());
   struct EdgeUse {
     uint64_t key = 0;
     int above = 0, below = 0;
     uint32_t from = 0, to = 0;  // as the above triangle runs it
     uint32_t parent = 0;        // the input triangle of the above triangle
   };
+  std::vector<std::pair<uint64_t, BandUse>> bandUses;
   std::vector<EdgeUse> bandEdges;
+  for (size_t t = 0; t < tris.size(); ++t) {
+    const Tri& tri = tris[t];
+    if (int(onPlane(tri[0])) + onPlane(tri[1]) + onPlane(tri[2]) < 2) continue;
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t a = tri[i], b = tri[(i + 1) % 3];
+      if (onPlane(a) && onPlane(b)) bandUses.push_back({edgeKey(a, b), {side[t], a, b, uint32_t(t)}});
+    }
+  }
+  sortByEdge(bandUses, positions.size());
   for (size_t i = 0; i < bandUses.size(); ++i) {
     if (i == 0 || bandUses[i].first != bandUses[i - 1].first) bandEdges.push_back({bandUses[i].first});
     EdgeUse& e = bandEdges.back();
@@ -326,10 +329,48 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       ++e.above;
       e.from = u.from;
       e.to = u.to;
-      e.parent = u.parent;
+      e.parent = parent[u.element];
     } else {
       ++e.below;
     }
+  }
+  // Groups of triangles wholly within rho of the plane that only border edges join to their side
+  // (lone groups): where the cap covers such a group, the two make a piece of next to no volume.
+  std::vector<std::vector<uint32_t>> loneGroups;  // elements
+  if (!flatElements.empty()) {
+    constexpr uint32_t kNotFlat = 0xffffffffu;
+    std::vector<uint32_t> group(tris.size(), kNotFlat);
+    for (const auto& [e, k] : flatElements) group[e] = e;
+    auto root = [&](uint32_t x) {
+      while (group[x] != x) x = group[x] = group[group[x]];
+      return x;
+    };
+    // Anchored: joined on its side to a triangle with a corner off the plane. A flat triangle's edges
+    // all have both ends on the plane, so every join of one is through a band edge.
+    std::vector<uint8_t> anchored(tris.size(), 0);
+    for (size_t i = 0, j = 0; i < bandUses.size(); i = j) {
+      while (j < bandUses.size() && bandUses[j].first == bandUses[i].first) ++j;
+      for (size_t a = i; a < j; ++a)
+        for (size_t b = a + 1; b < j; ++b) {
+          const BandUse &x = bandUses[a].second, &y = bandUses[b].second;
+          if (x.side != y.side) continue;
+          const bool flatX = group[x.element] != kNotFlat, flatY = group[y.element] != kNotFlat;
+          if (flatX && flatY)
+            group[root(x.element)] = root(y.element);
+          else if (flatX)
+            anchored[x.element] = 1;
+          else if (flatY)
+            anchored[y.element] = 1;
+        }
+    }
+    for (const auto& [e, k] : flatElements) anchored[root(e)] |= anchored[e];
+    std::map<uint32_t, size_t> indexOf;
+    for (const auto& [e, k] : flatElements)
+      if (!anchored[root(e)]) {
+        auto [it, fresh] = indexOf.emplace(root(e), loneGroups.size());
+        if (fresh) loneGroups.emplace_back();
+        loneGroups[it->second].push_back(e);
+      }
   }
   // The border: edges between an above and a below triangle, as the above side runs them. Where the
   // plane touches a saddle, a vertex carries two passages of the border; that is allowed (each part
@@ -450,6 +491,36 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     }
   }
   const double tCapped = nowMs();
+  // A lone group goes to the other side when the cap covers it (or there is no cap): the cap triangle
+  // at one of its border edges lies on the group's side of that edge, in the plane. Where the cap has
+  // a hole for it instead (a dimple within rho, nested in the section), it stays.
+  auto coveredByCap = [&](const std::vector<uint32_t>& group) {
+    for (uint32_t e : group)
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t a = tris[e][j], b = tris[e][(j + 1) % 3], c = tris[e][(j + 2) % 3];
+        for (const Tri& ct : cap)
+          for (int m = 0; m < 3; ++m)
+            if ((ct[m] == a && ct[(m + 1) % 3] == b) || (ct[m] == b && ct[(m + 1) % 3] == a)) {
+              const Vec3 ab = positions[b] - positions[a];
+              return glm::dot(glm::cross(ab, positions[c] - positions[a]), n) *
+                         glm::dot(glm::cross(ab, positions[ct[(m + 2) % 3]] - positions[a]), n) >
+                     0.0;
+            }
+      }
+    return cap.empty();  // no cap (an open cut): the group would be a piece of its own
+  };
+  if (!loneGroups.empty() && restarts == 0) {
+    bool flipped = false;
+    for (const std::vector<uint32_t>& g : loneGroups) {
+      if (!coveredByCap(g)) continue;
+      for (const auto& [e, k] : flatElements)
+        if (std::find(g.begin(), g.end(), e) != g.end()) s.sideByArea[k] = int8_t(-s.sideByArea[k]);
+      flipped = true;
+    }
+    if (flipped)
+      return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry, report,
+                     timings, restarts + 1);
+  }
   if (!cap.empty()) {
     // A vertex left up to rho off the plane tilts the cap's triangles at it, or dips a surface triangle
     // through the cap; where the surface next to the border is shallow, cap and surface can cross.
@@ -629,7 +700,7 @@ class Floods {
         visit);
   }
   size_t searched() const { return seeded_ + searched_; }  // triangles taken by all searches
-  size_t size(uint32_t f) const { return count_[f]; }  // triangles search f (a root) took
+  size_t size(uint32_t f) const { return count_[f]; }      // triangles search f (a root) took
 
  private:
   static constexpr size_t kTurn = 256;  // triangles per search and turn (the last cell of a turn may add
@@ -1319,11 +1390,11 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     return g < nv ? mesh.positions[g] : positions[s.nInput + g - nv];
   };
   std::vector<PlaneCutPiece> pieces;
-  std::vector<size_t> pieceTriangles;  // per piece, without compacting the largest
+  std::vector<size_t> pieceTriangles;                                   // per piece, without compacting the largest
   std::vector<uint32_t> pieceOfSearch(nFar, Floods::kFree);             // per search (a root)
   std::vector<uint32_t> pieceOfGroup(groupSide.size(), Floods::kFree);  // per group without a search
-  std::vector<std::vector<uint32_t>> sectionElements;    // per piece: local and cap elements
-  std::vector<std::shared_ptr<MarkedPiece>> deferredOf;  // per piece left as marks: the marks
+  std::vector<std::vector<uint32_t>> sectionElements;                   // per piece: local and cap elements
+  std::vector<std::shared_ptr<MarkedPiece>> deferredOf;                 // per piece left as marks: the marks
   auto newPiece = [&](bool above) {
     deferredOf.emplace_back();
     pieces.emplace_back().side = above ? Side::Above : Side::Below;

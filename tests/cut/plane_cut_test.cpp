@@ -4,13 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <glm/geometric.hpp>
 #include <random>
 #include <set>
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
-
-#include <glm/geometric.hpp>
 
 #include "engine/aabb_tree.h"
 #include "engine/default_data.h"
@@ -19,8 +18,8 @@
 #include "engine/mesh_measures.h"
 #include "engine/mesh_topology.h"
 #include "engine/phantom.h"
-#include "test_support.h"
 #include "test_shapes.h"
+#include "test_support.h"
 
 using namespace engine;
 using cut::Plane;
@@ -109,9 +108,9 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
       componentVolume[components.ofTriangle[t]] += glm::dot(pos[i], glm::cross(pos[j], pos[k]));
     }
     if (r.report.capped)
-      EXPECT_EQ(std::count_if(componentVolume.begin(), componentVolume.end(),
-                              [&](double v) { return (v > 0) == outward; }),
-                1);
+      EXPECT_EQ(
+          std::count_if(componentVolume.begin(), componentVolume.end(), [&](double v) { return (v > 0) == outward; }),
+          1);
     else
       EXPECT_EQ(components.count, 1u);
     volume += signedVolume(piece.mesh());
@@ -124,7 +123,8 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
     // The border (the cap's vertices) lies within rho of the plane.
     for (size_t t = 0; t < piece.mesh().nTriangles(); ++t) {
       if (piece.parentTriangle()[t] != cut::kCapTriangle) continue;
-      for (uint32_t v : piece.mesh().triangles[t]) EXPECT_LE(std::abs(glm::dot(n, piece.mesh().positions[v]) - offset), rho);
+      for (uint32_t v : piece.mesh().triangles[t])
+        EXPECT_LE(std::abs(glm::dot(n, piece.mesh().positions[v]) - offset), rho);
     }
     for (const Vec3& p : piece.mesh().positions)
       if (!grid.contains(p) && grid.nearest(p) < rho) ++closeNew;
@@ -143,6 +143,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
+  size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -171,6 +172,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
         released += r.report.releasedVertices > 0;
+        if (r.report.releasedVertices > 0) {
+          releasedVertices += r.report.releasedVertices;
+          nearAfterRelease += r.report.newVerticesNearInput;
+        }
       } catch (const cut::CutError& e) {
         ++refused;
         if (above && below) {
@@ -192,9 +197,62 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 2);
-  std::printf("%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
-              "%zu with vertices released from the band\n",
-              cuts, refused, refusedCutting, nearInput, released);
+  std::printf(
+      "%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
+      "%zu with vertices released from the band (%zu vertices, leaving %zu new vertices near input ones)\n",
+      cuts, refused, refusedCutting, nearInput, released, releasedVertices, nearAfterRelease);
+}
+
+// Regression: triangles wholly within rho of the plane that only border edges join to their side made a
+// piece of their own with the cap triangles laid over them, of zero volume. Here the plane grazes the
+// flat top of a bump (2x2 voxels, top at z = 2.5) from below, by rho / 2, while it cuts a tower through
+// the middle: the bump's top is above by its area, its sides below.
+TEST(PlaneCut, AFlatTopTheBorderCutsOffJoinsTheOtherSide) {
+  Volume v;
+  v.nx = 8, v.ny = 4, v.nz = 6;
+  v.spacing = Vec3(1.0);
+  v.values.assign(v.nVoxels(), -1.0f);
+  for (int j = 1; j <= 2; ++j) {
+    for (int i = 1; i <= 6; ++i) v.values[v.index(i, j, 1)] = 1.0f;  // the base, top at z = 1.5
+    for (int i = 2; i <= 3; ++i) v.values[v.index(i, j, 2)] = 1.0f;  // the bump, top at z = 2.5
+    for (int i = 5; i <= 6; ++i)
+      for (int k = 2; k <= 4; ++k) v.values[v.index(i, j, k)] = 1.0f;  // the tower, top at z = 4.5
+  }
+  const TriMesh m = extractIsosurface(v, {0.0, 1});
+  const double rho = 1e-3;
+  const Plane plane{Vec3(0, 0, 2.5 - 0.5 * rho), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.piecesAbove, 1u);  // why: the tower's top; not the bump's top as well
+  EXPECT_EQ(r.report.piecesBelow, 1u);
+  EXPECT_EQ(r.report.borderLoops, 1u);
+  for (const cut::PlaneCutPiece& piece : r.pieces) EXPECT_GT(std::abs(piece.volume), 1.0);
+}
+
+// The same lone flat triangles where the cap has a hole for them stay on their side: a dimple in the
+// top of a unit cube, a triangle 2 rho below the top, with the plane through it.
+TEST(PlaneCut, AFlatDimpleTheCapLeavesOpenStaysOnItsSide) {
+  const double rho = 1e-3, z0 = 1.0 - 2 * rho;
+  TriMesh m;
+  m.positions = {{0, 0, 0},      {1, 0, 0},      {1, 1, 0},     {0, 1, 0},  // 0-3: bottom
+                 {0, 0, 1},      {1, 0, 1},      {1, 1, 1},     {0, 1, 1},  // 4-7: top corners
+                 {0.4, 0.4, z0}, {0.6, 0.4, z0}, {0.5, 0.6, z0}};           // 8-10: the dimple
+  m.triangles = {
+      {0, 2, 1}, {0, 3, 2},  // bottom, facing -z
+      {0, 1, 5}, {0, 5, 4},  {1, 2, 6},  {1, 6, 5},  {2, 3, 7}, {2, 7, 6},  {3, 0, 4}, {3, 4, 7}, {4, 5, 9},
+      {4, 9, 8}, {5, 6, 10}, {5, 10, 9}, {6, 7, 10}, {7, 4, 8}, {7, 8, 10}, {8, 9, 10}};  // the dimple, facing +z
+  ASSERT_TRUE(MeshAdjacency(m).isClosed());
+  const Plane plane{Vec3(0.5, 0.5, z0), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.piecesAbove, 1u);
+  EXPECT_EQ(r.report.piecesBelow, 1u);
+  EXPECT_EQ(r.report.borderLoops, 2u);  // why: the cube's sides, and the dimple (a hole in the cap)
+  for (const cut::PlaneCutPiece& piece : r.pieces) {
+    const bool holdsTheDimple =
+        std::any_of(piece.parentTriangle().begin(), piece.parentTriangle().end(), [](uint32_t t) { return t == 17; });
+    EXPECT_EQ(holdsTheDimple, piece.side == cut::Side::Below);
+  }
 }
 
 TEST(PlaneCut, MissingPlaneIsAClearError) {
@@ -525,8 +583,8 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
     size_t largest = 0;
     for (const cut::PlaneCutPiece& p : r.pieces) largest = std::max(largest, p.mesh().nTriangles());
     const size_t others = skull.nTriangles() - std::min(skull.nTriangles(), largest);
-    std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n",
-                height, r.report.searchedTriangles, skull.nTriangles(), others);
+    std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n", height,
+                r.report.searchedTriangles, skull.nTriangles(), others);
     // why: the searches of both sides run in turns of 256 triangles each, the last patch of a turn
     // taking at most its neighbours whole, and stop when only the largest piece's runs; so that one
     // takes at most what the others took plus a turn each, never the whole mesh.
