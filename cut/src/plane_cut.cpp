@@ -189,14 +189,15 @@ struct SectionCut {
 
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
 // plane even within rho. When the cap would cross the surface next to it, returns nothing and fills
-// retry with the vertices to release. capper keeps the last attempt's cap; changed (null: all) marks
-// the local input vertices whose triangles may differ from the last attempt's, so that only pairs with
-// a cap or surface triangle that changed are tested again. restarts: how often this attempt began again
+// retry with the vertices to release, and sets leftAsItWas when a crossing pair has none of them (the
+// next attempt must then test every pair). capper keeps the last attempt's cap; changed (null: all)
+// marks the local input vertices whose triangles may differ from the last attempt's, so that only pairs
+// with a cap or surface triangle that changed are tested again. restarts: how often this attempt began again
 // with lone flat triangles moved to the other side (once at most).
 std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec3& n, double rho, bool capped,
                                   const std::vector<uint8_t>& released, size_t nReleased, bool releaseAll,
                                   SectionCapper& capper, const std::vector<uint8_t>* changed,
-                                  std::vector<uint32_t>& retry, PlaneCutReport& report,
+                                  std::vector<uint32_t>& retry, bool& leftAsItWas, PlaneCutReport& report,
                                   std::map<std::string, double>& timings, int restarts = 0) {
   const double tAttempt = nowMs();
   const engine::Components& inputComponents = target.components();
@@ -518,8 +519,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       flipped = true;
     }
     if (flipped)
-      return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry, report,
-                     timings, restarts + 1);
+      return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry, leftAsItWas,
+                     report, timings, restarts + 1);
   }
   if (!cap.empty()) {
     // A vertex left up to rho off the plane tilts the cap's triangles at it, or dips a surface triangle
@@ -547,10 +548,13 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     const auto crossing =
         detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
                                      incremental ? &surfaceIsNew : nullptr, false);
-    for (const auto& [c, t] : crossing)
+    for (const auto& [c, t] : crossing) {
+      const size_t before = retry.size();
       for (const Tri* tri : {&cap[c], &nearBorder[t]})
         for (uint32_t v : *tri)
           if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]) retry.push_back(v);
+      leftAsItWas |= retry.size() == before;  // nothing of this pair is released: it may cross again
+    }
     if (!crossing.empty()) {
       if (retry.empty()) {
         const Vec3& p = positions[cap[crossing[0].first][0]];
@@ -1158,12 +1162,15 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   double tLast = tFound;
   SectionCapper capper(n);
   std::vector<uint8_t> changed;  // per local input vertex: at a vertex released since the last attempt
+  bool leftAsItWas = false;      // the last attempt had a crossing that no release changes
   auto run = [&](bool releaseAll, std::vector<uint32_t>& retry) {
     report = PlaneCutReport{};
     tLast = nowMs();
     ++attempts;
-    const std::vector<uint8_t>* since = attempts > 1 && !releaseAll ? &changed : nullptr;
-    return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, since, retry, report, timings);
+    const std::vector<uint8_t>* since = attempts > 1 && !releaseAll && !leftAsItWas ? &changed : nullptr;
+    leftAsItWas = false;
+    return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, since, retry, leftAsItWas,
+                   report, timings);
   };
   auto cutTheSection = [&] {
     // The searches beside stop early only when this throws: when and where they stop must not
