@@ -337,7 +337,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   }
   // Groups of triangles wholly within rho of the plane that only border edges join to their side
   // (lone groups): where the cap covers such a group, the two make a piece of next to no volume.
-  std::vector<std::vector<uint32_t>> loneGroups;  // elements
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> loneGroups;  // as flatElements
   if (!flatElements.empty()) {
     constexpr uint32_t kNotFlat = 0xffffffffu;
     std::vector<uint32_t> group(tris.size(), kNotFlat);
@@ -370,7 +370,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       if (!anchored[root(e)]) {
         auto [it, fresh] = indexOf.emplace(root(e), loneGroups.size());
         if (fresh) loneGroups.emplace_back();
-        loneGroups[it->second].push_back(e);
+        loneGroups[it->second].emplace_back(e, k);
       }
   }
   // The border: edges between an above and a below triangle, as the above side runs them. Where the
@@ -495,8 +495,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   // A lone group goes to the other side when the cap covers it (or there is no cap): the cap triangle
   // at one of its border edges lies on the group's side of that edge, in the plane. Where the cap has
   // a hole for it instead (a dimple within rho, nested in the section), it stays.
-  auto coveredByCap = [&](const std::vector<uint32_t>& group) {
-    for (uint32_t e : group)
+  auto coveredByCap = [&](const std::vector<std::pair<uint32_t, uint32_t>>& group) {
+    for (const auto& [e, k] : group)
       for (int j = 0; j < 3; ++j) {
         const uint32_t a = tris[e][j], b = tris[e][(j + 1) % 3], c = tris[e][(j + 2) % 3];
         for (const Tri& ct : cap)
@@ -512,10 +512,9 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
   };
   if (!loneGroups.empty() && restarts == 0) {
     bool flipped = false;
-    for (const std::vector<uint32_t>& g : loneGroups) {
-      if (!coveredByCap(g)) continue;
-      for (const auto& [e, k] : flatElements)
-        if (std::find(g.begin(), g.end(), e) != g.end()) s.sideByArea[k] = int8_t(-s.sideByArea[k]);
+    for (const auto& group : loneGroups) {
+      if (!coveredByCap(group)) continue;
+      for (const auto& [e, k] : group) s.sideByArea[k] = int8_t(-s.sideByArea[k]);
       flipped = true;
     }
     if (flipped)
