@@ -9,8 +9,8 @@
 
 namespace app {
 
-nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const std::vector<cut::PlaneCutPiece>& pieceList,
-                                          double measuredVolume) {
+nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
+                                          const std::vector<cut::PlaneCutPiece>& pieceList, double measuredVolume) {
   nlohmann::ordered_json j;
   j["rho"] = p.rho;
   j["capped"] = p.capped;
@@ -24,6 +24,7 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const st
   j["shortest_new_edge"] = p.shortestNewEdge;
   j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
   j["new_vertices_near_input"] = p.newVerticesNearInput;
+  j["clean_vertices"] = p.cleanVertices;
   j["released_vertices"] = p.releasedVertices;
   j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
@@ -48,7 +49,6 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p, const st
   j["volume_relative_error"] = p.inputVolume != 0 ? std::abs(measured - p.inputVolume) / std::abs(p.inputVolume) : 0.0;
   return j;
 }
-
 
 nlohmann::ordered_json contourCutReportJson(const cut::ContourCutReport& p) {
   nlohmann::ordered_json j;

@@ -188,6 +188,30 @@ struct SectionCut {
   bool saddle = false;           // the border passes a vertex twice
 };
 
+// The section's vertices within rho of the plane (and off it) that every attempt cuts as what they are,
+// above or below, instead of as on the plane: each edge of theirs that crosses the plane meets it at
+// least rho from the corners of both its triangles, so that splitting it there puts no new vertex within
+// rho of an input one (which is why the paper takes the vertices within rho as on the plane, section
+// 3.2). The border then runs through points exactly on the plane, and tilts no cap triangle, wherever
+// the surface allows. Per local input vertex.
+std::vector<uint8_t> cleanVertices(const Section& s, double rho) {
+  std::vector<uint8_t> unclean(s.nInput, 0);
+  for (const Tri& t : s.local)
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3];
+      const double da = s.dist[a], db = s.dist[b];
+      if (!(da * db < 0.0)) continue;  // the edge does not cross the plane
+      const Vec3 &A = s.positions[a], &B = s.positions[b];
+      const Vec3 split = A + (da / (da - db)) * (B - A);
+      const bool nearThird = glm::length(split - s.positions[c]) < rho;
+      if (nearThird || glm::length(split - A) < rho) unclean[a] = 1;
+      if (nearThird || glm::length(split - B) < rho) unclean[b] = 1;
+    }
+  std::vector<uint8_t> clean(s.nInput, 0);
+  for (uint32_t v = 0; v < s.nInput; ++v) clean[v] = s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho && !unclean[v];
+  return clean;
+}
+
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
 // plane even within rho. When the cap would cross the surface next to it, returns nothing and fills
 // retry with the vertices to release, and sets leftAsItWas when a crossing pair has none of them (the
@@ -214,7 +238,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     label[v] = dist[v] > rho ? 1 : (dist[v] < -rho ? -1 : 0);
     if (label[v] == 0 && dist[v] != 0.0 && (releaseAll || released[v])) {
       label[v] = dist[v] > 0 ? 1 : -1;
-      report.releasedVertices += releaseAll;
+      report.releasedVertices += !released[v];  // releaseAll
     }
   }
   const double t1 = nowMs();
@@ -1164,7 +1188,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   PlaneCutReport& report = result.report;
   std::map<std::string, double>& timings = report.timingsMs;
   std::optional<SectionCut> cutSection;
-  std::vector<uint8_t> released(s.nInput, 0);  // per local input vertex
+  // Per local input vertex: not snapped to the plane. The clean vertices from the start; nReleased counts
+  // the others, released where the cap crossed the surface.
+  std::vector<uint8_t> released = cleanVertices(s, rho);
+  const size_t nClean = size_t(std::count(released.begin(), released.end(), uint8_t(1)));
   size_t nReleased = 0;
   size_t attempts = 0;
   double tLast = tFound;
@@ -1194,20 +1221,12 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
         std::vector<uint32_t> retry;
         cutSection = run(false, retry);
         if (cutSection) break;
-        // Release the vertices of the crossing pairs and their neighbours in the band: the surface next
-        // to a crossing is shallow there, and releasing only the pair's corners tends to move the
-        // crossing one vertex over (the 1M skull's middle plane: two attempts instead of three, with 27
-        // vertices released instead of 25).
+        // Release the corners of the crossing pairs, not their neighbours in the band as well: those
+        // that release cleanly already are, and the others would leave more new vertices near input
+        // ones (the property test's 1598 cuts: 4,877 instead of 6,439, for 43 more attempts).
         std::vector<uint32_t> fresh;
-        auto release = [&](uint32_t v) {
+        for (uint32_t v : retry)
           if (!released[v]) released[v] = 1, ++nReleased, fresh.push_back(v);
-        };
-        std::vector<uint8_t> crossingCorner(s.nInput, 0);
-        for (uint32_t v : retry) release(v), crossingCorner[v] = 1;
-        for (const Tri& t : s.local)
-          if (crossingCorner[t[0]] || crossingCorner[t[1]] || crossingCorner[t[2]])
-            for (uint32_t v : t)
-              if (s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho) release(v);
         // What the next attempt changes: the triangles at the vertices released now, and their corners.
         changed.assign(s.nInput, 0);
         for (uint32_t v : fresh) changed[v] = 2;
@@ -1245,6 +1264,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   report.rho = rho;
   report.capped = capped;
   report.attempts = attempts;
+  report.cleanVertices = nClean;
 
   // === Measures of what the cut created, on a second thread while this one separates (they read the
   // section's cut only and write report fields of their own).

@@ -144,6 +144,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
+  size_t cleanVertices = 0, nearAll = 0, attempts = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -168,6 +169,9 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         EXPECT_TRUE(above && below);
         expectPromises(m.mesh, plane, rho, r);
         ++cuts, ++here;
+        cleanVertices += r.report.cleanVertices;
+        nearAll += r.report.newVerticesNearInput;
+        attempts += r.report.attempts;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
@@ -201,6 +205,59 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
       "%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
       "%zu with vertices released from the band (%zu vertices, leaving %zu new vertices near input ones)\n",
       cuts, refused, refusedCutting, nearInput, released, releasedVertices, nearAfterRelease);
+  std::printf("%zu vertices within rho cut cleanly; %zu new vertices near input ones in all; %zu attempts\n",
+              cleanVertices, nearAll, attempts);
+}
+
+namespace {
+
+// A flat octahedron, with one corner of its equator lifted rho / 2 off the plane of the others, cut
+// there. Its corners at the poles are height off the plane.
+TriMesh liftedOctahedron(double height, double rho) {
+  TriMesh m;
+  m.positions = {{1, 0, 0.5 * rho}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, height}, {0, 0, -height}};
+  for (uint32_t x : {0u, 1u})
+    for (uint32_t y : {2u, 3u})
+      for (uint32_t z : {4u, 5u}) {
+        Tri t{x, y, z};
+        const Vec3 &a = m.positions[x], &b = m.positions[y], &c = m.positions[z];
+        if (glm::dot(glm::cross(b - a, c - a), a + b + c) < 0) std::swap(t[1], t[2]);  // outward
+        m.triangles.push_back(t);
+      }
+  return m;
+}
+
+}  // namespace
+
+// A vertex within rho whose edges meet the plane far from every corner is cut as what it is (above):
+// its edge down to the pole is split on the plane, and the border runs through points on the plane only.
+// (Taken as on the plane, as the paper labels it, it would be a border vertex rho / 2 off.)
+TEST(PlaneCut, AVertexWithinRhoOverAShallowSurfaceIsCutAsItIs) {
+  const double rho = 1e-3;
+  const TriMesh m = liftedOctahedron(0.05, rho);  // why: the edge down meets the plane 0.01 from the corner
+  ASSERT_TRUE(MeshAdjacency(m).isClosed());
+  const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.cleanVertices, 1u);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.splitEdges, 1u);  // why: the lifted corner to the lower pole
+  EXPECT_EQ(r.report.maxBorderDistance, 0.0);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Where the edge down is steep, its split point would come within rho of the corner: the corner stays on
+// the plane, as the paper has it, and is a border vertex rho / 2 off it; nothing is split.
+TEST(PlaneCut, AVertexWithinRhoOverASteepSurfaceStaysOnThePlane) {
+  const double rho = 1e-3;
+  const TriMesh m = liftedOctahedron(1.0, rho);  // why: the edge down meets the plane 0.7 rho from the corner
+  const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.cleanVertices, 0u);
+  EXPECT_EQ(r.report.splitEdges, 0u);
+  EXPECT_DOUBLE_EQ(r.report.maxBorderDistance, 0.5 * rho);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
 // Regression: triangles wholly within rho of the plane that only border edges join to their side made a

@@ -87,8 +87,12 @@ struct PlaneCutReport {
   // New vertices within rho of an input vertex. Zero unless the input has features finer than rho
   // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane).
   size_t newVerticesNearInput = 0;
-  // Vertices within rho that were not snapped to the plane, because their tilt made the cap cross the
-  // shallow surface next to it; their edges are split at the plane instead (counted above if near).
+  // Vertices within rho (and off the plane) cut as above or below rather than as on the plane, because
+  // splitting their edges at the plane puts no new vertex within rho of a triangle's corner: the border
+  // runs through points exactly on the plane there.
+  size_t cleanVertices = 0;
+  // The other vertices within rho that were not snapped to the plane, because their tilt made the cap
+  // cross the shallow surface next to it; their edges are split at the plane instead (counted above if near).
   size_t releasedVertices = 0;
   double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
