@@ -213,7 +213,8 @@ std::vector<uint8_t> cleanVertices(const Section& s, double rho) {
 }
 
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
-// plane even within rho. When the cap would cross the surface next to it, returns nothing and fills
+// plane even within rho. When the cap would cross the surface next to it, or the projected border folds
+// within rho (crossing edges with a vertex off the plane), returns nothing and fills
 // retry with the vertices to release, and sets leftAsItWas when a crossing pair has none of them (the
 // next attempt must then test every pair). capper keeps the last attempt's cap; changed (null: all)
 // marks the local input vertices whose triangles may differ from the last attempt's, so that only pairs
@@ -511,7 +512,14 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
           const std::vector<Tri> part = capSection(positions, edges, n);
           cap.insert(cap.end(), part.begin(), part.end());
         } catch (const engine::GeometryError& e) {
-          throw CutError(std::string(e.what()) + "; move the plane by more than rho");
+          // Where the border folds within rho (crossing edges with a vertex off the plane), release
+          // those vertices and cut again, rather than every vertex off the plane at the last attempt.
+          for (const auto& [x, y] : crossingBorderEdges(positions, edges, n))
+            for (uint32_t v : {edges[x].first, edges[x].second, edges[y].first, edges[y].second})
+              if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]) retry.push_back(v);
+          if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
+          leftAsItWas = true;  // no cap to compare the next one with
+          return std::nullopt;
         }
       }
     }

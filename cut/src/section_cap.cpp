@@ -6,6 +6,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/intersections.h>
 
 #include <algorithm>
 #include <bit>
@@ -248,6 +249,55 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
   }
   s.lastFaces = std::move(faces);
   return cap;
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> crossingBorderEdges(const std::vector<engine::Vec3>& positions,
+                                                               const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                                                               const engine::Vec3& normal) {
+  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
+  const engine::Vec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
+  auto project = [&](uint32_t id) { return Kernel::Point_2(glm::dot(positions[id], u), glm::dot(positions[id], v)); };
+  std::vector<Kernel::Segment_2> segments;
+  segments.reserve(border.size());
+  CGAL::Bbox_2 all;
+  for (const auto& [a, b] : border) {
+    segments.emplace_back(project(a), project(b));
+    all += segments.back().bbox();
+  }
+  // A grid of about one edge per cell; each edge listed in the cells its bounds meet.
+  const int n = std::max(1, int(std::sqrt(double(border.size()))));
+  const double w = std::max(all.xmax() - all.xmin(), 1e-300) / n, h = std::max(all.ymax() - all.ymin(), 1e-300) / n;
+  auto cellX = [&](double x) { return std::clamp(int((x - all.xmin()) / w), 0, n - 1); };
+  auto cellY = [&](double y) { return std::clamp(int((y - all.ymin()) / h), 0, n - 1); };
+  std::vector<std::vector<uint32_t>> cells(size_t(n) * n);
+  for (uint32_t e = 0; e < segments.size(); ++e) {
+    const CGAL::Bbox_2 box = segments[e].bbox();
+    for (int i = cellX(box.xmin()); i <= cellX(box.xmax()); ++i)
+      for (int j = cellY(box.ymin()); j <= cellY(box.ymax()); ++j) cells[size_t(i) * n + j].push_back(e);
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> crossing;
+  for (const std::vector<uint32_t>& cell : cells)
+    for (size_t i = 0; i < cell.size(); ++i)
+      for (size_t j = i + 1; j < cell.size(); ++j) {
+        const uint32_t e = std::min(cell[i], cell[j]), f = std::max(cell[i], cell[j]);
+        const auto& [a, b] = border[e];
+        const auto& [c, d] = border[f];
+        const Kernel::Segment_2 &s = segments[e], &t = segments[f];
+        bool meet;
+        if (a == c || a == d || b == c || b == d) {
+          // One shared end: they meet elsewhere only when they lie along one line, on the same side of it.
+          const Kernel::Point_2& shared = (a == c || a == d) ? s.source() : s.target();
+          const Kernel::Point_2& p = shared == s.source() ? s.target() : s.source();
+          const Kernel::Point_2& q = (c == a || c == b) ? t.target() : t.source();
+          meet = CGAL::orientation(shared, p, q) == CGAL::COLLINEAR && CGAL::angle(p, shared, q) == CGAL::ACUTE;
+        } else {
+          meet = CGAL::do_intersect(s, t);
+        }
+        if (meet) crossing.emplace_back(e, f);
+      }
+  std::sort(crossing.begin(), crossing.end());  // a pair in several cells is listed once
+  crossing.erase(std::unique(crossing.begin(), crossing.end()), crossing.end());
+  return crossing;
 }
 
 std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,

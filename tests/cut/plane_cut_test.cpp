@@ -260,6 +260,27 @@ TEST(PlaneCut, AVertexWithinRhoOverASteepSurfaceStaysOnThePlane) {
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
+// Regression: where the projected border folded within rho (two border edges crossing, at vertices up to
+// rho off the plane), the cut went straight to its last attempt, which releases every vertex off the
+// plane: on man.off and the property test's plane 15, 74 vertices, leaving 140 new vertices near input
+// ones. Now the vertices of the crossing edges are released and the cut is made again (12 released).
+TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
+  const Plane plane{Vec3(0.0659840181436879, 0.015002081955205609, -0.019703820229245217),
+                    Vec3(-1.0281157708138819, 0.29765044341577662, -0.11342125525543124)};
+  const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  const Vec3 n = glm::normalize(plane.normal);
+  size_t offThePlane = 0;  // within rho and off it: the last attempt releases these, less the clean ones
+  for (const Vec3& p : m.positions) {
+    const double d = glm::dot(n, p - plane.point);
+    offThePlane += d != 0.0 && std::abs(d) <= rho;
+  }
+  EXPECT_GT(r.report.attempts, 1u);  // why: the first attempt's border folds
+  EXPECT_LT(r.report.releasedVertices, (offThePlane - r.report.cleanVertices) / 2);
+}
+
 // Regression: triangles wholly within rho of the plane that only border edges join to their side made a
 // piece of their own with the cap triangles laid over them, of zero volume. Here the plane grazes the
 // flat top of a bump (2x2 voxels, top at z = 2.5) from below, by rho / 2, while it cuts a tower through

@@ -135,3 +135,22 @@ TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
   EXPECT_TRUE(cornersOf(a, again) == firstCorners);
   EXPECT_EQ(size_t(std::count(isNew.begin(), isNew.end(), 1)), again.size());
 }
+
+// The edges that make a border cross itself, as crossingBorderEdges finds them: none in a square; the
+// two sides of a bow tie (a square with two corners swapped) that cross in its middle; and two edges of
+// one end that fold back over each other along a line.
+TEST(SectionCap, CrossingBorderEdgesAreTheOnesThatMeet) {
+  const Vec3 n(0, 0, 1);
+  const std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0.01}, {0, 1, 0}, {2, 0, 0}};
+  const std::vector<std::pair<uint32_t, uint32_t>> square = {{0, 1}, {1, 2}, {2, 3}, {3, 0}};
+  EXPECT_TRUE(cut::crossingBorderEdges(p, square, n).empty());
+  EXPECT_NO_THROW(cut::capSection(p, square, n));
+  // why: 0 -> 2 and 1 -> 3 are the diagonals, crossing at (0.5, 0.5); the others meet at their ends only
+  const std::vector<std::pair<uint32_t, uint32_t>> bowTie = {{0, 1}, {1, 3}, {3, 2}, {2, 0}};
+  EXPECT_THROW(cut::capSection(p, bowTie, n), GeometryError);
+  using Pairs = std::vector<std::pair<uint32_t, uint32_t>>;
+  EXPECT_EQ(cut::crossingBorderEdges(p, bowTie, n), (Pairs{{1, 3}}));
+  // why: 0 -> 4 runs along 0 -> 1 and past it, so the two overlap from 0 to 1; 1 -> 2 meets 0 -> 4 at 1
+  const std::vector<std::pair<uint32_t, uint32_t>> folded = {{0, 1}, {0, 4}, {1, 2}};
+  EXPECT_EQ(cut::crossingBorderEdges(p, folded, n), (Pairs{{0, 1}, {1, 2}}));
+}

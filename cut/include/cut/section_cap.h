@@ -21,6 +21,13 @@ std::vector<engine::Tri> capSection(const std::vector<engine::Vec3>& positions,
                                     const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                     const engine::Vec3& normal);
 
+// Where capSection throws because the projected border crosses itself: the pairs of border edges (indices
+// into border) that meet once projected on the plane, other than at a shared end, or that overlap there.
+// Exact (CGAL's predicates); candidate pairs from a grid over the edges' projected bounds.
+std::vector<std::pair<uint32_t, uint32_t>> crossingBorderEdges(const std::vector<engine::Vec3>& positions,
+                                                               const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                                                               const engine::Vec3& normal);
+
 // The same cap, kept between calls: the attempts at one planar cut differ only near the vertices they
 // release, so each call after the first changes the last triangulation where the border changed (a
 // vertex is the same when it projects to the same point, bit for bit) instead of building it again.
