@@ -77,6 +77,13 @@ PointKey keyOf(const Kernel::Point_2& p) { return {std::bit_cast<uint64_t>(p.x()
 uint64_t hashOf(const PointKey& k) { return (k.x * 0x9e3779b97f4a7c15ull ^ k.y) * 0xbf58476d1ce4e5b9ull; }
 using detail::FlatMap;
 
+// An orthonormal basis (u, v) of the plane with the given unit normal, u x v = normal.
+void planeBasis(const engine::Vec3& normal, engine::Vec3& u, engine::Vec3& v) {
+  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
+  u = glm::normalize(glm::cross(helper, normal));
+  v = glm::cross(normal, u);
+}
+
 const char* const kCrossing = "the section's border crosses itself once projected on the plane";
 const char* const kSamePoint = "two border vertices of the section project to the same point";
 
@@ -193,9 +200,7 @@ struct SectionCapper::State {
 };
 
 SectionCapper::SectionCapper(const engine::Vec3& normal) : state_(std::make_unique<State>()) {
-  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
-  state_->u = glm::normalize(glm::cross(helper, normal));
-  state_->v = glm::cross(normal, state_->u);
+  planeBasis(normal, state_->u, state_->v);
 }
 
 SectionCapper::~SectionCapper() = default;
@@ -254,8 +259,8 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
 std::vector<std::pair<uint32_t, uint32_t>> crossingBorderEdges(const std::vector<engine::Vec3>& positions,
                                                                const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                                                const engine::Vec3& normal) {
-  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
-  const engine::Vec3 u = glm::normalize(glm::cross(helper, normal)), v = glm::cross(normal, u);
+  engine::Vec3 u, v;
+  planeBasis(normal, u, v);
   auto project = [&](uint32_t id) { return Kernel::Point_2(glm::dot(positions[id], u), glm::dot(positions[id], v)); };
   std::vector<Kernel::Segment_2> segments;
   segments.reserve(border.size());
