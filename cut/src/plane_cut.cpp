@@ -326,6 +326,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
 
   // === The border edges between the sides, chained into loops.
   auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
+  // An input vertex a later attempt can release: on the plane here, and off it.
+  auto releasable = [&](uint32_t v) { return v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]; };
   // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
   struct BandUse {
     int8_t side;
@@ -516,7 +518,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
           // those vertices and cut again, rather than every vertex off the plane at the last attempt.
           for (const auto& [x, y] : crossingBorderEdges(positions, edges, n))
             for (uint32_t v : {edges[x].first, edges[x].second, edges[y].first, edges[y].second})
-              if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]) retry.push_back(v);
+              if (releasable(v)) retry.push_back(v);
           if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
           leftAsItWas = true;  // no cap to compare the next one with
           return std::nullopt;
@@ -584,7 +586,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       const size_t before = retry.size();
       for (const Tri* tri : {&cap[c], &nearBorder[t]})
         for (uint32_t v : *tri)
-          if (v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]) retry.push_back(v);
+          if (releasable(v)) retry.push_back(v);
       leftAsItWas |= retry.size() == before;  // nothing of this pair is released: it may cross again
     }
     if (!crossing.empty()) {
