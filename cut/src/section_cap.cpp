@@ -9,9 +9,11 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <glm/geometric.hpp>
+#include <limits>
 #include <string>
 
 #include "engine/error.h"
@@ -23,9 +25,7 @@ namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 struct VertexInfo {
-  uint32_t id = 0;      // the caller's vertex id
-  uint32_t serial = 0;  // unique over a capper's life: names the vertex between calls
-  uint32_t round = 0;   // the last call that used it
+  uint32_t id = 0;  // index into the points triangulated
 };
 struct FaceInfo {
   int nesting = -1;  // number of constraints crossed from the infinite face; odd = inside the section
@@ -87,116 +87,370 @@ void planeBasis(const engine::Vec3& normal, engine::Vec3& u, engine::Vec3& v) {
 const char* const kCrossing = "the section's border crosses itself once projected on the plane";
 const char* const kSamePoint = "two border vertices of the section project to the same point";
 
+// The cap by CGAL's constrained Delaunay triangulation, where ours lacks a border edge. Triangles over indices
+// into points, counter-clockwise; throws as capSection does.
+std::vector<std::array<uint32_t, 3>> constrainedCap(const std::vector<Kernel::Point_2>& points,
+                                                    const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
+  Cdt cdt;
+  std::vector<std::pair<Kernel::Point_2, VertexInfo>> withInfo;
+  withInfo.reserve(points.size());
+  for (uint32_t i = 0; i < points.size(); ++i) withInfo.emplace_back(points[i], VertexInfo{i});
+  try {
+    cdt.insert(withInfo.begin(), withInfo.end());  // CGAL sorts them along a space-filling curve
+    if (cdt.number_of_vertices() != points.size()) throw engine::GeometryError(kSamePoint);
+    std::vector<Vh> handles(points.size());
+    for (auto h = cdt.finite_vertices_begin(); h != cdt.finite_vertices_end(); ++h) handles[h->info().id] = h;
+    for (const auto& [a, b] : edges) cdt.insert_constraint(handles[a], handles[b]);
+  } catch (const engine::GeometryError&) {
+    throw;
+  } catch (const std::exception&) {  // CGAL's Intersection_of_constraints_exception
+    throw engine::GeometryError(kCrossing);
+  }
+  markNesting(cdt);
+  std::vector<std::array<uint32_t, 3>> cap;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+    if (f->info().nesting % 2 == 1)
+      cap.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
+  return cap;
+}
+
+// Orientation and in-circle tests in doubles with Shewchuk's error bounds (Adaptive Precision
+// Floating-Point Arithmetic, 1997: ccwerrboundA, iccerrboundA), CGAL's exact ones where the sign is
+// not certain: a few nanoseconds where CGAL's filters take tens.
+constexpr double kEpsilon = 0x1p-53;
+CGAL::Orientation orientation(const Kernel::Point_2& a, const Kernel::Point_2& b, const Kernel::Point_2& c) {
+  const double left = (a.x() - c.x()) * (b.y() - c.y()), right = (a.y() - c.y()) * (b.x() - c.x());
+  const double det = left - right, bound = (3.0 + 16.0 * kEpsilon) * kEpsilon * (std::abs(left) + std::abs(right));
+  if (det > bound) return CGAL::LEFT_TURN;
+  if (-det > bound) return CGAL::RIGHT_TURN;
+  return CGAL::orientation(a, b, c);
+}
+// Whether d is inside the circle through a, b, c (counter-clockwise), outside, or on it.
+CGAL::Oriented_side inCircle(const Kernel::Point_2& a, const Kernel::Point_2& b, const Kernel::Point_2& c,
+                             const Kernel::Point_2& d) {
+  const double adx = a.x() - d.x(), bdx = b.x() - d.x(), cdx = c.x() - d.x();
+  const double ady = a.y() - d.y(), bdy = b.y() - d.y(), cdy = c.y() - d.y();
+  const double bc = bdx * cdy, cb = cdx * bdy, ca = cdx * ady, ac = adx * cdy, ab = adx * bdy, ba = bdx * ady;
+  const double aLift = adx * adx + ady * ady, bLift = bdx * bdx + bdy * bdy, cLift = cdx * cdx + cdy * cdy;
+  const double det = aLift * (bc - cb) + bLift * (ca - ac) + cLift * (ab - ba);
+  const double permanent = (std::abs(bc) + std::abs(cb)) * aLift + (std::abs(ca) + std::abs(ac)) * bLift +
+                           (std::abs(ab) + std::abs(ba)) * cLift;
+  const double bound = (10.0 + 96.0 * kEpsilon) * kEpsilon * permanent;
+  if (permanent > 1e-280) {  // no underflow, where the bound would not hold
+    if (det > bound) return CGAL::ON_POSITIVE_SIDE;
+    if (-det > bound) return CGAL::ON_NEGATIVE_SIDE;
+  }
+  return CGAL::side_of_oriented_circle(a, b, c, d);
+}
+
+// The distance along a Hilbert curve over a 1024 by 1024 grid of cell (x, y).
+uint32_t hilbertIndex(uint32_t x, uint32_t y) {
+  uint32_t d = 0;
+  for (uint32_t s = 1u << 9; s > 0; s >>= 1) {
+    const uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+    d += s * s * ((3 * rx) ^ ry);
+    if (ry == 0) {  // rotate the quadrant
+      if (rx == 1) x = s - 1 - (x & (s - 1)), y = s - 1 - (y & (s - 1));
+      std::swap(x, y);
+    }
+    x &= s - 1, y &= s - 1;
+  }
+  return d;
+}
+
+constexpr uint32_t kNone = 0xffffffffu;
+
+// A Delaunay triangulation in flat arrays, inside a triangle far around its points (vertices 0, 1, 2)
+// so that every point falls inside some triangle. Halfedge e of triangle e / 3 runs from corner e to
+// the next corner of that triangle; opposite[e] is the same edge in the neighbouring triangle, kNone
+// on the far triangle's sides. Points go in by a walk and Lawson flips, and out by triangulating their
+// star again with Delaunay ears. Exact predicates throughout.
+class Delaunay {
+ public:
+  std::vector<Kernel::Point_2> p;           // per vertex
+  std::vector<uint32_t> corners, opposite;  // per halfedge; kNone corners: a triangle no longer used
+  std::vector<uint32_t> vertexEdge;         // per vertex, a halfedge from it; kNone once removed
+
+  // Empties it and places the far triangle around the box [lo, hi] (10^4 times its extent, so that
+  // no hull edge of the points goes missing in practice).
+  void start(double lox, double loy, double hix, double hiy) {
+    p.clear(), corners.clear(), opposite.clear(), vertexEdge.clear(), freeTriangles.clear();
+    const double cx = 0.5 * (lox + hix), cy = 0.5 * (loy + hiy), far = 1e4 * std::max(hix - lox, hiy - loy);
+    p = {{cx - far, cy - far}, {cx + far, cy - far}, {cx, cy + far}};
+    vertexEdge.assign(3, kNone);
+    set(newTriangle(), 0, 1, 2);
+    last = 0;
+  }
+  // The new vertex, or kNone (nothing changed) where the point is a vertex already or not strictly
+  // inside the far triangle.
+  uint32_t insert(const Kernel::Point_2& q) {
+    for (uint32_t j = 0; j < 3; ++j)
+      if (orientation(p[j], p[(j + 1) % 3], q) != CGAL::LEFT_TURN) return kNone;
+    p.push_back(q);
+    vertexEdge.push_back(kNone);
+    const uint32_t k = uint32_t(p.size() - 1);
+    if (!place(k)) {
+      p.pop_back(), vertexEdge.pop_back();
+      return kNone;
+    }
+    return k;
+  }
+  // Takes vertex v out. False where its star has no Delaunay ear left (points along a line): the
+  // triangulation is then unusable and must be built again.
+  bool remove(uint32_t v) {
+    ring.clear(), outer.clear();
+    const uint32_t first = vertexEdge[v];
+    uint32_t h = first;
+    do {  // counter-clockwise around v: triangles (v, x_i, x_i+1)
+      const uint32_t t = h / 3, across = 3 * t + (h + 1) % 3;
+      ring.push_back(corners[across]);
+      outer.push_back(opposite[across]);
+      h = opposite[3 * t + (h + 2) % 3];
+      corners[3 * t] = corners[3 * t + 1] = corners[3 * t + 2] = kNone;
+      freeTriangles.push_back(t);
+      if (h == kNone) return false;
+    } while (h != first);
+    vertexEdge[v] = kNone;
+    // Clip ears: three consecutive ring vertices turning left whose circle holds no other one.
+    while (ring.size() > 3) {
+      const size_t m = ring.size();
+      size_t j = 0;
+      for (; j < m; ++j) {
+        const uint32_t a = ring[j], b = ring[(j + 1) % m], c = ring[(j + 2) % m];
+        if (orientation(p[a], p[b], p[c]) != CGAL::LEFT_TURN) continue;
+        bool empty = true;
+        for (size_t i = 3; i < m && empty; ++i)
+          empty = inCircle(p[a], p[b], p[c], p[ring[(j + i) % m]]) != CGAL::ON_POSITIVE_SIDE;
+        if (empty) break;
+      }
+      if (j == m) return false;
+      const uint32_t t = newTriangle(), b = (j + 1) % m;
+      set(t, ring[j], ring[b], ring[(j + 2) % m]);
+      link(3 * t, outer[j]), link(3 * t + 1, outer[b]);
+      outer[j] = 3 * t + 2;  // the new ring edge a -> c has this triangle across it
+      ring.erase(ring.begin() + b), outer.erase(outer.begin() + b);
+    }
+    const uint32_t t = newTriangle();
+    set(t, ring[0], ring[1], ring[2]);
+    link(3 * t, outer[0]), link(3 * t + 1, outer[1]), link(3 * t + 2, outer[2]);
+    last = t;
+    return true;
+  }
+  // Puts vertex k (in p already) in; false, changing nothing, where it is a vertex already.
+  bool place(uint32_t k) {
+    uint32_t t = last;
+    // Walk towards the point: cross any edge it is strictly right of (a Delaunay triangulation lets
+    // this straight walk end), not back across the one just crossed.
+    for (uint32_t from = kNone, moved = 1; moved;) {
+      moved = 0;
+      for (uint32_t j = 0; j < 3 && !moved; ++j) {
+        const uint32_t e = 3 * t + j;
+        if (e == from || orientation(p[corners[e]], p[corners[3 * t + (j + 1) % 3]], p[k]) != CGAL::RIGHT_TURN)
+          continue;
+        from = opposite[e], t = from / 3, moved = 1;
+      }
+    }
+    // Inside triangle t, or on one of its edges (on two: a vertex already).
+    uint32_t onEdge = kNone;
+    for (uint32_t j = 0; j < 3; ++j) {
+      if (orientation(p[corners[3 * t + j]], p[corners[3 * t + (j + 1) % 3]], p[k]) == CGAL::LEFT_TURN) continue;
+      if (onEdge != kNone) return false;
+      onEdge = 3 * t + j;
+    }
+    if (onEdge == kNone) {
+      // (a, b, c) becomes (a, b, k), (b, c, k), (c, a, k); each keeps its outer edge at halfedge 0.
+      const uint32_t a = corners[3 * t], b = corners[3 * t + 1], c = corners[3 * t + 2];
+      const uint32_t outerBc = opposite[3 * t + 1], outerCa = opposite[3 * t + 2];
+      const uint32_t t1 = newTriangle(), t2 = newTriangle();
+      set(t, a, b, k), set(t1, b, c, k), set(t2, c, a, k);
+      link(3 * t1, outerBc), link(3 * t2, outerCa);
+      link(3 * t + 1, 3 * t1 + 2), link(3 * t1 + 1, 3 * t2 + 2), link(3 * t2 + 1, 3 * t + 2);
+      legalize(3 * t), legalize(3 * t1), legalize(3 * t2);
+    } else {
+      // On the edge a -> b of t = (a, b, c), whose other side is u = (b, a, d): the two become
+      // (b, c, k), (c, a, k), (a, d, k), (d, b, k). The far triangle's sides hold no point.
+      const uint32_t e = onEdge, o = opposite[e], u = o / 3;
+      const uint32_t a = corners[e], b = corners[3 * t + (e + 1) % 3], c = corners[3 * t + (e + 2) % 3];
+      const uint32_t d = corners[3 * u + (o + 2) % 3];
+      const uint32_t outerBc = opposite[3 * t + (e + 1) % 3], outerCa = opposite[3 * t + (e + 2) % 3];
+      const uint32_t outerAd = opposite[3 * u + (o + 1) % 3], outerDb = opposite[3 * u + (o + 2) % 3];
+      const uint32_t t1 = newTriangle(), u1 = newTriangle();
+      set(t, b, c, k), set(t1, c, a, k), set(u, a, d, k), set(u1, d, b, k);
+      link(3 * t, outerBc), link(3 * t1, outerCa), link(3 * u, outerAd), link(3 * u1, outerDb);
+      link(3 * t + 1, 3 * t1 + 2), link(3 * t1 + 1, 3 * u + 2), link(3 * u + 1, 3 * u1 + 2),
+          link(3 * u1 + 1, 3 * t + 2);
+      legalize(3 * t), legalize(3 * t1), legalize(3 * u), legalize(3 * u1);
+    }
+    last = t;
+    return true;
+  }
+
+ private:
+  uint32_t last = 0;  // a triangle in use, where the next walk starts
+  std::vector<uint32_t> stack, freeTriangles, ring, outer;
+
+  uint32_t newTriangle() {
+    if (!freeTriangles.empty()) {
+      const uint32_t t = freeTriangles.back();
+      freeTriangles.pop_back();
+      return t;
+    }
+    corners.insert(corners.end(), 3, kNone);
+    opposite.insert(opposite.end(), 3, kNone);
+    return uint32_t(corners.size() / 3 - 1);
+  }
+  void set(uint32_t t, uint32_t a, uint32_t b, uint32_t c) {
+    corners[3 * t] = a, corners[3 * t + 1] = b, corners[3 * t + 2] = c;
+    vertexEdge[a] = 3 * t, vertexEdge[b] = 3 * t + 1, vertexEdge[c] = 3 * t + 2;
+  }
+  void link(uint32_t a, uint32_t b) {
+    opposite[a] = b;
+    if (b != kNone) opposite[b] = a;
+  }
+  // Restores the empty circle across halfedge a, whose triangle's third corner is the new point, and
+  // across the edges that flips bring opposite it.
+  void legalize(uint32_t a) {
+    stack.assign(1, a);
+    while (!stack.empty()) {
+      a = stack.back();
+      stack.pop_back();
+      const uint32_t b = opposite[a];
+      if (b == kNone) continue;
+      const uint32_t a0 = a - a % 3, b0 = b - b % 3;
+      const uint32_t al = a0 + (a + 1) % 3, ar = a0 + (a + 2) % 3, br = b0 + (b + 1) % 3, bl = b0 + (b + 2) % 3;
+      const uint32_t pr = corners[a], pl = corners[al], p0 = corners[ar], p1 = corners[bl];
+      if (inCircle(p[p0], p[pr], p[pl], p[p1]) != CGAL::ON_POSITIVE_SIDE) continue;
+      // Flip: (pr, pl, p0) and (pl, pr, p1) become (p1, pl, p0) and (p0, pr, p1).
+      corners[a] = p1, corners[b] = p0;
+      vertexEdge[p1] = a, vertexEdge[p0] = b, vertexEdge[pr] = br, vertexEdge[pl] = al;
+      const uint32_t outerBl = opposite[bl], outerAr = opposite[ar];
+      link(a, outerBl), link(b, outerAr), link(ar, bl);
+      stack.push_back(a), stack.push_back(br);
+    }
+  }
+};
+
+// Builds dt from nothing over points (vertex 3 + i is points[i]), in a biased randomised order:
+// shuffled with a fixed seed (the same cut gives the same cap), then the last three quarters of each
+// prefix along a Hilbert curve, the first quarter again the same way (as CGAL's spatial sort), so that
+// each walk is short. False where two points are the same.
+bool buildDelaunay(Delaunay& dt, const std::vector<Kernel::Point_2>& points) {
+  const uint32_t n = uint32_t(points.size());
+  if (n < 3) return false;
+  double lo[2] = {points[0].x(), points[0].y()}, hi[2] = {lo[0], lo[1]};
+  for (const Kernel::Point_2& q : points)
+    for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
+  const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  if (!(extent > 0.0) || !std::isfinite(extent)) return false;
+  dt.start(lo[0], lo[1], hi[0], hi[1]);
+  dt.p.insert(dt.p.end(), points.begin(), points.end());
+  dt.vertexEdge.resize(dt.p.size(), kNone);
+  std::vector<uint32_t> order(n), curve(n);
+  const double scale = 1023.0 / extent;
+  for (uint32_t i = 0; i < n; ++i) {
+    order[i] = i;
+    curve[i] = hilbertIndex(uint32_t((points[i].x() - lo[0]) * scale), uint32_t((points[i].y() - lo[1]) * scale));
+  }
+  uint64_t random = 0x9e3779b97f4a7c15ull;
+  for (uint32_t i = n; i > 1; --i) {
+    random = random * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(order[i - 1], order[uint32_t(((random >> 32) * i) >> 32)]);
+  }
+  for (uint32_t end = n; end > 0;) {
+    const uint32_t begin = end > 64 ? end / 4 : 0;
+    std::sort(order.begin() + begin, order.begin() + end, [&](uint32_t a, uint32_t b) { return curve[a] < curve[b]; });
+    end = begin;
+  }
+  dt.corners.reserve(6 * size_t(n) + 6), dt.opposite.reserve(6 * size_t(n) + 6);
+  for (uint32_t i : order)
+    if (!dt.place(3 + i)) return false;
+  return true;
+}
+
+// The triangles of dt between its points (none at the far triangle's corners), renumbered from 0:
+// corners as vertex ids less 3; opposite kNone across an edge to a triangle left out.
+void pointTriangles(const Delaunay& dt, std::vector<uint32_t>& corners, std::vector<uint32_t>& opposite) {
+  const uint32_t all = uint32_t(dt.corners.size() / 3);
+  std::vector<uint32_t> renumbered(all, kNone);
+  uint32_t kept = 0;
+  for (uint32_t f = 0; f < all; ++f) {
+    const uint32_t a = dt.corners[3 * f], b = dt.corners[3 * f + 1], c = dt.corners[3 * f + 2];
+    if (a != kNone && a >= 3 && b >= 3 && c >= 3) renumbered[f] = kept++;
+  }
+  corners.assign(3 * size_t(kept), kNone), opposite.assign(3 * size_t(kept), kNone);
+  for (uint32_t f = 0; f < all; ++f) {
+    if (renumbered[f] == kNone) continue;
+    for (uint32_t j = 0; j < 3; ++j) {
+      const uint32_t o = dt.opposite[3 * f + j], g = o == kNone ? kNone : renumbered[o / 3];
+      corners[3 * renumbered[f] + j] = dt.corners[3 * f + j] - 3;
+      if (g != kNone) opposite[3 * renumbered[f] + j] = 3 * g + o % 3;
+    }
+  }
+}
+
 }  // namespace
+
+namespace detail {
+
+bool delaunayTriangles(const std::vector<std::array<double, 2>>& xy, std::vector<uint32_t>& corners,
+                       std::vector<uint32_t>& opposite) {
+  corners.clear(), opposite.clear();
+  std::vector<Kernel::Point_2> points;
+  points.reserve(xy.size());
+  for (const auto& [x, y] : xy) points.emplace_back(x, y);
+  Delaunay dt;
+  if (!buildDelaunay(dt, points)) return false;
+  pointTriangles(dt, corners, opposite);
+  return true;
+}
+
+}  // namespace detail
 
 struct SectionCapper::State {
   engine::Vec3 u, v;  // orthonormal basis of the plane, u x v = normal
-  Cdt cdt;
-  FlatMap<PointKey, Vh> vertexAt;              // the last call's vertices by projected point
-  std::vector<std::pair<Vh, Vh>> constraints;  // the last border
-  FlatMap<uint64_t, char> lastFaces;           // the last cap's triangles by serials (21 bits each)
-  uint32_t nextSerial = 0, round = 0;
-  bool built = false;
+  // The last call's Delaunay triangulation of the border vertices, kept for the next: its vertex ids
+  // name the vertices (and, three at a time, the cap's triangles) between calls.
+  Delaunay dt;
+  bool haveDt = false;
+  FlatMap<PointKey, uint32_t> vertexAt;  // the last call's vertices by projected point
+  FlatMap<uint64_t, char> lastFaces;     // the last cap's triangles by vertex ids (21 bits each)
 
   void reset() {
-    cdt.clear();
+    haveDt = false;
     vertexAt.reset(0);
-    constraints.clear();
     lastFaces.reset(0);
-    nextSerial = 0;
-    built = false;
   }
   Kernel::Point_2 project(const engine::Vec3& p) const { return {glm::dot(p, u), glm::dot(p, v)}; }
 
-  // From nothing: all border vertices at once (CGAL sorts them along a space-filling curve).
-  void build(const std::vector<uint32_t>& ids, const std::vector<Kernel::Point_2>& points,
-             const std::vector<std::pair<uint32_t, uint32_t>>& border) {
-    reset();
-    std::vector<std::pair<Kernel::Point_2, VertexInfo>> withInfo;
-    withInfo.reserve(ids.size());
-    for (size_t i = 0; i < ids.size(); ++i) withInfo.emplace_back(points[i], VertexInfo{ids[i], nextSerial++, round});
-    cdt.insert(withInfo.begin(), withInfo.end());
-    if (cdt.number_of_vertices() != ids.size()) throw engine::GeometryError(kSamePoint);
-    std::vector<Vh> handles(ids.size());
-    for (auto h = cdt.finite_vertices_begin(); h != cdt.finite_vertices_end(); ++h) handles[h->info().serial] = h;
-    auto handle = [&](uint32_t id) {
-      return handles[size_t(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin())];
-    };
-    for (const auto& [a, b] : border) {
-      constraints.emplace_back(handle(a), handle(b));
-      cdt.insert_constraint(constraints.back().first, constraints.back().second);
-    }
-    built = true;
-  }
-
-  // From the last border: remove what went, insert what came. False where the last triangulation
-  // cannot be changed that way (a constraint no longer one edge); then build instead.
-  bool update(const std::vector<uint32_t>& ids, const std::vector<Kernel::Point_2>& points,
-              const std::vector<std::pair<uint32_t, uint32_t>>& border, size_t nPositions) {
-    std::vector<Vh> handles(ids.size());
-    std::vector<size_t> fresh;
-    for (size_t i = 0; i < ids.size(); ++i) {
-      const Vh* old = vertexAt.find(keyOf(points[i]));
-      if (!old) {
-        fresh.push_back(i);
-        continue;
+  // This call's points in dt (vertex of each): the last triangulation less the vertices gone, plus
+  // the new ones, when that is a small change; else built anew. False where two points are the same.
+  bool triangulate(const std::vector<Kernel::Point_2>& points, std::vector<uint32_t>& vertexOf) {
+    const uint32_t n = uint32_t(points.size());
+    vertexOf.assign(n, kNone);
+    if (haveDt) {
+      std::vector<uint8_t> kept(dt.p.size(), 0);
+      std::vector<uint32_t> fresh;
+      for (uint32_t i = 0; i < n; ++i) {
+        const uint32_t* old = vertexAt.find(keyOf(points[i]));
+        if (old && !kept[*old])
+          vertexOf[i] = *old, kept[*old] = 1;
+        else
+          fresh.push_back(i);
       }
-      handles[i] = *old;
-      if (handles[i]->info().round == round) throw engine::GeometryError(kSamePoint);
-      handles[i]->info().id = ids[i];
-      handles[i]->info().round = round;
+      std::vector<uint32_t> gone;
+      for (uint32_t w = 3; w < dt.p.size(); ++w)
+        if (dt.vertexEdge[w] != kNone && !kept[w]) gone.push_back(w);
+      bool ok = gone.size() + fresh.size() <= n / 4 && dt.p.size() + fresh.size() < (1u << 21);
+      for (size_t k = 0; ok && k < gone.size(); ++k) ok = dt.remove(gone[k]);
+      for (size_t k = 0; ok && k < fresh.size(); ++k) ok = (vertexOf[fresh[k]] = dt.insert(points[fresh[k]])) != kNone;
+      if (ok) return true;
+      std::fill(vertexOf.begin(), vertexOf.end(), kNone);
     }
-    // The new border's edges at each vertex (by the caller's ids), to tell which old constraints stay.
-    std::vector<uint32_t> slot(nPositions, 0);
-    for (size_t i = 0; i < ids.size(); ++i) slot[ids[i]] = uint32_t(i);
-    std::vector<uint32_t> begin(ids.size() + 1, 0), other(2 * border.size());
-    for (const auto& [a, b] : border) ++begin[slot[a] + 1], ++begin[slot[b] + 1];
-    for (size_t i = 0; i < ids.size(); ++i) begin[i + 1] += begin[i];
-    {
-      std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
-      for (const auto& [a, b] : border) other[next[slot[a]]++] = b, other[next[slot[b]]++] = a;
-    }
-    auto inBorder = [&](uint32_t a, uint32_t b) {
-      const uint32_t i = slot[a];
-      return std::find(other.begin() + begin[i], other.begin() + begin[i + 1], b) != other.begin() + begin[i + 1];
-    };
-    for (const auto& [a, b] : constraints) {
-      if (a->info().round != round || b->info().round != round) continue;  // goes with its vertex
-      if (inBorder(a->info().id, b->info().id)) continue;
-      Cdt::Face_handle f;
-      int i;
-      if (!cdt.is_edge(a, b, f, i)) return false;
-      cdt.remove_constrained_edge(f, i);
-    }
-    for (const auto& [a, b] : constraints)
-      for (Vh h : {a, b})
-        if (h->info().round != round && h->info().round != 0) {  // once each: round 0 marks it gone
-          cdt.remove_incident_constraints(h);
-          h->info().round = 0;
-          gone.push_back(h);
-        }
-    for (Vh h : gone) cdt.remove(h);
-    gone.clear();
-    Cdt::Face_handle hint;
-    for (size_t i : fresh) {
-      const size_t before = cdt.number_of_vertices();
-      const Vh h = cdt.insert(points[i], hint);
-      if (cdt.number_of_vertices() == before) throw engine::GeometryError(kSamePoint);
-      h->info() = {ids[i], nextSerial++, round};
-      handles[i] = h;
-      hint = h->face();
-    }
-    constraints.clear();
-    for (const auto& [a, b] : border) {
-      const Vh ha = handles[slot[a]], hb = handles[slot[b]];
-      constraints.emplace_back(ha, hb);
-      Cdt::Face_handle f;
-      int i;
-      if (!(cdt.is_edge(ha, hb, f, i) && f->is_constrained(i))) cdt.insert_constraint(ha, hb);
-    }
+    haveDt = buildDelaunay(dt, points);
+    if (!haveDt) return false;
+    for (uint32_t i = 0; i < n; ++i) vertexOf[i] = 3 + i;
     return true;
   }
-  std::vector<Vh> gone;
 };
 
 SectionCapper::SectionCapper(const engine::Vec3& normal) : state_(std::make_unique<State>()) {
@@ -209,9 +463,9 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
                                             const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                             std::vector<uint8_t>* isNew) {
   State& s = *state_;
+  if (isNew) isNew->clear();
   if (border.empty()) {  // e.g. a plane between two components, touching neither
     s.reset();
-    if (isNew) isNew->clear();
     return {};
   }
   std::vector<uint32_t> ids;
@@ -219,40 +473,121 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
   for (const auto& [a, b] : border) ids.push_back(a), ids.push_back(b);
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  const uint32_t n = uint32_t(ids.size());
   std::vector<Kernel::Point_2> points;
-  points.reserve(ids.size());
+  points.reserve(n);
   for (uint32_t id : ids) points.push_back(s.project(positions[id]));
-  ++s.round;
-  try {
-    // Serials name faces in 21 bits each; a capper that has seen that many vertices starts again.
-    if (!s.built || s.nextSerial + ids.size() >= (1u << 21) || !s.update(ids, points, border, positions.size()))
-      s.build(ids, points, border);
-  } catch (const engine::GeometryError&) {
-    s.reset();
-    throw;
-  } catch (const std::exception&) {  // CGAL's Intersection_of_constraints_exception
-    s.reset();
-    throw engine::GeometryError(kCrossing);
+  std::vector<uint32_t> slot(positions.size(), 0);  // caller's id -> index into ids
+  for (uint32_t i = 0; i < n; ++i) slot[ids[i]] = i;
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  edges.reserve(border.size());
+  for (const auto& [a, b] : border) edges.emplace_back(slot[a], slot[b]);
+
+  // The Delaunay triangulation; where every border edge is one of its edges it is the constrained
+  // one too. Otherwise CGAL's constrained triangulation, which refuses what cannot be capped.
+  std::vector<uint32_t> vertexOf;  // per point, its vertex in s.dt
+  const bool triangulated = s.triangulate(points, vertexOf);
+  std::vector<std::array<uint32_t, 3>> triangles;  // over indices into points
+  bool constrained = triangulated;
+  if (triangulated) {
+    const Delaunay& dt = s.dt;
+    std::vector<uint32_t> pointOf(dt.p.size(), kNone);
+    for (uint32_t i = 0; i < n; ++i) pointOf[vertexOf[i]] = i;
+    // Each vertex's halfedges out, to find the border's edges among them.
+    const uint32_t nh = uint32_t(dt.corners.size());
+    std::vector<uint32_t> begin(dt.p.size() + 1, 0), out(nh);
+    for (uint32_t c : dt.corners)
+      if (c != kNone) ++begin[c + 1];
+    for (size_t i = 0; i + 1 < begin.size(); ++i) begin[i + 1] += begin[i];
+    {
+      std::vector<uint32_t> fill(begin.begin(), begin.end() - 1);
+      for (uint32_t e = 0; e < nh; ++e)
+        if (dt.corners[e] != kNone) out[fill[dt.corners[e]]++] = e;
+    }
+    auto to = [&](uint32_t e) { return dt.corners[e - e % 3 + (e + 1) % 3]; };
+    auto halfedge = [&](uint32_t a, uint32_t b) {  // a -> b, or kNone
+      for (uint32_t k = begin[a]; k < begin[a + 1]; ++k)
+        if (to(out[k]) == b) return out[k];
+      return kNone;
+    };
+    std::vector<uint8_t> isBorder(nh, 0);
+    for (const auto& [a, b] : edges) {
+      uint32_t e = halfedge(vertexOf[a], vertexOf[b]);
+      if (e == kNone) e = halfedge(vertexOf[b], vertexOf[a]);
+      if (e == kNone) {
+        constrained = false;
+        break;
+      }
+      isBorder[e] = isBorder[dt.opposite[e]] = 1;  // no border edge is a side of the far triangle
+    }
+    if (constrained) {
+      // Nesting levels by flood fill from the triangles at the far triangle's corners, one level per
+      // border edge crossed; the odd levels are inside the section.
+      const uint32_t nt = nh / 3;
+      std::vector<int> level(nt, -1);
+      std::vector<uint32_t> seeds, nextSeeds, queue;
+      for (uint32_t t = 0; t < nt; ++t)
+        if (dt.corners[3 * t] != kNone &&
+            (dt.corners[3 * t] < 3 || dt.corners[3 * t + 1] < 3 || dt.corners[3 * t + 2] < 3))
+          seeds.push_back(t);
+      for (int l = 0; !seeds.empty() || !nextSeeds.empty(); ++l) {
+        for (uint32_t first : seeds) {
+          if (level[first] != -1) continue;
+          level[first] = l;
+          queue.assign(1, first);
+          while (!queue.empty()) {
+            const uint32_t t = queue.back();
+            queue.pop_back();
+            for (uint32_t e = 3 * t; e < 3 * t + 3; ++e) {
+              const uint32_t o = dt.opposite[e];
+              if (o == kNone || level[o / 3] != -1) continue;
+              if (isBorder[e]) {
+                nextSeeds.push_back(o / 3);
+              } else {
+                level[o / 3] = l;
+                queue.push_back(o / 3);
+              }
+            }
+          }
+        }
+        seeds.swap(nextSeeds);
+        nextSeeds.clear();
+      }
+      for (uint32_t t = 0; t < nt; ++t)
+        if (level[t] % 2 == 1)
+          triangles.push_back(
+              {pointOf[dt.corners[3 * t]], pointOf[dt.corners[3 * t + 1]], pointOf[dt.corners[3 * t + 2]]});
+    }
   }
-  markNesting(s.cdt);
-  s.vertexAt.reset(s.cdt.number_of_vertices());
-  for (auto h = s.cdt.finite_vertices_begin(); h != s.cdt.finite_vertices_end(); ++h)
-    s.vertexAt.insert(keyOf(h->point()), h);
+  if (!constrained) {
+    try {
+      triangles = constrainedCap(points, edges);
+    } catch (const engine::GeometryError&) {
+      s.reset();
+      throw;
+    }
+  }
+  if (!triangulated) s.reset();  // nothing names the vertices: every triangle is new
+
   std::vector<engine::Tri> cap;
-  cap.reserve(s.cdt.number_of_faces());
+  cap.reserve(triangles.size());
   FlatMap<uint64_t, char> faces;
-  faces.reset(s.cdt.number_of_faces());
-  if (isNew) isNew->clear();
-  for (auto f = s.cdt.finite_faces_begin(); f != s.cdt.finite_faces_end(); ++f) {
-    if (f->info().nesting % 2 != 1) continue;
-    cap.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});  // ccw
-    uint64_t serial[3] = {f->vertex(0)->info().serial, f->vertex(1)->info().serial, f->vertex(2)->info().serial};
-    std::sort(serial, serial + 3);
-    const uint64_t key = serial[0] << 42 | serial[1] << 21 | serial[2];
-    faces.insert(key, 1);
-    if (isNew) isNew->push_back(!s.lastFaces.find(key));
+  faces.reset(triangles.size());
+  for (const auto& t : triangles) {
+    cap.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});  // counter-clockwise
+    if (!triangulated) continue;
+    uint64_t key[3] = {vertexOf[t[0]], vertexOf[t[1]], vertexOf[t[2]]};
+    std::sort(key, key + 3);
+    const uint64_t faceKey = key[0] << 42 | key[1] << 21 | key[2];
+    faces.insert(faceKey, 1);
+    if (isNew) isNew->push_back(!s.lastFaces.find(faceKey));
   }
-  s.lastFaces = std::move(faces);
+  if (!triangulated && isNew) isNew->assign(cap.size(), 1);
+  if (triangulated) {
+    s.lastFaces = std::move(faces);
+    s.vertexAt.reset(n);
+    for (uint32_t i = 0; i < n; ++i) s.vertexAt.insert(keyOf(points[i]), vertexOf[i]);
+  }
   return cap;
 }
 

@@ -91,6 +91,45 @@ Section releasedSome(const Section& a, size_t step) {
   return c;
 }
 
+// Twice the signed area of a b c, and whether d lies strictly inside the circle through a b c
+// (counter-clockwise); in long doubles, with a margin for rounding (exact on small integers).
+long double cross(const std::array<double, 2>& a, const std::array<double, 2>& b, const std::array<double, 2>& c) {
+  return (static_cast<long double>(b[0]) - a[0]) * (c[1] - a[1]) -
+         (static_cast<long double>(b[1]) - a[1]) * (c[0] - a[0]);
+}
+// In-circle determinant and the bound on its rounding; > bound: inside, |det| <= bound: on the circle.
+std::pair<long double, long double> inCircleOf(const std::array<double, 2>& a, const std::array<double, 2>& b,
+                                               const std::array<double, 2>& c, const std::array<double, 2>& d) {
+  long double m[3][3], permanent = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::array<double, 2>& p = i == 0 ? a : (i == 1 ? b : c);
+    const long double x = static_cast<long double>(p[0]) - d[0], y = static_cast<long double>(p[1]) - d[1];
+    m[i][0] = x, m[i][1] = y, m[i][2] = x * x + y * y;
+  }
+  const long double det = m[0][0] * (m[1][1] * m[2][2] - m[2][1] * m[1][2]) -
+                          m[1][0] * (m[0][1] * m[2][2] - m[2][1] * m[0][2]) +
+                          m[2][0] * (m[0][1] * m[1][2] - m[1][1] * m[0][2]);
+  for (int i = 0; i < 3; ++i) permanent += std::abs(m[i][0]) + std::abs(m[i][1]) + m[i][2];
+  return {det, 1e-12L * permanent * permanent * permanent};
+}
+bool strictlyInCircle(const std::array<double, 2>& a, const std::array<double, 2>& b, const std::array<double, 2>& c,
+                      const std::array<double, 2>& d) {
+  const auto [det, bound] = inCircleOf(a, b, c, d);
+  return det > bound;
+}
+
+// Whether corners lie on one circle with a fourth point of s, other than themselves.
+bool onACircleWithAnother(const Section& s, const Corners& corners) {
+  auto xy = [](const std::array<double, 3>& p) { return std::array<double, 2>{p[0], p[1]}; };
+  for (const Vec3& q : s.positions) {
+    const std::array<double, 2> d{q.x, q.y};
+    if (d == xy(corners[0]) || d == xy(corners[1]) || d == xy(corners[2])) continue;
+    const auto [det, bound] = inCircleOf(xy(corners[0]), xy(corners[1]), xy(corners[2]), d);
+    if (std::abs(det) <= bound) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
@@ -111,9 +150,19 @@ TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
 
   const Section b = releasedSome(a, 40);
   const std::vector<Tri> second = capper.cap(b.positions, b.border, &isNew);
-  // why: the section's points are in general position, so the constrained Delaunay triangulation of the
-  // new border is unique: updating the old one must give what building anew gives.
-  EXPECT_TRUE(cornersOf(b, second) == cornersOf(b, cut::capSection(b.positions, b.border, normal)));
+  // why: the constrained Delaunay triangulation is unique but where four points lie on one circle (the CT's
+  // voxel grid puts section points on rectangles): updating the old one must give what building anew
+  // gives, but for the diagonals of such ties.
+  const std::set<Corners> updated = cornersOf(b, second),
+                          built = cornersOf(b, cut::capSection(b.positions, b.border, normal));
+  EXPECT_EQ(updated.size(), built.size());
+  size_t ties = 0;
+  for (const Corners& c : updated) {
+    if (built.count(c)) continue;
+    EXPECT_TRUE(onACircleWithAnother(b, c));
+    ++ties;
+  }
+  EXPECT_LT(ties, updated.size() / 50);
   ASSERT_EQ(isNew.size(), second.size());
   size_t fresh = 0;
   for (size_t k = 0; k < second.size(); ++k) {
@@ -153,4 +202,107 @@ TEST(SectionCap, CrossingBorderEdgesAreTheOnesThatMeet) {
   // why: 0 -> 4 runs along 0 -> 1 and past it, so the two overlap from 0 to 1; 1 -> 2 meets 0 -> 4 at 1
   const std::vector<std::pair<uint32_t, uint32_t>> folded = {{0, 1}, {0, 4}, {1, 2}};
   EXPECT_EQ(cut::crossingBorderEdges(p, folded, n), (Pairs{{0, 1}, {1, 2}}));
+}
+
+namespace {
+
+// The number of points on the convex hull, those along its edges included (Andrew's monotone chain).
+size_t hullSize(std::vector<std::array<double, 2>> points) {
+  std::sort(points.begin(), points.end());
+  std::vector<std::array<double, 2>> hull;
+  for (int pass = 0; pass < 2; ++pass) {
+    const size_t base = hull.size();
+    for (const auto& p : points) {
+      while (hull.size() >= base + 2 && cross(hull[hull.size() - 2], hull.back(), p) < 0) hull.pop_back();
+      hull.push_back(p);
+    }
+    hull.pop_back();  // the last point starts the other chain
+    std::reverse(points.begin(), points.end());
+  }
+  return hull.size();
+}
+
+// The invariants of cut::detail::delaunayTriangles's result, on points: counter-clockwise triangles,
+// halfedges paired with their reverse, no point strictly inside a triangle's circumcircle. The number of
+// triangles.
+size_t checkedDelaunay(const std::vector<std::array<double, 2>>& points) {
+  std::vector<uint32_t> corners, opposite;
+  EXPECT_TRUE(cut::detail::delaunayTriangles(points, corners, opposite));
+  EXPECT_EQ(corners.size() % 3, 0u);
+  EXPECT_EQ(opposite.size(), corners.size());
+  auto to = [&](uint32_t e) { return corners[e - e % 3 + (e + 1) % 3]; };
+  size_t notEmpty = 0;
+  for (uint32_t t = 0; 3 * t < corners.size(); ++t) {
+    const auto &a = points[corners[3 * t]], &b = points[corners[3 * t + 1]], &c = points[corners[3 * t + 2]];
+    EXPECT_GT(cross(a, b, c), 0) << "triangle " << t;
+    for (uint32_t e = 3 * t; e < 3 * t + 3; ++e) {
+      const uint32_t o = opposite[e];
+      if (o == 0xffffffffu) continue;
+      EXPECT_EQ(opposite[o], e);
+      EXPECT_TRUE(corners[o] == to(e) && to(o) == corners[e]) << "halfedge " << e;
+    }
+    for (const auto& d : points) notEmpty += strictlyInCircle(a, b, c, d);
+  }
+  EXPECT_EQ(notEmpty, 0u);
+  return corners.size() / 3;
+}
+
+}  // namespace
+
+// The triangulation under the cap, against brute force: on a 20 x 20 grid (every point on some other
+// triangle's edge line, every unit square cocircular: the ties and the points on an edge), and on
+// the real section of the skull across the vault.
+TEST(SectionCap, DelaunayTrianglesHaveEmptyCircles) {
+  std::vector<std::array<double, 2>> grid;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) grid.push_back({double(i), double(j)});
+  // why: each of the 19 x 19 unit squares gives two triangles, the only Delaunay triangles of a grid
+  EXPECT_EQ(checkedDelaunay(grid), 2u * 19 * 19);
+
+  const TriMesh skull = defaultSkullMesh();
+  const Aabb box = skull.bounds();
+  const Section s = sectionOf(skull, box.lo.z + 0.71 * box.size().z);
+  std::vector<std::array<double, 2>> points;
+  for (const Vec3& p : s.positions) points.push_back({p.x, p.y});
+  // why: a triangulation of n points has 2n - h - 2 triangles, h the points on the convex hull; the
+  // triangle around the points lies so far out (10^4 times their extent) that no hull edge of the
+  // section goes missing
+  const size_t count = checkedDelaunay(points);
+  EXPECT_EQ(count, 2 * points.size() - hullSize(points) - 2);
+  std::printf("skull section: %zu points (%zu on the hull), %zu Delaunay triangles\n", points.size(), hullSize(points),
+              count);
+
+  // why: two points the same make no triangulation; the caller refuses them through CGAL
+  std::vector<uint32_t> corners, opposite;
+  grid.push_back(grid[57]);
+  EXPECT_FALSE(cut::detail::delaunayTriangles(grid, corners, opposite));
+  EXPECT_TRUE(corners.empty() && opposite.empty());
+}
+
+// A border edge that is no Delaunay edge: a border point just above its middle and one of another
+// loop just below it leave no empty circle through its ends. The cap must still have the edge (CGAL's
+// constrained triangulation), cover both loops and nothing else.
+TEST(SectionCap, ABorderEdgeThatIsNoDelaunayEdgeIsStillCapped) {
+  const Vec3 n(0, 0, 1);
+  // Loop 0-1-2-3-4: A(0,0) B(10,0) E(10,5) C(5,0.2) F(0,5), a notch down to just above AB; loop 5-6-7:
+  // D(5,-0.2) G(10,-5) H(0,-5), a triangle up to just below AB.
+  const std::vector<Vec3> p = {{0, 0, 0}, {10, 0, 0},   {10, 5, 0},  {5, 0.2, 0},
+                               {0, 5, 0}, {5, -0.2, 0}, {10, -5, 0}, {0, -5, 0}};
+  const std::vector<std::pair<uint32_t, uint32_t>> border = {{0, 1}, {1, 2}, {2, 3}, {3, 4},
+                                                             {4, 0}, {5, 7}, {7, 6}, {6, 5}};
+  const std::vector<Tri> cap = cut::capSection(p, border, n);
+  double area = 0;
+  std::map<std::pair<uint32_t, uint32_t>, int> uses;
+  for (const Tri& t : cap) {
+    const double twice =
+        (p[t[1]].x - p[t[0]].x) * (p[t[2]].y - p[t[0]].y) - (p[t[1]].y - p[t[0]].y) * (p[t[2]].x - p[t[0]].x);
+    EXPECT_GT(twice, 0);  // counter-clockwise seen from +z
+    area += 0.5 * twice;
+    for (int i = 0; i < 3; ++i) ++uses[std::minmax(t[i], t[(i + 1) % 3])];
+  }
+  // why: the notched loop is the 10 x 5 rectangle less the notch triangle E C F (area 10 * 4.8 / 2);
+  // the other loop is a triangle of base 10 and height 4.8
+  EXPECT_NEAR(area, 50 - 24 + 24, 1e-9);
+  for (const auto& [a, b] : border) EXPECT_EQ(uses[std::minmax(a, b)], 1) << a << "-" << b;
+  EXPECT_EQ(uses[std::minmax(0u, 1u)], 1);  // A-B, the edge the Delaunay triangulation lacks
 }

@@ -1,9 +1,14 @@
 #pragma once
 // Capping a planar section (paper, section 4.2): the border loops of a cut solid, projected on the
-// cutting plane, triangulated by CGAL's constrained Delaunay triangulation with loops nested in loops
-// taken as holes and islands (outer and inner table, foramen magnum, sinuses). The cap uses the loop
-// vertices themselves, unmoved, so it stitches exactly to both parts.
+// cutting plane, triangulated by a constrained Delaunay triangulation with loops nested in loops taken
+// as holes and islands (outer and inner table, foramen magnum, sinuses). The cap uses the loop
+// vertices themselves, unmoved, so it stitches exactly to both parts. Where every border edge is an
+// edge of the points' Delaunay triangulation (short edges, loops apart: most sections; 88% of the
+// property test's caps), that is the constrained one, and our own incremental Delaunay triangulation
+// (flat arrays, exact predicates) gives it in about half CGAL's time; otherwise CGAL's constrained
+// Delaunay triangulation does.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -28,11 +33,12 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingBorderEdges(const std::vector
                                                                const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                                                const engine::Vec3& normal);
 
-// The same cap, kept between calls: the attempts at one planar cut differ only near the vertices they
-// release, so each call after the first changes the last triangulation where the border changed (a
-// vertex is the same when it projects to the same point, bit for bit) instead of building it again.
-// The result is a constrained Delaunay triangulation of the new border as capSection's is; where
-// points are cocircular it may pick other diagonals. A call that throws leaves nothing to reuse.
+// Caps for the attempts at one planar cut, which differ only near the vertices they release: each
+// call after the first takes the vertices that went out of the last call's Delaunay triangulation and
+// puts the new ones in, rather than building it again (a vertex is the same when it projects to the
+// same point, bit for bit), and tells which of its cap triangles the last cap lacked, so that only
+// those are checked again. Where points are cocircular the diagonals may differ from a fresh build's.
+// A call that throws leaves nothing to reuse.
 class SectionCapper {
  public:
   explicit SectionCapper(const engine::Vec3& normal);
@@ -47,5 +53,17 @@ class SectionCapper {
   struct State;
   std::unique_ptr<State> state_;
 };
+
+namespace detail {
+// Delaunay triangles of points in the plane (at least 3), with exact predicates. corners: 3 per
+// triangle, counter-clockwise; opposite: per halfedge (triangle e / 3, from corner e to the next), the
+// same edge in the other triangle, or 0xffffffff where no triangle is on the other side. Every triangle
+// has an empty circumcircle; near the convex hull a few Delaunay triangles may be missing (the points
+// are triangulated inside a triangle far around them, whose own triangles are dropped). False, with
+// nothing made, where two points are the same: the caller falls back on CGAL, which refuses them.
+// Expected O(n log n).
+bool delaunayTriangles(const std::vector<std::array<double, 2>>& points, std::vector<uint32_t>& corners,
+                       std::vector<uint32_t>& opposite);
+}  // namespace detail
 
 }  // namespace cut
