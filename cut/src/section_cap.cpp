@@ -468,20 +468,19 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
     s.reset();
     return {};
   }
-  std::vector<uint32_t> ids;
-  ids.reserve(2 * border.size());
-  for (const auto& [a, b] : border) ids.push_back(a), ids.push_back(b);
-  std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  // The border's vertices in order of first use, and its edges over them.
+  std::vector<uint32_t> ids, slot(positions.size(), kNone);  // slot: caller's id -> index into ids
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  edges.reserve(border.size());
+  auto index = [&](uint32_t id) {
+    if (slot[id] == kNone) slot[id] = uint32_t(ids.size()), ids.push_back(id);
+    return slot[id];
+  };
+  for (const auto& [a, b] : border) edges.emplace_back(index(a), index(b));
   const uint32_t n = uint32_t(ids.size());
   std::vector<Kernel::Point_2> points;
   points.reserve(n);
   for (uint32_t id : ids) points.push_back(s.project(positions[id]));
-  std::vector<uint32_t> slot(positions.size(), 0);  // caller's id -> index into ids
-  for (uint32_t i = 0; i < n; ++i) slot[ids[i]] = i;
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  edges.reserve(border.size());
-  for (const auto& [a, b] : border) edges.emplace_back(slot[a], slot[b]);
 
   // The Delaunay triangulation; where every border edge is one of its edges it is the constrained
   // one too. Otherwise CGAL's constrained triangulation, which refuses what cannot be capped.
@@ -493,21 +492,14 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
     const Delaunay& dt = s.dt;
     std::vector<uint32_t> pointOf(dt.p.size(), kNone);
     for (uint32_t i = 0; i < n; ++i) pointOf[vertexOf[i]] = i;
-    // Each vertex's halfedges out, to find the border's edges among them.
     const uint32_t nh = uint32_t(dt.corners.size());
-    std::vector<uint32_t> begin(dt.p.size() + 1, 0), out(nh);
-    for (uint32_t c : dt.corners)
-      if (c != kNone) ++begin[c + 1];
-    for (size_t i = 0; i + 1 < begin.size(); ++i) begin[i + 1] += begin[i];
-    {
-      std::vector<uint32_t> fill(begin.begin(), begin.end() - 1);
-      for (uint32_t e = 0; e < nh; ++e)
-        if (dt.corners[e] != kNone) out[fill[dt.corners[e]]++] = e;
-    }
-    auto to = [&](uint32_t e) { return dt.corners[e - e % 3 + (e + 1) % 3]; };
-    auto halfedge = [&](uint32_t a, uint32_t b) {  // a -> b, or kNone
-      for (uint32_t k = begin[a]; k < begin[a + 1]; ++k)
-        if (to(out[k]) == b) return out[k];
+    auto halfedge = [&](uint32_t a, uint32_t b) {  // a -> b, or kNone: around a, counter-clockwise
+      const uint32_t first = dt.vertexEdge[a];
+      uint32_t h = first;
+      do {
+        if (dt.corners[h - h % 3 + (h + 1) % 3] == b) return h;
+        h = dt.opposite[h - h % 3 + (h + 2) % 3];
+      } while (h != kNone && h != first);
       return kNone;
     };
     std::vector<uint8_t> isBorder(nh, 0);

@@ -12,40 +12,14 @@
 
 #include "engine/default_data.h"
 #include "engine/error.h"
+#include "test_support.h"
 
 using namespace engine;
 
 namespace {
 
-struct Section {
-  std::vector<Vec3> positions;
-  std::vector<std::pair<uint32_t, uint32_t>> border;
-};
-
-// The section of mesh by the plane z = height, as a planar cut makes it: one point per crossed edge,
-// one border edge per crossed triangle.
-Section sectionOf(const TriMesh& mesh, double height) {
-  Section s;
-  std::map<std::pair<uint32_t, uint32_t>, uint32_t> pointOf;
-  auto point = [&](uint32_t a, uint32_t b) {
-    if (a > b) std::swap(a, b);
-    auto [it, inserted] = pointOf.emplace(std::make_pair(a, b), uint32_t(s.positions.size()));
-    if (inserted) {
-      const Vec3 &p = mesh.positions[a], &q = mesh.positions[b];
-      s.positions.push_back(p + (height - p.z) / (q.z - p.z) * (q - p));
-    }
-    return it->second;
-  };
-  for (const Tri& t : mesh.triangles) {
-    std::vector<uint32_t> crossing;
-    for (int i = 0; i < 3; ++i) {
-      const uint32_t a = t[i], b = t[(i + 1) % 3];
-      if ((mesh.positions[a].z > height) != (mesh.positions[b].z > height)) crossing.push_back(point(a, b));
-    }
-    if (crossing.size() == 2) s.border.emplace_back(crossing[0], crossing[1]);
-  }
-  return s;
-}
+using test::Section;
+using test::sectionOf;
 
 // A triangle as its sorted corners: caps over differently numbered vertices compare equal.
 using Corners = std::array<std::array<double, 3>, 3>;

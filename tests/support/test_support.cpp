@@ -1,8 +1,9 @@
 #include "test_support.h"
 
-#include <filesystem>
-
 #include <unistd.h>
+
+#include <filesystem>
+#include <map>
 
 namespace test {
 
@@ -34,10 +35,37 @@ static std::vector<std::string> meshPaths(const std::vector<std::string>& names)
 // Sorted by a scan with `skullcut info`; the CGAL referee test (mesh_measures_cgal_test.cpp) checks
 // every entry again against CGAL's is_closed and volume, so a wrong entry fails a test.
 std::vector<std::string> closedMeshPaths() {
-  return meshPaths({"anchor_dense", "armadillo", "bear", "bones", "bull", "bunny00", "cactus", "camel",
-                    "couplingdown", "cow", "cube-meshed", "diplodocus", "dino", "double-torus-example", "eight",
-                    "elephant", "elk", "fandisk", "femur", "hand", "handle", "homer", "knot1", "knot2", "man",
-                    "pinion", "refined_elephant", "rotor_small", "sphere966", "triceratops", "turbine"});
+  return meshPaths({"anchor_dense",
+                    "armadillo",
+                    "bear",
+                    "bones",
+                    "bull",
+                    "bunny00",
+                    "cactus",
+                    "camel",
+                    "couplingdown",
+                    "cow",
+                    "cube-meshed",
+                    "diplodocus",
+                    "dino",
+                    "double-torus-example",
+                    "eight",
+                    "elephant",
+                    "elk",
+                    "fandisk",
+                    "femur",
+                    "hand",
+                    "handle",
+                    "homer",
+                    "knot1",
+                    "knot2",
+                    "man",
+                    "pinion",
+                    "refined_elephant",
+                    "rotor_small",
+                    "sphere966",
+                    "triceratops",
+                    "turbine"});
 }
 
 std::vector<std::string> openMeshPaths() {
@@ -53,5 +81,28 @@ std::vector<std::string> inconsistentlyOrientedMeshPaths() {
 std::vector<std::string> nonManifoldMeshPaths() { return meshPaths({"polygon_mesh"}); }
 
 std::string meshName(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+Section sectionOf(const engine::TriMesh& mesh, double height) {
+  Section s;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> pointOf;
+  auto point = [&](uint32_t a, uint32_t b) {
+    if (a > b) std::swap(a, b);
+    auto [it, inserted] = pointOf.emplace(std::make_pair(a, b), uint32_t(s.positions.size()));
+    if (inserted) {
+      const engine::Vec3 &p = mesh.positions[a], &q = mesh.positions[b];
+      s.positions.push_back(p + (height - p.z) / (q.z - p.z) * (q - p));
+    }
+    return it->second;
+  };
+  for (const engine::Tri& t : mesh.triangles) {
+    std::vector<uint32_t> crossing;
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t a = t[i], b = t[(i + 1) % 3];
+      if ((mesh.positions[a].z > height) != (mesh.positions[b].z > height)) crossing.push_back(point(a, b));
+    }
+    if (crossing.size() == 2) s.border.emplace_back(crossing[0], crossing[1]);
+  }
+  return s;
+}
 
 }  // namespace test

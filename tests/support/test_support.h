@@ -1,21 +1,33 @@
 #pragma once
-// Shared by the tests and benchmarks: where the real data lives, and the real meshes in categories.
+// Shared by the tests and benchmarks: where the real data lives, the real meshes in categories, and
+// a real mesh's section as a planar cut makes it.
 
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "engine/mesh.h"
 
 namespace test {
 
-std::string testDataDir();   // tests/data (hand-made and malformed files)
-std::string cgalDataDir();   // libcgal-demo's data/, extracted at configure time
-std::string skullCtPath();   // data/images/skull_2.9.inr, a real 64^3 CT, bone at iso 2.9
+std::string testDataDir();                        // tests/data (hand-made and malformed files)
+std::string cgalDataDir();                        // libcgal-demo's data/, extracted at configure time
+std::string skullCtPath();                        // data/images/skull_2.9.inr, a real 64^3 CT, bone at iso 2.9
 std::string scratchDir(const std::string& name);  // an empty folder under the build tree
 
 // Real libcgal-demo meshes (data/meshes/*.off), by category.
-std::vector<std::string> closedMeshPaths();  // closed, manifold, oriented
-std::vector<std::string> openMeshPaths();    // with border
+std::vector<std::string> closedMeshPaths();                  // closed, manifold, oriented
+std::vector<std::string> openMeshPaths();                    // with border
 std::vector<std::string> inconsistentlyOrientedMeshPaths();  // closed, triangles facing both ways
 std::vector<std::string> nonManifoldMeshPaths();             // with non-manifold vertices
 std::string meshName(const std::string& path);               // "armadillo" for .../armadillo.off
+
+// The section of a mesh by the plane z = height, as a planar cut makes it: one point per crossed edge,
+// one border edge per crossed triangle (no vertex exactly at the height assumed).
+struct Section {
+  std::vector<engine::Vec3> positions;
+  std::vector<std::pair<uint32_t, uint32_t>> border;
+};
+Section sectionOf(const engine::TriMesh& mesh, double height);
 
 }  // namespace test
