@@ -115,14 +115,17 @@ std::vector<std::array<uint32_t, 3>> constrainedCap(const std::vector<Kernel::Po
 }
 
 // Orientation and in-circle tests in doubles with Shewchuk's error bounds (Adaptive Precision
-// Floating-Point Arithmetic, 1997: ccwerrboundA, iccerrboundA), CGAL's exact ones where the sign is
-// not certain: a few nanoseconds where CGAL's filters take tens.
+// Floating-Point Arithmetic, 1997: ccwerrboundA, iccerrboundA; round to nearest, no underflow), CGAL's
+// exact ones where the sign is not certain that way.
 constexpr double kEpsilon = 0x1p-53;
 CGAL::Orientation orientation(const Kernel::Point_2& a, const Kernel::Point_2& b, const Kernel::Point_2& c) {
   const double left = (a.x() - c.x()) * (b.y() - c.y()), right = (a.y() - c.y()) * (b.x() - c.x());
-  const double det = left - right, bound = (3.0 + 16.0 * kEpsilon) * kEpsilon * (std::abs(left) + std::abs(right));
-  if (det > bound) return CGAL::LEFT_TURN;
-  if (-det > bound) return CGAL::RIGHT_TURN;
+  const double sum = std::abs(left) + std::abs(right), det = left - right;
+  const double bound = (3.0 + 16.0 * kEpsilon) * kEpsilon * sum;
+  if (sum > 1e-280) {
+    if (det > bound) return CGAL::LEFT_TURN;
+    if (-det > bound) return CGAL::RIGHT_TURN;
+  }
   return CGAL::orientation(a, b, c);
 }
 // Whether d is inside the circle through a, b, c (counter-clockwise), outside, or on it.
@@ -136,7 +139,7 @@ CGAL::Oriented_side inCircle(const Kernel::Point_2& a, const Kernel::Point_2& b,
   const double permanent = (std::abs(bc) + std::abs(cb)) * aLift + (std::abs(ca) + std::abs(ac)) * bLift +
                            (std::abs(ab) + std::abs(ba)) * cLift;
   const double bound = (10.0 + 96.0 * kEpsilon) * kEpsilon * permanent;
-  if (permanent > 1e-280) {  // no underflow, where the bound would not hold
+  if (permanent > 1e-280) {
     if (det > bound) return CGAL::ON_POSITIVE_SIDE;
     if (-det > bound) return CGAL::ON_NEGATIVE_SIDE;
   }
