@@ -1,6 +1,8 @@
-// Tests cut/src/section_cap.cpp on a real section: the CT skull across the vault, whose border has an
-// outer and an inner table. The cap is built from nothing and then updated to the border the next
-// attempt of a planar cut would give (a few vertices released, the new vertices numbered anew).
+// Tests cut/src/section_cap.cpp on a real section, the CT skull across the vault, whose border has an
+// outer and an inner table: the cap built from nothing and then updated to the border the next attempt
+// of a planar cut would give (a few vertices released, the new vertices numbered anew); the Delaunay
+// triangulation under it against brute force; a border edge that is no Delaunay edge; crossing borders.
+// (tests/cut/section_cap_cgal_test.cpp holds the cap against CGAL's.)
 #include "cut/section_cap.h"
 
 #include <gtest/gtest.h>
@@ -65,13 +67,13 @@ Section releasedSome(const Section& a, size_t step) {
   return c;
 }
 
-// Twice the signed area of a b c, and whether d lies strictly inside the circle through a b c
-// (counter-clockwise); in long doubles, with a margin for rounding (exact on small integers).
+// Twice the signed area of a b c, in long doubles.
 long double cross(const std::array<double, 2>& a, const std::array<double, 2>& b, const std::array<double, 2>& c) {
   return (static_cast<long double>(b[0]) - a[0]) * (c[1] - a[1]) -
          (static_cast<long double>(b[1]) - a[1]) * (c[0] - a[0]);
 }
-// In-circle determinant and the bound on its rounding; > bound: inside, |det| <= bound: on the circle.
+// The in-circle determinant of d against a b c (counter-clockwise), in long doubles, and a bound on its
+// rounding: det > bound, d is strictly inside; |det| <= bound, on the circle (exact on small integers).
 std::pair<long double, long double> inCircleOf(const std::array<double, 2>& a, const std::array<double, 2>& b,
                                                const std::array<double, 2>& c, const std::array<double, 2>& d) {
   long double m[3][3], permanent = 0;
