@@ -38,35 +38,41 @@ using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
 using Vh = Cdt::Vertex_handle;
 
-// Nesting levels by flood fill from the infinite face, crossing one constraint per level.
-void markNesting(Cdt& cdt) {
-  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
-  std::vector<Cdt::Face_handle> border{cdt.infinite_face()}, next, queue;
-  int level = 0;
-  while (!border.empty()) {
-    next.clear();
-    for (Cdt::Face_handle start : border) {
-      if (start->info().nesting != -1) continue;
-      queue.assign(1, start);
-      start->info().nesting = level;
+// Nesting levels by flood fill from the seeds (level 0), one level more per border edge crossed; the odd
+// levels are inside the section. level(f): f's level, -1 until set; neighbours(f, visit) calls
+// visit(g, acrossBorder) for each face g next to f.
+template <class Face, class Level, class Neighbours>
+void floodNesting(std::vector<Face> seeds, Level level, Neighbours neighbours) {
+  std::vector<Face> next, queue;
+  for (int l = 0; !seeds.empty(); ++l, seeds.swap(next), next.clear())
+    for (const Face& first : seeds) {
+      if (level(first) != -1) continue;
+      level(first) = l;
+      queue.assign(1, first);
       while (!queue.empty()) {
-        Cdt::Face_handle f = queue.back();
+        const Face f = queue.back();
         queue.pop_back();
-        for (int i = 0; i < 3; ++i) {
-          Cdt::Face_handle n = f->neighbor(i);
-          if (n->info().nesting != -1) continue;
-          if (cdt.is_constrained({f, i})) {
-            next.push_back(n);
+        neighbours(f, [&](const Face& g, bool acrossBorder) {
+          if (level(g) != -1) return;
+          if (acrossBorder) {
+            next.push_back(g);
           } else {
-            n->info().nesting = level;
-            queue.push_back(n);
+            level(g) = l;
+            queue.push_back(g);
           }
-        }
+        });
       }
     }
-    border.swap(next);
-    ++level;
-  }
+}
+
+// Nesting levels of CGAL's faces, from the infinite face.
+void markNesting(Cdt& cdt) {
+  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
+  floodNesting(
+      std::vector<Cdt::Face_handle>{cdt.infinite_face()}, [](Cdt::Face_handle f) -> int& { return f->info().nesting; },
+      [&](Cdt::Face_handle f, const auto& visit) {
+        for (int i = 0; i < 3; ++i) visit(f->neighbor(i), cdt.is_constrained({f, i}));
+      });
 }
 
 struct PointKey {
@@ -516,38 +522,20 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
       isBorder[e] = isBorder[dt.opposite[e]] = 1;  // no border edge is a side of the far triangle
     }
     if (constrained) {
-      // Nesting levels by flood fill from the triangles at the far triangle's corners, one level per
-      // border edge crossed; the odd levels are inside the section.
+      // Nesting levels from the triangles at the far triangle's corners.
       const uint32_t nt = nh / 3;
       std::vector<int> level(nt, -1);
-      std::vector<uint32_t> seeds, nextSeeds, queue;
+      std::vector<uint32_t> seeds;
       for (uint32_t t = 0; t < nt; ++t)
         if (dt.corners[3 * t] != kNone &&
             (dt.corners[3 * t] < 3 || dt.corners[3 * t + 1] < 3 || dt.corners[3 * t + 2] < 3))
           seeds.push_back(t);
-      for (int l = 0; !seeds.empty() || !nextSeeds.empty(); ++l) {
-        for (uint32_t first : seeds) {
-          if (level[first] != -1) continue;
-          level[first] = l;
-          queue.assign(1, first);
-          while (!queue.empty()) {
-            const uint32_t t = queue.back();
-            queue.pop_back();
-            for (uint32_t e = 3 * t; e < 3 * t + 3; ++e) {
-              const uint32_t o = dt.opposite[e];
-              if (o == kNone || level[o / 3] != -1) continue;
-              if (isBorder[e]) {
-                nextSeeds.push_back(o / 3);
-              } else {
-                level[o / 3] = l;
-                queue.push_back(o / 3);
-              }
-            }
-          }
-        }
-        seeds.swap(nextSeeds);
-        nextSeeds.clear();
-      }
+      floodNesting(
+          std::move(seeds), [&](uint32_t t) -> int& { return level[t]; },
+          [&](uint32_t t, const auto& visit) {
+            for (uint32_t e = 3 * t; e < 3 * t + 3; ++e)
+              if (dt.opposite[e] != kNone) visit(dt.opposite[e] / 3, bool(isBorder[e]));
+          });
       for (uint32_t t = 0; t < nt; ++t)
         if (level[t] % 2 == 1)
           triangles.push_back(
