@@ -1,9 +1,9 @@
 #include "test_support.h"
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <map>
+
+#include <unistd.h>
 
 namespace test {
 
@@ -35,37 +35,10 @@ static std::vector<std::string> meshPaths(const std::vector<std::string>& names)
 // Sorted by a scan with `skullcut info`; the CGAL referee test (mesh_measures_cgal_test.cpp) checks
 // every entry again against CGAL's is_closed and volume, so a wrong entry fails a test.
 std::vector<std::string> closedMeshPaths() {
-  return meshPaths({"anchor_dense",
-                    "armadillo",
-                    "bear",
-                    "bones",
-                    "bull",
-                    "bunny00",
-                    "cactus",
-                    "camel",
-                    "couplingdown",
-                    "cow",
-                    "cube-meshed",
-                    "diplodocus",
-                    "dino",
-                    "double-torus-example",
-                    "eight",
-                    "elephant",
-                    "elk",
-                    "fandisk",
-                    "femur",
-                    "hand",
-                    "handle",
-                    "homer",
-                    "knot1",
-                    "knot2",
-                    "man",
-                    "pinion",
-                    "refined_elephant",
-                    "rotor_small",
-                    "sphere966",
-                    "triceratops",
-                    "turbine"});
+  return meshPaths({"anchor_dense", "armadillo", "bear", "bones", "bull", "bunny00", "cactus", "camel",
+                    "couplingdown", "cow", "cube-meshed", "diplodocus", "dino", "double-torus-example", "eight",
+                    "elephant", "elk", "fandisk", "femur", "hand", "handle", "homer", "knot1", "knot2", "man",
+                    "pinion", "refined_elephant", "rotor_small", "sphere966", "triceratops", "turbine"});
 }
 
 std::vector<std::string> openMeshPaths() {
