@@ -68,16 +68,19 @@ using engine::triangleMinAngleTan;
 class IdMap {
  public:
   void begin(size_t bound) {
-    if (use_.size() < bound) use_.resize(bound, 0), value_.resize(bound);
-    if (++current_ == 0) std::fill(use_.begin(), use_.end(), 0), current_ = 1;
+    if (slot_.size() < bound) slot_.resize(bound, Slot{});
+    if (++current_ == 0) std::fill(slot_.begin(), slot_.end(), Slot{}), current_ = 1;
   }
-  bool has(uint32_t id) const { return use_[id] == current_; }
-  void prefetch(uint32_t id) const { __builtin_prefetch(&use_[id]), __builtin_prefetch(&value_[id]); }
-  uint32_t get(uint32_t id) const { return value_[id]; }
-  void set(uint32_t id, uint32_t value) { use_[id] = current_, value_[id] = value; }
+  bool has(uint32_t id) const { return slot_[id].use == current_; }
+  void prefetch(uint32_t id) const { __builtin_prefetch(&slot_[id]); }
+  uint32_t get(uint32_t id) const { return slot_[id].value; }
+  void set(uint32_t id, uint32_t value) { slot_[id] = {current_, value}; }
 
  private:
-  std::vector<uint32_t> use_, value_;
+  struct Slot {
+    uint32_t use = 0, value = 0;
+  };
+  std::vector<Slot> slot_;  // per id: the generation it was set in, and its value (one cache line, not two)
   uint32_t current_ = 0;
 };
 
@@ -610,6 +613,92 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
 
 using detail::runBoth;
 
+// A far region copied beside the attempts: its triangles, vertices in order of first use.
+struct RegionCopy {
+  uint32_t search = 0;  // the search that took it
+  TriMesh mesh;
+  std::vector<uint32_t> parent, globalOf;  // per triangle its input triangle; per vertex its input id
+  double volume = 0.0;
+};
+
+// Copies the cells (below #T a triangle, else #T + a patch taken whole) into into (empty), with their
+// volume. A whole patch reads its corners from the patch lists and looks up only the vertices it shares
+// with other patches, by ordered id (nearly in sequence); a triangle looks up each corner. copyId is
+// begun here. It writes through pointers into sized arrays: with appends it took about 30% longer
+// (30k triangles of the 1M skull, 2026-12-21), and about 40% longer again with a lookup per corner.
+void copyRegion(const TriMesh& mesh, const CutTarget::Patches& patches, const std::vector<uint32_t>& cells,
+                IdMap& copyId, RegionCopy& into) {
+  const uint32_t nt = uint32_t(mesh.nTriangles());
+  size_t nTriangles = 0, maxVertices = 0;
+  for (uint32_t cell : cells) {
+    nTriangles += cell < nt ? 1 : patches.size(cell - nt);
+    maxVertices += cell < nt ? 3 : patches.vertexBegin[cell - nt + 1] - patches.vertexBegin[cell - nt];
+  }
+  thread_local std::vector<uint32_t> newOrdered;  // per vertex of the copy: its ordered id
+  if (newOrdered.size() < maxVertices) newOrdered.resize(maxVertices);
+  into.mesh.triangles.resize(nTriangles);
+  into.parent.resize(nTriangles);
+  Tri* triangle = into.mesh.triangles.data();
+  uint32_t* parent = into.parent.data();
+  uint32_t* const firstNew = newOrdered.data();
+  uint32_t* next = firstNew;
+  copyId.begin(mesh.nVertices());
+  auto vertex = [&](uint32_t ordered, bool shared) {
+    if (shared && copyId.has(ordered)) return copyId.get(ordered);
+    const uint32_t id = uint32_t(next - firstNew);
+    if (shared) copyId.set(ordered, id);
+    *next++ = ordered;
+    return id;
+  };
+  // The shared vertices' entries are read out of order: ask for them a few cells ahead.
+  auto prefetch = [&](uint32_t cell) {
+    if (cell < nt) {
+      for (uint32_t v : mesh.triangles[cell]) __builtin_prefetch(&patches.orderOf[v]);
+      return;
+    }
+    for (uint32_t k = patches.vertexBegin[cell - nt]; k < patches.vertexBegin[cell - nt + 1]; ++k)
+      if (patches.sharedVertex[k]) copyId.prefetch(patches.vertices[k]);
+  };
+  constexpr size_t kAhead = 2;
+  std::vector<uint32_t> single;  // the triangles taken one by one: their volume, once the positions are in
+  for (size_t i = 0; i < cells.size(); ++i) {
+    if (i + kAhead < cells.size()) prefetch(cells[i + kAhead]);
+    const uint32_t cell = cells[i];
+    if (cell < nt) {
+      const Tri& tri = mesh.triangles[cell];
+      single.push_back(uint32_t(triangle - into.mesh.triangles.data()));
+      *triangle++ = {vertex(patches.orderOf[tri[0]], true), vertex(patches.orderOf[tri[1]], true),
+                     vertex(patches.orderOf[tri[2]], true)};
+      *parent++ = cell;
+      continue;
+    }
+    const uint32_t q = cell - nt, vb = patches.vertexBegin[q], ve = patches.vertexBegin[q + 1];
+    uint32_t id[3 * CutTarget::kPatchSize];
+    for (uint32_t k = vb; k < ve; ++k) id[k - vb] = vertex(patches.vertices[k], patches.sharedVertex[k]);
+    const uint8_t* corner = &patches.corners[3 * size_t(patches.begin[q])];
+    for (uint32_t k = patches.begin[q]; k < patches.begin[q + 1]; ++k, corner += 3) {
+      *triangle++ = {id[corner[0]], id[corner[1]], id[corner[2]]};
+      *parent++ = patches.triangles[k];
+    }
+  }
+  const size_t nVertices = size_t(next - firstNew);
+  into.mesh.positions.resize(nVertices);
+  into.globalOf.resize(nVertices);
+  for (size_t j = 0; j < nVertices; ++j) {
+    into.globalOf[j] = patches.inputOf[firstNew[j]];
+    into.mesh.positions[j] = mesh.positions[into.globalOf[j]];
+  }
+  double sixVolume = 0.0;
+  for (uint32_t cell : cells)
+    if (cell >= nt) sixVolume += patches.sixVolume[cell - nt];
+  const std::vector<Vec3>& p = into.mesh.positions;
+  for (uint32_t t : single) {
+    const Tri& tri = into.mesh.triangles[t];
+    sixVolume += glm::dot(p[tri[0]], glm::cross(p[tri[1]], p[tri[2]]));
+  }
+  into.volume = sixVolume / 6.0;
+}
+
 // Who took each triangle and each patch when the searches ended; shared by the pieces compacted
 // from it (the largest piece keeps it until it is asked for).
 struct Ownership {
@@ -759,8 +848,9 @@ class Floods {
       // next to this patch one by one.
       const uint32_t p = c - nt_;
       for (uint32_t k = patches_.neighbourBegin[p]; k < patches_.neighbourBegin[p + 1]; ++k) {
-        if (own_.whole(patches_.neighbour[k])) {
-          taken += reach(f, patches_.boundary[patches_.runBegin[k]]);
+        const uint32_t q = patches_.neighbour[k];
+        if (own_.whole(q)) {  // its patch is known: no triangle of it need be read
+          taken += take(f, own_.patchOwner[q], nt_ + q, patches_.size(q));
           continue;
         }
         for (uint32_t b = patches_.runBegin[k]; b < patches_.runBegin[k + 1]; ++b)
@@ -774,12 +864,15 @@ class Floods {
   // or merges with the search that has it. Returns the triangles taken.
   uint32_t reach(uint32_t& f, uint32_t u) {
     const uint32_t q = patches_.of[u];
-    const bool whole = own_.whole(q);
-    uint32_t& w = whole ? own_.patchOwner[q] : own_.triangleOwner(u);
+    if (own_.whole(q)) return take(f, own_.patchOwner[q], nt_ + q, patches_.size(q));
+    return take(f, own_.owner[own_.nearBase[q] + patches_.index[u]], u, 1);
+  }
+  // Search f reaches a cell of n triangles whose owner is w: takes it if free, or merges with the
+  // search that has it. Returns the triangles taken.
+  uint32_t take(uint32_t& f, uint32_t& w, uint32_t cell, uint32_t n) {
     if (w == kFree) {
       w = f;
-      queue_[f].push_back(whole ? nt_ + q : u);
-      const uint32_t n = whole ? patches_.size(q) : 1;
+      queue_[f].push_back(cell);
       count_[f] += n;
       return n;
     }
@@ -984,6 +1077,37 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
   std::vector<uint32_t> slot(patches->componentBegin.begin(), patches->componentBegin.end() - 1);
   for (uint32_t p = 0; p < patches->count(); ++p)
     patches->componentPatches[slot[components_.ofTriangle[patches->triangles[patches->begin[p]]]]++] = p;
+  // Each patch's vertices, so that a copy reads a patch's corners from one place and looks up only
+  // the vertices it shares with other patches; the vertices numbered in the order the patches use them.
+  std::vector<uint8_t> seen(mesh.nVertices(), 0), shared(mesh.nVertices(), 0);
+  patches->corners.resize(3 * size_t(nt));
+  patches->orderOf.assign(mesh.nVertices(), Floods::kFree);  // unreferenced vertices have none
+  patches->inputOf.reserve(mesh.nVertices());
+  patches->vertexBegin.push_back(0);
+  std::vector<uint32_t> place(mesh.nVertices(), Floods::kFree);  // in the patch being listed
+  for (uint32_t p = 0; p < patches->count(); ++p) {
+    const uint32_t first = uint32_t(patches->vertices.size());
+    for (uint32_t k = patches->begin[p]; k < patches->begin[p + 1]; ++k)
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t v = mesh.triangles[patches->triangles[k]][i];
+        if (place[v] == Floods::kFree || place[v] < first) {  // its first use in this patch
+          place[v] = uint32_t(patches->vertices.size());
+          if (!seen[v]) {
+            seen[v] = 1;
+            patches->orderOf[v] = uint32_t(patches->inputOf.size());
+            patches->inputOf.push_back(v);
+          } else {
+            shared[v] = 1;
+          }
+          patches->vertices.push_back(patches->orderOf[v]);
+        }
+        patches->corners[3 * size_t(k) + i] = uint8_t(place[v] - first);
+      }
+    patches->vertexBegin.push_back(uint32_t(patches->vertices.size()));
+  }
+  patches->sharedVertex.resize(patches->vertices.size());
+  for (size_t k = 0; k < patches->vertices.size(); ++k)
+    patches->sharedVertex[k] = shared[patches->inputOf[patches->vertices[k]]];
   patches->sixVolume.assign(patches->count(), 0.0);
   patches->bounds.resize(patches->count());
   for (uint32_t p = 0; p < patches->count(); ++p)
@@ -1101,13 +1225,6 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   std::vector<uint32_t> classOf;  // per far use: 2 solid + (above)
   uint32_t nFar = 0;
   std::optional<Floods> searches;  // made on the second thread
-  // A far region copied beside the attempts: its triangles, vertices in order of first use.
-  struct RegionCopy {
-    uint32_t search = 0;  // the search that took it
-    TriMesh mesh;
-    std::vector<uint32_t> parent, globalOf;  // per triangle its input triangle; per vertex its input id
-    double volume = 0.0;
-  };
   std::vector<RegionCopy> copies;
   thread_local IdMap regionId;  // this thread's, lent to the other while the attempts run
   IdMap& copyId = regionId;
@@ -1160,31 +1277,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (classRunning[classOf[f]] || classSize[classOf[f]] > nt / 4) continue;
       RegionCopy& r = copies.emplace_back();
       r.search = f;
-      r.mesh.triangles.reserve(floods.size(f));
-      r.parent.reserve(floods.size(f));
-      r.globalOf.reserve(floods.size(f) / 2 + 1024), r.mesh.positions.reserve(floods.size(f) / 2 + 1024);
-      copyId.begin(nv);
-      floods.forEachTaken(f, [&](uint32_t t) { r.parent.push_back(t); });
-      // The input's triangles and vertices are read out of order: ask for them a few triangles ahead
-      // (the copy waited on memory; with this it takes half the time, 30k triangles of the 1M skull).
-      constexpr size_t kAhead = 32;
-      for (size_t i = 0; i < r.parent.size(); ++i) {
-        if (i + kAhead < r.parent.size()) __builtin_prefetch(&mesh.triangles[r.parent[i + kAhead]]);
-        if (i + kAhead / 2 < r.parent.size())
-          for (uint32_t v : mesh.triangles[r.parent[i + kAhead / 2]])
-            copyId.prefetch(v), __builtin_prefetch(&mesh.positions[v]);
-        Tri tri = mesh.triangles[r.parent[i]];
-        for (uint32_t& v : tri) {
-          if (!copyId.has(v)) {
-            copyId.set(v, uint32_t(r.globalOf.size()));
-            r.globalOf.push_back(v);
-            r.mesh.positions.push_back(mesh.positions[v]);
-          }
-          v = copyId.get(v);
-        }
-        r.mesh.triangles.push_back(tri);
-      }
-      r.volume = engine::signedVolume(r.mesh);
+      std::vector<uint32_t> cells;  // below nt a triangle, else nt + patch
+      floods.forEachCell(
+          f, [&](uint32_t q) { cells.push_back(nt + q); }, [&](uint32_t t) { cells.push_back(t); });
+      copyRegion(mesh, patches, cells, copyId, r);
     }
     besideMs = nowMs() - tBegin;
   };

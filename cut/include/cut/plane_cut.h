@@ -155,6 +155,14 @@ class CutTarget {
     std::vector<uint32_t> componentBegin, componentPatches;     // component c's patches, likewise
     std::vector<double> sixVolume;                              // per patch: six times its signed volume (mm^3)
     std::vector<engine::Aabb> bounds;                           // per patch
+    // The vertices renumbered in patch order (by first use, patch after patch), so that a copy of
+    // whole patches looks up vertices nearly in sequence: inputOf[k] is the input vertex of ordered
+    // vertex k, orderOf its inverse (#V; 0xffffffff for a vertex no triangle uses).
+    std::vector<uint32_t> inputOf, orderOf;
+    std::vector<uint32_t> vertexBegin, vertices;  // patch p's vertices (ordered ids) in order of first use by
+                                                  // its triangles: [vertexBegin[p], vertexBegin[p+1])
+    std::vector<uint8_t> corners;       // per entry of triangles, 3: each corner's place among its patch's vertices
+    std::vector<uint8_t> sharedVertex;  // per entry of vertices: a triangle of another patch uses it too
     uint32_t count() const { return uint32_t(begin.size() - 1); }
     uint32_t size(uint32_t p) const { return begin[p + 1] - begin[p]; }
   };
