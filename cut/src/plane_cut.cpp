@@ -101,20 +101,23 @@ double areaAbove(const Vec3 p[3], const double s[3]) {
 
 uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); }
 
-// Entries (edgeKey, value) put in the order of their keys: bucketed by the edge's smaller vertex
-// (below nVertices), then each bucket, a few entries, sorted. Entries of one edge end up together.
+// Entries (edgeKey, value) put in the order of their keys (both vertices below nVertices), so that
+// entries of one edge end up together: two counting passes, by the larger vertex and then by the
+// smaller. Entries of one edge keep their order. (Buckets by the smaller vertex, each sorted, took
+// 1.7 times as long for the 14k uses of the 1M skull's small piece: a sort call per bucket.)
 template <class T>
 void sortByEdge(std::vector<std::pair<uint64_t, T>>& entries, size_t nVertices) {
-  std::vector<uint32_t> bucket(nVertices + 1, 0);
-  for (const auto& e : entries) ++bucket[(e.first >> 32) + 1];
-  std::partial_sum(bucket.begin(), bucket.end(), bucket.begin());
-  std::vector<std::pair<uint64_t, T>> sorted(entries.size());
-  std::vector<uint32_t> next(bucket.begin(), bucket.end() - 1);
-  for (const auto& e : entries) sorted[next[e.first >> 32]++] = e;
-  for (size_t v = 0; v < nVertices; ++v)
-    std::sort(sorted.begin() + bucket[v], sorted.begin() + bucket[v + 1],
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-  entries = std::move(sorted);
+  std::vector<uint32_t> count(nVertices + 1);
+  std::vector<std::pair<uint64_t, T>> other(entries.size());
+  // One stable counting pass by the key's vertex at shift.
+  auto pass = [&](const std::vector<std::pair<uint64_t, T>>& from, std::vector<std::pair<uint64_t, T>>& to, int shift) {
+    std::fill(count.begin(), count.end(), 0u);
+    for (const auto& e : from) ++count[((e.first >> shift) & 0xffffffffu) + 1];
+    std::partial_sum(count.begin(), count.end(), count.begin());
+    for (const auto& e : from) to[count[(e.first >> shift) & 0xffffffffu]++] = e;
+  };
+  pass(entries, other, 0);   // by the larger vertex
+  pass(other, entries, 32);  // then by the smaller, keeping that order among equals
 }
 
 // The solid component c belongs to: a component facing outward (positive volume) is a solid of its
@@ -622,12 +625,12 @@ struct RegionCopy {
 };
 
 // Copies the cells (below #T a triangle, else #T + a patch taken whole) into into (empty), with their
-// volume. A whole patch reads its corners from the patch lists and looks up only the vertices it shares
-// with other patches, by ordered id (nearly in sequence); a triangle looks up each corner. copyId is
-// begun here. It writes through pointers into sized arrays: with appends it took about 30% longer
-// (30k triangles of the 1M skull, 2026-12-21), and about 40% longer again with a lookup per corner.
+// volume, leaving room for spareTriangles and spareVertices more. A whole patch reads its corners from the patch lists
+// and looks up only the vertices it shares with other patches, by ordered id (nearly in sequence); a triangle looks up
+// each corner. copyId is begun here. It writes through pointers into sized arrays: with appends it took about 30%
+// longer (30k triangles of the 1M skull, 2026-12-21), and about 40% longer again with a lookup per corner.
 void copyRegion(const TriMesh& mesh, const CutTarget::Patches& patches, const std::vector<uint32_t>& cells,
-                IdMap& copyId, RegionCopy& into) {
+                size_t spareTriangles, size_t spareVertices, IdMap& copyId, RegionCopy& into) {
   const uint32_t nt = uint32_t(mesh.nTriangles());
   size_t nTriangles = 0, maxVertices = 0;
   for (uint32_t cell : cells) {
@@ -636,6 +639,7 @@ void copyRegion(const TriMesh& mesh, const CutTarget::Patches& patches, const st
   }
   thread_local std::vector<uint32_t> newOrdered;  // per vertex of the copy: its ordered id
   if (newOrdered.size() < maxVertices) newOrdered.resize(maxVertices);
+  into.mesh.triangles.reserve(nTriangles + spareTriangles), into.parent.reserve(nTriangles + spareTriangles);
   into.mesh.triangles.resize(nTriangles);
   into.parent.resize(nTriangles);
   Tri* triangle = into.mesh.triangles.data();
@@ -682,6 +686,7 @@ void copyRegion(const TriMesh& mesh, const CutTarget::Patches& patches, const st
     }
   }
   const size_t nVertices = size_t(next - firstNew);
+  into.mesh.positions.reserve(nVertices + spareVertices);
   into.mesh.positions.resize(nVertices);
   into.globalOf.resize(nVertices);
   for (size_t j = 0; j < nVertices; ++j) {
@@ -1280,7 +1285,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       std::vector<uint32_t> cells;  // below nt a triangle, else nt + patch
       floods.forEachCell(
           f, [&](uint32_t q) { cells.push_back(nt + q); }, [&](uint32_t t) { cells.push_back(t); });
-      copyRegion(mesh, patches, cells, copyId, r);
+      // Room for the section's elements, which the piece appends (a split section triangle gives at
+      // most three and two new vertices; the cap has fewer triangles than the border has vertices).
+      copyRegion(mesh, patches, cells, 5 * s.triangles.size(), s.nInput + 2 * s.triangles.size(), copyId, r);
     }
     besideMs = nowMs() - tBegin;
   };
@@ -1443,10 +1450,11 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     int8_t side;
     bool forward;  // runs the edge from its smaller vertex to its larger
   };
-  std::vector<std::pair<uint64_t, Use>> uses;  // sorted by edge below: no allocation per edge
-  uses.reserve(3 * (nLocal + 2 * nCap) + 64);
+  // Sorted by edge below: no allocation per edge. Written through a pointer (appends took twice as long).
+  std::vector<std::pair<uint64_t, Use>> uses(3 * (size_t(nLocal) + 2 * nCap) + nFar);
+  std::pair<uint64_t, Use>* use = uses.data();
   auto addUses = [&](const Tri& t, uint32_t element, int8_t sd) {
-    for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(t[i], t[(i + 1) % 3]), {element, sd, t[i] < t[(i + 1) % 3]}});
+    for (int i = 0; i < 3; ++i) *use++ = {edgeKey(t[i], t[(i + 1) % 3]), {element, sd, t[i] < t[(i + 1) % 3]}};
   };
   for (uint32_t e = 0; e < nLocal; ++e) addUses(sc.tris[e], e, sc.side[e]);
   // The cap faces out of each part: the above part's cap faces -n, the below part's +n (capSection gives
@@ -1459,8 +1467,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     addUses(capFor(c, 1), capBase + c, 1);
     addUses(capFor(c, -1), capBase + nCap + c, -1);
   }
-  for (uint32_t u = 0; u < nFar; ++u)
-    uses.push_back({farUses[u].edge, {farBase + u, farUses[u].side, farUses[u].forward}});
+  for (uint32_t u = 0; u < nFar; ++u) *use++ = {farUses[u].edge, {farBase + u, farUses[u].side, farUses[u].forward}};
   const uint32_t nElements = farBase + nFar;
   std::vector<uint32_t> root(nElements);
   std::iota(root.begin(), root.end(), 0u);
@@ -1477,17 +1484,23 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     const uint64_t key = uses[begin].first;
     size_t end = begin;
     while (end < uses.size() && uses[end].first == key) ++end;
-    for (size_t i = begin; i < end; ++i)
-      for (size_t j = i + 1; j < end; ++j)
-        if (uses[i].second.side == uses[j].second.side) unite(uses[i].second.element, uses[j].second.element);
-    const size_t first = begin;
+    // Per side (0 below, 1 above): the uses, those running the edge forward, and the first element,
+    // which the others of that side join.
+    int count[2] = {0, 0}, forward[2] = {0, 0};
+    uint32_t firstOf[2] = {Floods::kFree, Floods::kFree};
+    for (size_t i = begin; i < end; ++i) {
+      const Use& u = uses[i].second;
+      const int k = u.side > 0;
+      ++count[k], forward[k] += u.forward;
+      if (firstOf[k] == Floods::kFree)
+        firstOf[k] = u.element;
+      else
+        unite(firstOf[k], u.element);
+    }
     begin = end;
     if (!capped) continue;
-    for (int8_t sd : {int8_t(1), int8_t(-1)}) {
-      int count = 0, forward = 0;
-      for (size_t i = first; i < end; ++i)
-        if (uses[i].second.side == sd) ++count, forward += uses[i].second.forward;
-      if (count != 0 && (count != 2 || forward != 1)) {
+    for (int k = 0; k < 2; ++k) {
+      if (count[k] != 0 && (count[k] != 2 || forward[k] != 1)) {
         const Vec3& p = positions[key >> 32];
         throw CutError("the cut would leave a piece that is not a closed, oriented solid near (" + std::to_string(p.x) +
                        ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + "); move the plane by more than rho");
