@@ -218,6 +218,19 @@ std::vector<uint8_t> cleanVertices(const Section& s, double rho) {
   return clean;
 }
 
+// Whether p-b is the Delaunay diagonal of the convex quad p a b q (counter-clockwise, in one plane), so
+// that its triangles are p a b and p b q; ties give true. It is when the angles at a and q across it
+// add up to at most 180 degrees: sin(angle a + angle q) >= 0, from unnormalised sines (along the quad's
+// normal) and cosines, without roots. (Comparing both choices' smallest angles gave the same diagonals
+// on the 1M skull's bench planes and took 3.5 times as long: a third of the split.)
+bool diagonalFromFirstIsDelaunay(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& q) {
+  const Vec3 normal = glm::cross(a - p, b - p) + glm::cross(b - p, q - p);
+  const Vec3 ab = b - a, ap = p - a, qp = p - q, qb = b - q;
+  const double sineA = glm::dot(glm::cross(ab, ap), normal), cosineA = glm::dot(ab, ap);
+  const double sineQ = glm::dot(glm::cross(qp, qb), normal), cosineQ = glm::dot(qp, qb);
+  return sineA * cosineQ + cosineA * sineQ >= 0.0;
+}
+
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
 // plane even within rho. When the cap would cross the surface next to it, or the projected border folds
 // within rho (crossing edges with a vertex off the plane), returns nothing and fills
@@ -314,11 +327,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     } else {
       const uint32_t p = splitPoint(v0, v1), q = splitPoint(v0, v2);
       emit({v0, p, q}, label[v0], t, true);
-      // The quad p v1 v2 q: the Delaunay diagonal is the one with the larger smallest angle.
-      const Vec3 &P = positions[p], &A = positions[v1], &B = positions[v2], &Q = positions[q];
-      const double viaPB = std::min(triangleMinAngleTan(P, A, B), triangleMinAngleTan(P, B, Q));
-      const double viaQA = std::min(triangleMinAngleTan(P, A, Q), triangleMinAngleTan(Q, A, B));
-      if (viaPB >= viaQA) {
+      // The quad p v1 v2 q: its Delaunay diagonal (the one with the larger smallest angle).
+      if (diagonalFromFirstIsDelaunay(positions[p], positions[v1], positions[v2], positions[q])) {
         emit({p, v1, v2}, label[v1], t, true);
         emit({p, v2, q}, label[v1], t, true);
       } else {
