@@ -642,6 +642,51 @@ TEST(PlaneCut, PatchesPartitionTheMeshIntoConnectedPatches) {
   }
 }
 
+// Each patch's vertex list, which the copy of a region reads instead of the mesh: its corners name the
+// triangles' vertices, each vertex once per patch, flagged shared exactly when another patch uses it,
+// and the ordered numbering is a permutation of the vertices the triangles use. A mesh with a vertex no
+// triangle uses (appended here) shows that such a vertex gets no ordered id.
+TEST(PlaneCut, PatchVertexListsNameEachTrianglesCorners) {
+  TriMesh skull = defaultSkullMesh();
+  skull.positions.push_back(skull.positions[0]);  // unreferenced
+  const cut::CutTarget target(skull);
+  const cut::CutTarget::Patches& patches = target.patches();
+  ASSERT_EQ(patches.vertexBegin.size(), patches.count() + 1);
+  ASSERT_EQ(patches.corners.size(), 3 * skull.nTriangles());
+  ASSERT_EQ(patches.sharedVertex.size(), patches.vertices.size());
+  ASSERT_EQ(patches.orderOf.size(), skull.nVertices());
+  EXPECT_EQ(patches.inputOf.size(), skull.nVertices() - 1);  // why: all but the appended one are used
+  EXPECT_EQ(patches.orderOf.back(), 0xffffffffu);
+  for (uint32_t k = 0; k < patches.inputOf.size(); ++k) ASSERT_EQ(patches.orderOf[patches.inputOf[k]], k);
+  std::vector<std::set<uint32_t>> patchesOf(skull.nVertices());
+  for (uint32_t p = 0; p < patches.count(); ++p)
+    for (uint32_t k = patches.begin[p]; k < patches.begin[p + 1]; ++k)
+      for (uint32_t v : skull.triangles[patches.triangles[k]]) patchesOf[v].insert(p);
+  size_t shared = 0;
+  for (uint32_t p = 0; p < patches.count(); ++p) {
+    const uint32_t first = patches.vertexBegin[p], count = patches.vertexBegin[p + 1] - first;
+    std::set<uint32_t> listed;
+    for (uint32_t j = first; j < first + count; ++j) {
+      const uint32_t v = patches.inputOf[patches.vertices[j]];
+      EXPECT_TRUE(listed.insert(v).second) << "patch " << p << " lists vertex " << v << " twice";
+      EXPECT_EQ(patches.sharedVertex[j] != 0, patchesOf[v].size() > 1) << "vertex " << v;
+      shared += patches.sharedVertex[j];
+    }
+    std::set<uint32_t> used;
+    for (uint32_t k = patches.begin[p]; k < patches.begin[p + 1]; ++k)
+      for (int i = 0; i < 3; ++i) {
+        const uint8_t corner = patches.corners[3 * size_t(k) + i];
+        ASSERT_LT(corner, count);
+        EXPECT_EQ(patches.inputOf[patches.vertices[first + corner]], skull.triangles[patches.triangles[k]][i]);
+        used.insert(skull.triangles[patches.triangles[k]][i]);
+      }
+    EXPECT_EQ(listed, used);
+  }
+  // why: patches of about 64 triangles on a closed surface share their rim, roughly half their vertices
+  EXPECT_GT(shared, patches.vertices.size() / 4);
+  EXPECT_LT(shared, patches.vertices.size());
+}
+
 // Section 3.3.6: the searches from both sides run in turns (by solid and side while the section is
 // cut, then by piece) and stop when only the largest piece's is left, so a cut taking a small piece
 // off searches about twice that piece, not the whole skull.
