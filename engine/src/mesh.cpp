@@ -8,16 +8,6 @@
 
 namespace engine {
 
-void Aabb::extend(const Vec3& p) {
-  lo = glm::min(lo, p);
-  hi = glm::max(hi, p);
-}
-
-void Aabb::extend(const Aabb& b) {
-  lo = glm::min(lo, b.lo);
-  hi = glm::max(hi, b.hi);
-}
-
 Aabb TriMesh::bounds() const {
   Aabb b;
   for (const Vec3& p : positions) b.extend(p);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/vec3.hpp>
 
 namespace engine {
@@ -19,8 +20,9 @@ using Tri = std::array<uint32_t, 3>;
 struct Aabb {
   Vec3 lo{1e300, 1e300, 1e300};
   Vec3 hi{-1e300, -1e300, -1e300};
-  void extend(const Vec3& p);
-  void extend(const Aabb& b);
+  // Inline: the cut's pieces and the trees extend boxes by every corner they pass.
+  void extend(const Vec3& p) { lo = glm::min(lo, p), hi = glm::max(hi, p); }
+  void extend(const Aabb& b) { lo = glm::min(lo, b.lo), hi = glm::max(hi, b.hi); }
   bool empty() const { return lo.x > hi.x; }
   Vec3 size() const { return empty() ? Vec3(0.0) : hi - lo; }
   Vec3 center() const { return 0.5 * (lo + hi); }
