@@ -1296,7 +1296,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       floods.forEachCell(
           f, [&](uint32_t q) { cells.push_back(nt + q); }, [&](uint32_t t) { cells.push_back(t); });
       // Room for the section's elements, which the piece appends (a split section triangle gives at
-      // most three and two new vertices; the cap has fewer triangles than the border has vertices).
+      // most three and two new vertices; the cap has about as many triangles as the border has vertices).
       copyRegion(mesh, patches, cells, 5 * s.triangles.size(), s.nInput + 2 * s.triangles.size(), copyId, r);
     }
     besideMs = nowMs() - tBegin;
