@@ -723,7 +723,8 @@ struct Ownership {
   std::vector<uint32_t> owner;       // per triangle of those patches: the search that took it, kFree or kNear
   std::vector<uint32_t> patchOwner;  // per other patch: the search that took it whole, kFree, kNear or kKept
   bool whole(uint32_t patch) const { return nearBase[patch] == kNone; }
-  uint32_t& triangleOwner(uint32_t t) { return owner[nearBase[patches->of[t]] + patches->index[t]]; }
+  uint32_t& triangleOwner(uint32_t t) { return triangleOwner(patches->of[t], t); }
+  uint32_t& triangleOwner(uint32_t patch, uint32_t t) { return owner[nearBase[patch] + patches->index[t]]; }
   uint32_t of(uint32_t t) const {
     const uint32_t q = patches->of[t];
     return whole(q) ? patchOwner[q] : owner[nearBase[q] + patches->index[t]];
@@ -880,7 +881,7 @@ class Floods {
   uint32_t reach(uint32_t& f, uint32_t u) {
     const uint32_t q = patches_.of[u];
     if (own_.whole(q)) return take(f, own_.patchOwner[q], nt_ + q, patches_.size(q));
-    return take(f, own_.owner[own_.nearBase[q] + patches_.index[u]], u, 1);
+    return take(f, own_.triangleOwner(q, u), u, 1);
   }
   // Search f reaches a cell of n triangles whose owner is w: takes it if free, or merges with the
   // search that has it. Returns the triangles taken.
@@ -1094,7 +1095,7 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
     patches->componentPatches[slot[components_.ofTriangle[patches->triangles[patches->begin[p]]]]++] = p;
   // Each patch's vertices, so that a copy reads a patch's corners from one place and looks up only
   // the vertices it shares with other patches; the vertices numbered in the order the patches use them.
-  std::vector<uint8_t> seen(mesh.nVertices(), 0), shared(mesh.nVertices(), 0);
+  std::vector<uint8_t> shared(mesh.nVertices(), 0);
   patches->corners.resize(3 * size_t(nt));
   patches->orderOf.assign(mesh.nVertices(), Floods::kFree);  // unreferenced vertices have none
   patches->inputOf.reserve(mesh.nVertices());
@@ -1107,8 +1108,7 @@ CutTarget::CutTarget(const TriMesh& mesh, const engine::AabbTree* tree)
         const uint32_t v = mesh.triangles[patches->triangles[k]][i];
         if (place[v] == Floods::kFree || place[v] < first) {  // its first use in this patch
           place[v] = uint32_t(patches->vertices.size());
-          if (!seen[v]) {
-            seen[v] = 1;
+          if (patches->orderOf[v] == Floods::kFree) {  // its first use in any patch
             patches->orderOf[v] = uint32_t(patches->inputOf.size());
             patches->inputOf.push_back(v);
           } else {
