@@ -26,6 +26,7 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["new_vertices_near_input"] = p.newVerticesNearInput;
   j["clean_vertices"] = p.cleanVertices;
   j["released_vertices"] = p.releasedVertices;
+  j["settled_vertices"] = p.settledVertices;
   j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;

@@ -192,6 +192,62 @@ struct SectionCut {
   std::vector<char> isNew;       // split sub-triangle
   std::vector<Tri> cap;          // counter-clockwise seen from +n
   bool saddle = false;           // the border passes a vertex twice
+  std::vector<uint32_t>
+      offPlane;  // new vertices that may lie off the plane (up to rho): moved split points, chord midpoints
+};
+
+// Whether an input vertex lies within rho of a point that is itself within rho of the plane: through the
+// target's tree, or else among the input vertices within 2 rho of the plane (no other can be), kept on a
+// grid of cubes 2 rho wide, of which a ball of radius rho meets at most eight.
+class InputVerticesNear {
+ public:
+  InputVerticesNear(const CutTarget& target, double rho) : target_(target), rho_(rho) {}
+  // Without a tree: keeps the input vertices within 2 rho of the plane, given each one's signed distance
+  // from it (mm).
+  void keepNearPlane(const std::vector<double>& distances) {
+    const std::vector<Vec3>& positions = target_.mesh().positions;
+    for (uint32_t v = 0; v < distances.size(); ++v)
+      if (std::abs(distances[v]) <= 2.0 * rho_ && target_.isReferenced(v))
+        kept_.emplace_back(keyOf(cellOf(positions[v])), v);
+    std::sort(kept_.begin(), kept_.end());
+  }
+  bool any(const Vec3& p) const {
+    const std::vector<Vec3>& positions = target_.mesh().positions;
+    if (const engine::AabbTree* tree = target_.tree()) {
+      const Vec3 lo = p - Vec3(rho_), hi = p + Vec3(rho_);
+      bool found = false;
+      tree->visit(
+          [&](const Vec3& a, const Vec3& b) {
+            return !found && glm::all(glm::lessThanEqual(a, hi)) && glm::all(glm::lessThanEqual(lo, b));
+          },
+          [&](uint32_t t) {
+            for (uint32_t v : target_.mesh().triangles[t]) found |= glm::length(positions[v] - p) < rho_;
+          });
+      return found;
+    }
+    const Vec3 c = cellOf(p - Vec3(rho_));
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < 2; ++k) {
+          const uint64_t key = keyOf(c + Vec3(i, j, k));
+          for (auto it = std::lower_bound(kept_.begin(), kept_.end(), std::make_pair(key, uint32_t(0)));
+               it != kept_.end() && it->first == key; ++it)
+            if (glm::length(positions[it->second] - p) < rho_) return true;
+        }
+    return false;
+  }
+
+ private:
+  Vec3 cellOf(const Vec3& p) const { return glm::floor(p / (2.0 * rho_)); }
+  // Cells whose keys collide share a list; the distance test sorts them out.
+  static uint64_t keyOf(const Vec3& cell) {
+    uint64_t h = 0;
+    for (int i = 0; i < 3; ++i) h = (h ^ uint64_t(int64_t(cell[i]))) * 0x9E3779B97F4A7C15ull;
+    return h;
+  }
+  const CutTarget& target_;
+  double rho_;
+  std::vector<std::pair<uint64_t, uint32_t>> kept_;  // (key of the cell, input vertex), sorted
 };
 
 // The section's vertices within rho of the plane (and off it) that every attempt cuts as what they are,
@@ -231,6 +287,276 @@ bool diagonalFromFirstIsDelaunay(const Vec3& p, const Vec3& a, const Vec3& b, co
   return sineA * cosineQ + cosineA * sineQ >= 0.0;
 }
 
+// Moves the split points that came within rho of an input corner of their triangles (most often the end
+// of their edge: an input vertex within rho of the plane that an attempt released, its edge split where
+// it meets the plane) along their edge to the nearest point further than rho from every such corner and
+// within rho of the plane, so that they are no new vertices near input ones: the promise of section 3.2,
+// which drops such points. The surface does not change (a point stays on its edge, its triangles in their
+// input triangle's plane), nor do the parts' volumes; the border moves along the surface by less than
+// rho. A point moves only where the cap at it holds, seen along n: its cap triangles still turn
+// counter-clockwise, its new border edges cross no other border edge and no far edge of its fan, and
+// where it moves out of its fan, no border vertex lies in what the cap gains. Then no cap triangle at a
+// moved point may cross the surface next to it (the exact test of the attempts); a crossing puts its
+// points back, and those moved after them next to them. Points move one after another, each checked
+// against the points moved before. [nv, nSplit): the split points, splitting newFrom's edges; later
+// new vertices (chord midpoints) pin the ends of their chords. surface: the section's elements;
+// nearBorder, tilted: as the attempt's cap check took them (tilted is set for the points moved); border:
+// the border edges; inputNear: the input vertices (a point moves only where none is within rho of it).
+// Appends the points moved to settled and returns their largest distance from the plane (mm).
+double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSplit,
+                         const std::vector<std::pair<uint32_t, uint32_t>>& newFrom, const std::vector<double>& dist,
+                         double rho, const Vec3& n, const std::vector<Tri>& surface, const std::vector<Tri>& nearBorder,
+                         const std::vector<Tri>& cap, const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                         const InputVerticesNear& inputNear, std::vector<uint8_t>& tilted,
+                         std::vector<uint32_t>& settled) {
+  const double keep = rho * (1.0 + 1e-6);  // what a moved point keeps from input corners
+  constexpr uint32_t kNone = 0xffffffffu;
+  // The split points near an input corner of a triangle of theirs (one within rho of the plane: the
+  // points are on it), but not at a chord.
+  std::vector<uint32_t> slot(positions.size(), kNone);  // per such point: its index among them
+  std::vector<uint32_t> points;
+  for (const Tri& t : surface)
+    for (uint32_t c : t)
+      if (c < nv && std::abs(dist[c]) < rho)
+        for (uint32_t v : t)
+          if (v >= nv && v < nSplit && slot[v] == kNone && glm::length(positions[c] - positions[v]) < rho)
+            slot[v] = uint32_t(points.size()), points.push_back(v);
+  if (points.empty()) return 0.0;
+  for (size_t k = nSplit - nv; k < newFrom.size(); ++k)
+    for (uint32_t end : {newFrom[k].first, newFrom[k].second})
+      if (end < nSplit) slot[end] = kNone;
+  const uint32_t nPoints = uint32_t(points.size());
+  // Per split point, its surface and cap triangles (counted, then placed).
+  auto incidence = [&](const std::vector<Tri>& tris, std::vector<uint32_t>& begin, std::vector<uint32_t>& at) {
+    begin.assign(nPoints + 1, 0);
+    for (const Tri& t : tris)
+      for (uint32_t v : t)
+        if (v < slot.size() && slot[v] != kNone) ++begin[slot[v] + 1];
+    for (uint32_t i = 0; i < nPoints; ++i) begin[i + 1] += begin[i];
+    at.resize(begin.back());
+    std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
+    for (uint32_t t = 0; t < tris.size(); ++t)
+      for (uint32_t v : tris[t])
+        if (v < slot.size() && slot[v] != kNone) at[next[slot[v]]++] = t;
+  };
+  std::vector<uint32_t> surfaceBegin, surfaceAt, capBegin, capAt;
+  incidence(surface, surfaceBegin, surfaceAt);
+  auto forEachInputCorner = [&](uint32_t i, auto&& f) {
+    for (uint32_t k = surfaceBegin[i]; k < surfaceBegin[i + 1]; ++k)
+      for (uint32_t c : surface[surfaceAt[k]])
+        if (c < nv) f(c);
+  };
+  // Where each point near an input corner goes: the point of its edge nearest it that is at least keep
+  // from every input corner of its surface triangles and within rho of the
+  // plane, if there is one.
+  std::vector<uint32_t> candidates;
+  std::vector<Vec3> to(nPoints);
+  std::vector<double> toDist(nPoints, 0.0);
+  for (const uint32_t v : points) {
+    const uint32_t i = slot[v];
+    if (i == kNone) continue;  // at a chord
+    const auto [a, b] = newFrom[v - nv];
+    const Vec3 A = positions[a], E = positions[b] - A;
+    const double lengthSquared = glm::dot(E, E);
+    if (!(lengthSquared > 0.0)) continue;
+    // The plane's band: |dist[a] + t (dist[b] - dist[a])| <= rho (the edge crosses the plane).
+    const double slope = dist[b] - dist[a];
+    double lo = (-rho - dist[a]) / slope, hi = (rho - dist[a]) / slope;
+    if (lo > hi) std::swap(lo, hi);
+    lo = std::max(lo, 0.0), hi = std::min(hi, 1.0);
+    const double now = glm::dot(positions[v] - A, E) / lengthSquared;
+    std::vector<double> stops{lo, hi};
+    forEachInputCorner(i, [&](uint32_t c) {
+      // |A + t E - c| = keep at the roots of |E|^2 t^2 + 2 t E.(A - c) + |A - c|^2 - keep^2.
+      const Vec3 ac = A - positions[c];
+      const double half = glm::dot(E, ac), disc = half * half - lengthSquared * (glm::dot(ac, ac) - keep * keep);
+      if (disc <= 0.0) return;
+      const double root = std::sqrt(disc);
+      stops.push_back((-half - root) / lengthSquared);
+      stops.push_back((-half + root) / lengthSquared);
+    });
+    double best = -1.0, bestGap = std::numeric_limits<double>::infinity();
+    for (const double t : stops) {
+      if (t < lo || t > hi || std::abs(t - now) >= bestGap) continue;
+      const Vec3 q = A + t * E;
+      bool clear = std::abs(dist[a] + t * slope) <= rho;
+      forEachInputCorner(i, [&](uint32_t c) { clear &= glm::length(positions[c] - q) >= rho; });
+      if (clear) best = t, bestGap = std::abs(t - now);
+    }
+    if (best < 0.0) continue;
+    candidates.push_back(v);
+    to[i] = A + best * E;
+    toDist[i] = dist[a] + best * slope;
+  }
+  if (candidates.empty()) return 0.0;
+  incidence(cap, capBegin, capAt);
+  // Turn of a b c seen from +n, zero below the margin where it is not trusted: > 0 counter-clockwise.
+  auto turn = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
+    const double value = glm::dot(glm::cross(b - a, c - a), n);
+    return std::abs(value) > 1e-9 * glm::length(b - a) * glm::length(c - a) ? value : 0.0;
+  };
+  // Whether segments pq and rs meet, seen along n (touching counts).
+  auto meet = [&](const Vec3& p, const Vec3& q, const Vec3& r, const Vec3& s) {
+    return !(turn(p, q, r) * turn(p, q, s) > 0.0) && !(turn(r, s, p) * turn(r, s, q) > 0.0);
+  };
+  auto strictlyIn = [&](const Vec3& z, const Vec3& a, const Vec3& b, const Vec3& c) {
+    const double x = turn(a, b, z), y = turn(b, c, z), w = turn(c, a, z);
+    return (x > 0.0 && y > 0.0 && w > 0.0) || (x < 0.0 && y < 0.0 && w < 0.0);
+  };
+  // For moves out of a fan, the border seen along n: each border vertex's coordinates in the plane,
+  // kept as points move.
+  const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  const Vec3 axisU = glm::normalize(glm::cross(helper, n)), axisW = glm::cross(n, axisU);
+  struct InPlane {
+    double u, w;
+  };
+  std::vector<InPlane> inPlane;
+  auto project = [&](const Vec3& p) { return InPlane{glm::dot(p, axisU), glm::dot(p, axisW)}; };
+  std::vector<uint8_t> isMoved(positions.size(), 0);
+  std::vector<uint32_t> moved, order(positions.size(), kNone);  // order: when a point moved
+  std::vector<Vec3> from(nPoints);                              // where a moved point was
+  for (const uint32_t v : candidates) {
+    const uint32_t i = slot[v];
+    const Vec3 p = positions[v], q = to[i];
+    bool fits = true;
+    // The cap at v: one fan (v x y) counter-clockwise, from the border neighbour a0 to the other, ak.
+    uint32_t a0 = kNone, ak = kNone;
+    int starts = 0, ends = 0;
+    bool inside = false;
+    for (uint32_t k = capBegin[i]; k < capBegin[i + 1] && fits; ++k) {
+      const Tri& t = cap[capAt[k]];
+      const int r = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+      const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
+      fits &= turn(q, positions[x], positions[y]) > 0.0;
+      inside |= strictlyIn(q, p, positions[x], positions[y]);
+      bool xStarts = true, yEnds = true;
+      for (uint32_t m = capBegin[i]; m < capBegin[i + 1]; ++m) {
+        const Tri& u = cap[capAt[m]];
+        const int ru = u[0] == v ? 0 : (u[1] == v ? 1 : 2);
+        xStarts &= u[(ru + 2) % 3] != x;
+        yEnds &= u[(ru + 1) % 3] != y;
+      }
+      if (xStarts) a0 = x, ++starts;
+      if (yEnds) ak = y, ++ends;
+    }
+    if (!fits) continue;
+    if (capBegin[i] != capBegin[i + 1]) {
+      if (starts != 1 || ends != 1) continue;  // not one fan: the border passes v twice
+      const Vec3 &A0 = positions[a0], &AK = positions[ak];
+      // The new border edges q a0 and q ak meet neither the fan's far edges nor the other old border edge.
+      bool clear = !meet(q, A0, p, AK) && !meet(q, AK, p, A0);
+      for (uint32_t k = capBegin[i]; k < capBegin[i + 1] && clear; ++k) {
+        const Tri& t = cap[capAt[k]];
+        const int r = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+        const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
+        for (uint32_t e : {a0, ak})
+          if (x != e && y != e) clear &= !meet(q, positions[e], positions[x], positions[y]);
+      }
+      if (!clear) continue;
+      if (!inside) {
+        // Out of the fan, over a border edge at v (the cap lies left of v a0 and right of v ak): the cap
+        // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0 or
+        // q ak.
+        const bool convex = turn(p, A0, AK) > 0.0;
+        const bool overA0 = turn(p, A0, q)<0.0, overAK = turn(p, AK, q)> 0.0;
+        if (!(convex ? overA0 || overAK : overA0 && overAK)) continue;
+        if (inPlane.empty()) {
+          inPlane.resize(positions.size());
+          for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
+        }
+        const bool splitAtVQ = turn(p, q, A0) * turn(p, q, AK) < 0.0;
+        const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
+        InPlane lo = quad[0], hi = quad[0];
+        for (const InPlane& c : quad)
+          lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
+        bool empty = true;
+        for (size_t e = 0; e < border.size() && empty; ++e) {
+          const auto [x, y] = border[e];
+          const InPlane &X = inPlane[x], &Y = inPlane[y];
+          if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
+              std::min(X.w, Y.w) > hi.w)
+            continue;
+          for (uint32_t z : {x, y})
+            if (z != v && z != a0 && z != ak)
+              empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
+                                   : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
+          for (uint32_t end : {a0, ak})
+            if (x != v && y != v && x != end && y != end) empty &= !meet(q, positions[end], positions[x], positions[y]);
+        }
+        if (!empty) continue;
+      }
+    }
+    if (inputNear.any(q)) continue;  // another input vertex near it
+    order[v] = uint32_t(moved.size());
+    moved.push_back(v);
+    from[i] = p;
+    positions[v] = q;
+    if (!inPlane.empty()) inPlane[v] = project(q);
+    tilted[v] = 1;
+    isMoved[v] = 1;
+  }
+  if (moved.empty()) return 0.0;
+  // The cap and surface triangles at moved points (or at points put back) against each other. A point
+  // put back takes with it the points moved after it that share a triangle with it: their checks saw it
+  // moved.
+  std::vector<uint8_t> changed(isMoved);
+  std::vector<uint32_t> back;
+  auto putBack = [&](uint32_t v) {
+    back.assign(1, v);
+    while (!back.empty()) {
+      const uint32_t u = back.back();
+      back.pop_back();
+      if (!isMoved[u]) continue;
+      const uint32_t i = slot[u];
+      positions[u] = from[i];
+      tilted[u] = 0, isMoved[u] = 0, changed[u] = 1;
+      for (const auto& [begin, at, tris] : {std::tie(surfaceBegin, surfaceAt, surface), std::tie(capBegin, capAt, cap)})
+        for (uint32_t k = begin[i]; k < begin[i + 1]; ++k)
+          for (uint32_t c : tris[at[k]])
+            if (c < order.size() && isMoved[c] && order[c] > order[u]) back.push_back(c);
+    }
+  };
+  // Only the triangles with a corner in a moved point's triangles can be in a pair to test.
+  std::vector<uint8_t> nearMoved(positions.size(), 0);
+  for (uint32_t v : moved) {
+    const uint32_t i = slot[v];
+    for (uint32_t k = surfaceBegin[i]; k < surfaceBegin[i + 1]; ++k)
+      for (uint32_t c : surface[surfaceAt[k]]) nearMoved[c] = 1;
+    for (uint32_t k = capBegin[i]; k < capBegin[i + 1]; ++k)
+      for (uint32_t c : cap[capAt[k]]) nearMoved[c] = 1;
+  }
+  auto trianglesNearMoved = [&](const std::vector<Tri>& tris) {
+    std::vector<Tri> out;
+    for (const Tri& t : tris)
+      if (nearMoved[t[0]] || nearMoved[t[1]] || nearMoved[t[2]]) out.push_back(t);
+    return out;
+  };
+  const std::vector<Tri> capNear = trianglesNearMoved(cap), surfaceNear = trianglesNearMoved(nearBorder);
+  for (int round = 0; !cap.empty(); ++round) {
+    std::vector<uint8_t> capIsNew(capNear.size()), surfaceIsNew(surfaceNear.size());
+    for (size_t c = 0; c < capNear.size(); ++c)
+      capIsNew[c] = changed[capNear[c][0]] || changed[capNear[c][1]] || changed[capNear[c][2]];
+    for (size_t t = 0; t < surfaceNear.size(); ++t)
+      surfaceIsNew[t] = changed[surfaceNear[t][0]] || changed[surfaceNear[t][1]] || changed[surfaceNear[t][2]];
+    const auto crossing =
+        detail::crossingCapTriangles(positions, tilted, surfaceNear, capNear, &capIsNew, &surfaceIsNew, false);
+    if (crossing.empty() || std::find(isMoved.begin(), isMoved.end(), uint8_t(1)) == isMoved.end()) break;
+    std::fill(changed.begin(), changed.end(), uint8_t(0));
+    if (round == 2) {  // after three rounds, all go back
+      for (uint32_t v : moved) putBack(v);
+      continue;
+    }
+    for (const auto& [c, t] : crossing)
+      for (const Tri* tri : {&capNear[c], &surfaceNear[t]})
+        for (uint32_t v : *tri)
+          if (isMoved[v]) putBack(v);
+  }
+  double largest = 0.0;
+  for (uint32_t v : moved)
+    if (isMoved[v]) largest = std::max(largest, std::abs(toDist[slot[v]])), settled.push_back(v);
+  return largest;
+}
+
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
 // plane even within rho. When the cap would cross the surface next to it, or the projected border folds
 // within rho (crossing edges with a vertex off the plane), returns nothing and fills
@@ -239,11 +565,11 @@ bool diagonalFromFirstIsDelaunay(const Vec3& p, const Vec3& a, const Vec3& b, co
 // marks the local input vertices whose triangles may differ from the last attempt's, so that only pairs
 // with a cap or surface triangle that changed are tested again. restarts: how often this attempt began again
 // with lone flat triangles moved to the other side (once at most).
-std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec3& n, double rho, bool capped,
-                                  const std::vector<uint8_t>& released, size_t nReleased, bool releaseAll,
-                                  SectionCapper& capper, const std::vector<uint8_t>* changed,
-                                  std::vector<uint32_t>& retry, bool& leftAsItWas, PlaneCutReport& report,
-                                  std::map<std::string, double>& timings, int restarts = 0) {
+std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const InputVerticesNear& inputNear,
+                                  const Vec3& n, double rho, bool capped, const std::vector<uint8_t>& released,
+                                  size_t nReleased, bool releaseAll, SectionCapper& capper,
+                                  const std::vector<uint8_t>* changed, std::vector<uint32_t>& retry, bool& leftAsItWas,
+                                  PlaneCutReport& report, std::map<std::string, double>& timings, int restarts = 0) {
   const double tAttempt = nowMs();
   const engine::Components& inputComponents = target.components();
   SectionCut out;
@@ -338,6 +664,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
     }
   }
   report.splitEdges = positions.size() - nv;
+  const uint32_t nSplit = uint32_t(positions.size());  // [nv, nSplit): the split points
   const double t2 = nowMs();
 
   // === The border edges between the sides, chained into loops.
@@ -569,8 +896,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       flipped = true;
     }
     if (flipped)
-      return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry, leftAsItWas,
-                     report, timings, restarts + 1);
+      return attempt(s, target, inputNear, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry,
+                     leftAsItWas, report, timings, restarts + 1);
   }
   if (!cap.empty()) {
     // A vertex left up to rho off the plane tilts the cap's triangles at it, or dips a surface triangle
@@ -613,7 +940,17 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Vec
       }
       return std::nullopt;
     }
+    report.maxBorderDistance =
+        std::max(report.maxBorderDistance, settleSplitPoints(positions, nv, nSplit, newFrom, dist, rho, n, tris,
+                                                             nearBorder, cap, border, inputNear, tilted, out.offPlane));
+  } else {
+    std::vector<uint8_t> tilted(positions.size(), 0);
+    report.maxBorderDistance =
+        std::max(report.maxBorderDistance, settleSplitPoints(positions, nv, nSplit, newFrom, dist, rho, n, tris, {},
+                                                             cap, border, inputNear, tilted, out.offPlane));
   }
+  report.settledVertices = out.offPlane.size();
+  for (uint32_t v = nSplit; v < positions.size(); ++v) out.offPlane.push_back(v);  // chord midpoints
   report.capTriangles = cap.size();
   const double t4 = nowMs();
   timings["label"] = t1 - tAttempt;
@@ -1171,12 +1508,14 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // === Find the section: the triangles within rho of the plane (a corner within rho, or corners on
   // both sides), through the tree when the target has one, and their vertices.
   Section s;
+  InputVerticesNear inputNear(target, rho);
   if (target.tree()) {
     s.triangles = target.tree()->trianglesNearPlane(n, offset, rho);
     std::sort(s.triangles.begin(), s.triangles.end());
   } else {
     std::vector<double> d(nv);
     for (uint32_t v = 0; v < nv; ++v) d[v] = distanceOf(v);
+    inputNear.keepNearPlane(d);
     for (uint32_t t = 0; t < nt; ++t) {
       const Tri& tri = mesh.triangles[t];
       const double a = d[tri[0]], b = d[tri[1]], c = d[tri[2]];
@@ -1327,8 +1666,8 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     ++attempts;
     const std::vector<uint8_t>* since = attempts > 1 && !releaseAll && !leftAsItWas ? &changed : nullptr;
     leftAsItWas = false;
-    return attempt(s, target, n, rho, capped, released, nReleased, releaseAll, capper, since, retry, leftAsItWas,
-                   report, timings);
+    return attempt(s, target, inputNear, n, rho, capped, released, nReleased, releaseAll, capper, since, retry,
+                   leftAsItWas, report, timings);
   };
   auto cutTheSection = [&] {
     // The searches beside stop early only when this throws: when and where they stop must not
@@ -1394,9 +1733,9 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   double measureMs = 0.0;
   detail::Beside measuring([&] {
     const double tMeasure = nowMs();
-    // A new vertex within rho of an input vertex can only be near an input vertex that is itself
-    // within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where a
-    // disc of radius rho meets at most four cells.
+    // A new vertex on the plane within rho of an input vertex can only be near an input vertex that is
+    // itself within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where
+    // a disc of radius rho meets at most four cells.
     {
       const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
       const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
@@ -1411,7 +1750,12 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
       firstIn.reset(near.size());
       for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
+      // The new vertices off the plane (up to rho) may be near input vertices further off it: ask inputNear.
+      std::vector<uint8_t> offPlane(positions.size() - s.nInput, 0);
+      for (uint32_t v : sc.offPlane)
+        offPlane[v - s.nInput] = 1, report.newVerticesNearInput += inputNear.any(positions[v]);
       for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
+        if (offPlane[v - s.nInput]) continue;
         const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
         const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
         const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;

@@ -201,6 +201,9 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
+  // why: the split points next to released vertices move away from them where the cap allows; 1305 near
+  // vertices are left for 2734 released (4653 when they stayed where the edges meet the plane)
+  EXPECT_LT(nearAfterRelease, releasedVertices);
   std::printf(
       "%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
       "%zu with vertices released from the band (%zu vertices, leaving %zu new vertices near input ones)\n",
@@ -279,6 +282,24 @@ TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
   }
   EXPECT_GT(r.report.attempts, 1u);  // why: the first attempt's border folds
   EXPECT_LT(r.report.releasedVertices, (offThePlane - r.report.cleanVertices) / 2);
+}
+
+// Regression: a vertex released off the plane (its tilt made the cap cross the surface) had its edges split
+// where they meet the plane, within rho of it: the phantom and the property test's plane 37, 3 vertices
+// released and 6 new vertices near input ones. The split points now move along their edges to just over
+// rho from it, the border up to rho off the plane, where the cap allows.
+TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
+  const TriMesh m = skullPhantom({2.0});
+  const Plane plane{Vec3(-18.96138146997955, 65.256843409013541, 26.400142384429074),
+                    Vec3(1.5465366890524506, 2.118886285789003, -0.34890118609181336)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_GT(r.report.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
+  EXPECT_GT(r.report.settledVertices, 0u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+  EXPECT_GT(r.report.maxBorderDistance, 0.0);
+  EXPECT_LE(r.report.maxBorderDistance, rho);
 }
 
 // Regression: triangles wholly within rho of the plane that only border edges join to their side made a

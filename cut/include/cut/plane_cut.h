@@ -85,7 +85,8 @@ struct PlaneCutReport {
   size_t borderLoops = 0;
   size_t piecesAbove = 0, piecesBelow = 0;
   // New vertices within rho of an input vertex. Zero unless the input has features finer than rho
-  // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane).
+  // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane),
+  // or a released vertex's split point could not move away from it (see settledVertices).
   size_t newVerticesNearInput = 0;
   // Vertices within rho (and off the plane) cut as above or below rather than as on the plane, because
   // splitting their edges at the plane puts no new vertex within rho of a triangle's corner: the border
@@ -94,6 +95,9 @@ struct PlaneCutReport {
   // The other vertices within rho that were not snapped to the plane, because their tilt made the cap
   // cross the shallow surface next to it; their edges are split at the plane instead (counted above if near).
   size_t releasedVertices = 0;
+  // Split points that came within rho of an input vertex (mostly a released one) and were moved along
+  // their edge to just over rho from it, up to rho off the plane, where the cap allowed it.
+  size_t settledVertices = 0;
   double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
   double smallestNewAngleDeg = 0;                            // over the new triangles (split and cap)
