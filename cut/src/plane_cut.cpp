@@ -192,8 +192,15 @@ struct SectionCut {
   std::vector<char> isNew;       // split sub-triangle
   std::vector<Tri> cap;          // counter-clockwise seen from +n
   bool saddle = false;           // the border passes a vertex twice
-  std::vector<uint32_t>
-      offPlane;  // new vertices that may lie off the plane (up to rho): moved split points, chord midpoints
+  // New vertices that may lie off the plane (up to rho): split points moved, chord midpoints.
+  std::vector<uint32_t> offPlane;
+  // What settleSplitPoints takes, from the attempt: [nInput, nSplit) the split points, newFrom the edge
+  // of each new vertex, the border edges, the surface triangles at the border and the tilted vertices
+  // its cap check took (none without a cap).
+  uint32_t nSplit = 0;
+  std::vector<std::pair<uint32_t, uint32_t>> newFrom, border;
+  std::vector<Tri> nearBorder;
+  std::vector<uint8_t> tilted;
 };
 
 // Whether an input vertex lies within rho of a point that is itself within rho of the plane: through the
@@ -405,8 +412,8 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
   };
   // For moves out of a fan, the border seen along n: each border vertex's coordinates in the plane,
   // kept as points move.
-  const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-  const Vec3 axisU = glm::normalize(glm::cross(helper, n)), axisW = glm::cross(n, axisU);
+  Vec3 axisU, axisW;
+  planeBasis(n, axisU, axisW);
   struct InPlane {
     double u, w;
   };
@@ -940,17 +947,12 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       }
       return std::nullopt;
     }
-    report.maxBorderDistance =
-        std::max(report.maxBorderDistance, settleSplitPoints(positions, nv, nSplit, newFrom, dist, rho, n, tris,
-                                                             nearBorder, cap, border, inputNear, tilted, out.offPlane));
-  } else {
-    std::vector<uint8_t> tilted(positions.size(), 0);
-    report.maxBorderDistance =
-        std::max(report.maxBorderDistance, settleSplitPoints(positions, nv, nSplit, newFrom, dist, rho, n, tris, {},
-                                                             cap, border, inputNear, tilted, out.offPlane));
+    out.nearBorder = std::move(nearBorder);
+    out.tilted = std::move(tilted);
   }
-  report.settledVertices = out.offPlane.size();
-  for (uint32_t v = nSplit; v < positions.size(); ++v) out.offPlane.push_back(v);  // chord midpoints
+  out.nSplit = nSplit;
+  out.newFrom = std::move(newFrom);
+  out.border = std::move(border);
   report.capTriangles = cap.size();
   const double t4 = nowMs();
   timings["label"] = t1 - tAttempt;
@@ -1720,7 +1722,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   };
   runBoth(searchBeside, cutTheSection);
   Floods& floods = *searches;
-  const SectionCut& sc = *cutSection;
+  SectionCut& sc = *cutSection;
   const std::vector<Vec3>& positions = s.positions;
   const double tCut = nowMs();
   report.rho = rho;
@@ -1731,14 +1733,36 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // === Measures of what the cut created, on a second thread while this one separates (they read the
   // section's cut only and write report fields of their own).
   double measureMs = 0.0;
+  // The split points near input vertices settle first (separate does not read the new vertices' places;
+  // the pieces wait for them).
+  std::atomic<bool> settled{false};
+  double settleMs = 0.0;
   detail::Beside measuring([&] {
+    {
+      struct Done {
+        std::atomic<bool>& flag;
+        ~Done() {
+          flag.store(true, std::memory_order_release);
+          flag.notify_all();
+        }
+      } done{settled};
+      const double tSettle = nowMs();
+      if (sc.tilted.empty()) sc.tilted.assign(positions.size(), 0);
+      report.maxBorderDistance =
+          std::max(report.maxBorderDistance,
+                   settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris,
+                                     sc.nearBorder, sc.cap, sc.border, inputNear, sc.tilted, sc.offPlane));
+      report.settledVertices = sc.offPlane.size();
+      for (uint32_t v = sc.nSplit; v < positions.size(); ++v) sc.offPlane.push_back(v);  // chord midpoints
+      settleMs = nowMs() - tSettle;
+    }
     const double tMeasure = nowMs();
     // A new vertex on the plane within rho of an input vertex can only be near an input vertex that is
     // itself within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where
     // a disc of radius rho meets at most four cells.
     {
-      const Vec3 helper = std::abs(n.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
-      const Vec3 u = glm::normalize(glm::cross(helper, n)), w = glm::cross(n, u);
+      Vec3 u, w;
+      planeBasis(n, u, w);
       auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
       std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
       for (uint32_t v = 0; v < s.nInput; ++v)
@@ -1855,6 +1879,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     if (!capped) continue;
     for (int k = 0; k < 2; ++k) {
       if (count[k] != 0 && (count[k] != 2 || forward[k] != 1)) {
+        settled.wait(false, std::memory_order_acquire);  // the vertex may be a split point being moved
         const Vec3& p = positions[key >> 32];
         throw CutError("the cut would leave a piece that is not a closed, oriented solid near (" + std::to_string(p.x) +
                        ", " + std::to_string(p.y) + ", " + std::to_string(p.z) + "); move the plane by more than rho");
@@ -1890,6 +1915,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   report.searchedTriangles = floods.searched();
   const double tFlood = nowMs();
 
+  settled.wait(false, std::memory_order_acquire);
   // === The pieces: one per search, and one per component the plane does not reach. The largest, and
   // any other that is a large part of the input, stay marks on the input (MarkedPiece) until their
   // mesh is first asked for; the others are copied here, vertices renumbered in order of first use.
@@ -2188,6 +2214,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   timings["pieces"] = tBuilt - tFlood;
   timings["cavities"] = tPieces - tBuilt;
   timings["measure"] = measureMs;
+  timings["settle"] = settleMs;  // beside separate, before measure
   timings["cut"] = tEnd - t0;
   return result;
 }

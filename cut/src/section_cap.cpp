@@ -83,13 +83,6 @@ PointKey keyOf(const Kernel::Point_2& p) { return {std::bit_cast<uint64_t>(p.x()
 uint64_t hashOf(const PointKey& k) { return (k.x * 0x9e3779b97f4a7c15ull ^ k.y) * 0xbf58476d1ce4e5b9ull; }
 using detail::FlatMap;
 
-// An orthonormal basis (u, v) of the plane with the given unit normal, u x v = normal.
-void planeBasis(const engine::Vec3& normal, engine::Vec3& u, engine::Vec3& v) {
-  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
-  u = glm::normalize(glm::cross(helper, normal));
-  v = glm::cross(normal, u);
-}
-
 const char* const kCrossing = "the section's border crosses itself once projected on the plane";
 const char* const kSamePoint = "two border vertices of the section project to the same point";
 
@@ -398,6 +391,13 @@ void pointTriangles(const Delaunay& dt, std::vector<uint32_t>& corners, std::vec
 }
 
 }  // namespace
+
+// An orthonormal basis (u, v) of the plane with the given unit normal, u x v = normal.
+void planeBasis(const engine::Vec3& normal, engine::Vec3& u, engine::Vec3& v) {
+  const engine::Vec3 helper = std::abs(normal.x) < 0.9 ? engine::Vec3(1, 0, 0) : engine::Vec3(0, 1, 0);
+  u = glm::normalize(glm::cross(helper, normal));
+  v = glm::cross(normal, u);
+}
 
 namespace detail {
 

@@ -109,7 +109,8 @@ struct PlaneCutReport {
   size_t attempts = 1;  // cuts made: more than one when vertices were released
   // find (the section), label, split, border, cap, cap_check (of the last attempt), retries (the
   // attempts before it), separate (the searches after the attempts), pieces (all but the largest),
-  // cavities, measure; beside (on a second thread while the attempts ran, not in their sum: the
+  // cavities, measure; settle (the split points moved off input vertices, on a second thread while
+  // separate runs, before measure there); beside (on a second thread while the attempts ran, not in their sum: the
   // searches by far region and the copies of the small regions); one-shot calls only: prepare (the
   // CutTarget) and compact (the largest piece's mesh); cut (the whole call), in ms
   std::map<std::string, double> timingsMs;

@@ -33,6 +33,10 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingBorderEdges(const std::vector
                                                                const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                                                const engine::Vec3& normal);
 
+// An orthonormal basis (u, v) of the plane with the given unit normal, u x v = normal: the coordinates
+// the cap is triangulated in.
+void planeBasis(const engine::Vec3& normal, engine::Vec3& u, engine::Vec3& v);
+
 // Caps for the attempts at one planar cut, which differ only near the vertices they release: each
 // call after the first takes the vertices that went out of the last call's Delaunay triangulation and
 // puts the new ones in, rather than building it again (a vertex is the same when it projects to the
