@@ -94,7 +94,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   double volume = 0, area = 0;
   for (const cut::PlaneCutPiece& piece : r.pieces) {
     const MeshAdjacency a(piece.mesh());
-    EXPECT_TRUE(a.isClosed());
+    if (r.report.capped) EXPECT_TRUE(a.isClosed());  // an open cut leaves its section open
     EXPECT_TRUE(a.isManifold());
     EXPECT_TRUE(a.isConsistentlyOriented());
     EXPECT_EQ(piece.parentTriangle().size(), piece.mesh().nTriangles());
@@ -486,6 +486,36 @@ TEST(PlaneCut, OpenInputIsCutWithoutCaps) {
   const PlaneCutResult s = cut::cutByPlane(skull, {skull.bounds().center(), Vec3(0, 0, 1)}, {0.05, true});
   EXPECT_FALSE(s.report.capped);
   EXPECT_FALSE(MeshAdjacency(s.pieces[0].mesh()).isClosed());
+}
+
+// An open cut has no cap to hold its split points on the plane: those near an input vertex (next to a
+// vertex on the plane, where a triangle is thinner than rho) all move along their edges, and the cut
+// keeps its promises. The CT skull and the phantom cut open by the property test's planes.
+TEST(PlaneCut, OpenCutsSettleTheirSplitPointsAndKeepEveryPromise) {
+  size_t settled = 0, near = 0, cuts = 0;
+  for (const NamedMesh& m : realMeshes()) {
+    if (m.name != "skull (CT)" && m.name != "phantom") continue;
+    SCOPED_TRACE(m.name);
+    const Aabb box = m.mesh.bounds();
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(0.1, 0.9);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int i = 0; i < 50; ++i) {
+      const Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      SCOPED_TRACE(i);
+      try {
+        const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {0.05, true});
+        EXPECT_FALSE(r.report.capped);
+        expectPromises(m.mesh, plane, 0.05, r);
+        settled += r.report.settledVertices, near += r.report.newVerticesNearInput, ++cuts;
+      } catch (const cut::CutError&) {
+        // a plane that misses the mesh
+      }
+    }
+  }
+  std::printf("%zu open cuts: %zu split points settled, %zu new vertices near input ones\n", cuts, settled, near);
+  EXPECT_GT(cuts, 80u);
+  EXPECT_GT(settled, 0u);  // why: some split points come within rho of a vertex on the plane
 }
 
 TEST(PlaneCut, PlaneBetweenTwoComponentsSeparatesThemWithoutCaps) {
