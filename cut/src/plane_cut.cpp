@@ -354,8 +354,7 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
         if (c < nv) f(c);
   };
   // Where each point near an input corner goes: the point of its edge nearest it that is at least keep
-  // from every input corner of its surface triangles and within rho of the
-  // plane, if there is one.
+  // from every input corner of its surface triangles and within rho of the plane, if there is one.
   std::vector<uint32_t> candidates;
   std::vector<Vec3> to(nPoints);
   std::vector<double> toDist(nPoints, 0.0);
@@ -465,7 +464,8 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
         // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0 or
         // q ak.
         const bool convex = turn(p, A0, AK) > 0.0;
-        const bool overA0 = turn(p, A0, q)<0.0, overAK = turn(p, AK, q)> 0.0;
+        const bool overA0 = turn(p, A0, q) < 0.0;
+        const bool overAK = turn(p, AK, q) > 0.0;
         if (!(convex ? overA0 || overAK : overA0 && overAK)) continue;
         if (inPlane.empty()) {
           inPlane.resize(positions.size());
