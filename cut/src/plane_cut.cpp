@@ -203,6 +203,9 @@ struct SectionCut {
   std::vector<uint8_t> tilted;
 };
 
+// The grid cell of coordinate x (in cells), held in range where a tiny rho makes x huge or infinite.
+int64_t cellIndex(double x) { return int64_t(std::clamp(std::floor(x), -4.0e18, 4.0e18)); }
+
 // Whether an input vertex lies within rho of a point that is itself within rho of the plane: through the
 // target's tree, or else among the input vertices within 2 rho of the plane (no other can be), kept on a
 // grid of cubes 2 rho wide, of which a ball of radius rho meets at most eight.
@@ -245,11 +248,12 @@ class InputVerticesNear {
   }
 
  private:
-  Vec3 cellOf(const Vec3& p) const { return glm::floor(p / (2.0 * rho_)); }
-  // Cells whose keys collide share a list; the distance test sorts them out.
-  static uint64_t keyOf(const Vec3& cell) {
+  Vec3 cellOf(const Vec3& p) const { return p / (2.0 * rho_); }  // in cells
+  // The key of the cell at c (in cells); cells whose keys collide share a list, the distance test sorts
+  // them out.
+  static uint64_t keyOf(const Vec3& c) {
     uint64_t h = 0;
-    for (int i = 0; i < 3; ++i) h = (h ^ uint64_t(int64_t(cell[i]))) * 0x9E3779B97F4A7C15ull;
+    for (int i = 0; i < 3; ++i) h = (h ^ uint64_t(cellIndex(c[i]))) * 0x9E3779B97F4A7C15ull;
     return h;
   }
   const CutTarget& target_;
@@ -1768,7 +1772,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       for (uint32_t v = 0; v < s.nInput; ++v)
         if (std::abs(s.dist[v]) <= rho) {
           const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-          near.emplace_back(cellKey(int64_t(std::floor(x)), int64_t(std::floor(y))), v);
+          near.emplace_back(cellKey(cellIndex(x), cellIndex(y)), v);
         }
       std::sort(near.begin(), near.end());
       detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
@@ -1781,7 +1785,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
         if (offPlane[v - s.nInput]) continue;
         const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-        const int64_t i = int64_t(std::floor(x)), j = int64_t(std::floor(y));
+        const int64_t i = cellIndex(x), j = cellIndex(y);
         const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
         bool close = false;
         for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {

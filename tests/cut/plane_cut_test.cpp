@@ -450,6 +450,18 @@ TEST(PlaneCut, TinyAndHugeRho) {
     SCOPED_TRACE(rho);
     expectPromises(skull, plane, rho, cut::cutByPlane(skull, plane, {rho}));
   }
+  // A rho far below the coordinates' precision, the plane through an input vertex (on it within rho):
+  // grids of cells 2 rho wide would number cells past 64 bits. The cut still holds together (its
+  // distances from the plane are then rounding, not rho, so they are not checked here).
+  const Plane throughVertex{skull.positions[skull.triangles[0][0]], Vec3(0.3, 0.2, 1.0)};
+  const PlaneCutResult tiny = cut::cutByPlane(skull, throughVertex, {1e-300});
+  double volume = 0.0;
+  for (const cut::PlaneCutPiece& piece : tiny.pieces) {
+    EXPECT_TRUE(MeshAdjacency(piece.mesh()).isClosed());
+    volume += signedVolume(piece.mesh());
+  }
+  EXPECT_GE(tiny.pieces.size(), 2u);
+  EXPECT_NEAR(volume, signedVolume(skull), 1e-9 * signedVolume(skull));
   // rho larger than the triangles: the band holds whole triangles and the section may fold inside it.
   // Either every promise holds or the cut is refused with a reason; never a silent bad result.
   for (double rho : {2.0 * median, 5.0 * median}) {
