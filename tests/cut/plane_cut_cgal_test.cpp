@@ -1,14 +1,12 @@
 // CGAL as the referee of planar cuts: pieces free of self-intersections, closed and outward for CGAL,
 // and volumes that CGAL measures the same.
-#include <gtest/gtest.h>
-
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
-
-#include <random>
+#include <gtest/gtest.h>
 
 #include <glm/geometric.hpp>
+#include <random>
 
 #include "cgal_support.h"
 #include "cut/plane_cut.h"
@@ -40,6 +38,28 @@ std::vector<Case> sample(double rhoMm, double rhoRelative) {
   return cases;
 }
 
+// Each piece of r closed, free of self-intersections, outward and of the volume it reports, for CGAL.
+// Returns how many pieces it checked.
+size_t expectPiecesCleanForCgal(const cut::PlaneCutResult& r, int plane) {
+  for (const cut::PlaneCutPiece& piece : r.pieces) {
+    const test::CgalMesh sm = test::toCgal(piece.mesh());
+    EXPECT_TRUE(CGAL::is_closed(sm));
+    std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
+    PMP::self_intersections(sm, std::back_inserter(pairs));
+    size_t capCap = 0, capSurface = 0, surfaceSurface = 0;
+    for (const auto& [f, g2] : pairs) {
+      const bool a = piece.parentTriangle()[f.idx()] == cut::kCapTriangle,
+                 b = piece.parentTriangle()[g2.idx()] == cut::kCapTriangle;
+      (a && b ? capCap : (a || b ? capSurface : surfaceSurface))++;
+    }
+    EXPECT_TRUE(pairs.empty()) << capCap << " cap-cap, " << capSurface << " cap-surface, " << surfaceSurface
+                               << " surface-surface pairs; plane " << plane;
+    EXPECT_TRUE(PMP::is_outward_oriented(sm));
+    EXPECT_NEAR(PMP::volume(sm), piece.volume, 1e-9 * std::abs(piece.volume));
+  }
+  return r.pieces.size();
+}
+
 void expectCleanForCgal(const std::vector<Case>& cases) {
   size_t checked = 0;
   for (const Case& c : cases) {
@@ -56,22 +76,7 @@ void expectCleanForCgal(const std::vector<Case>& cases) {
       } catch (const cut::CutError&) {
         continue;  // the property test bounds how often this happens
       }
-      for (const cut::PlaneCutPiece& piece : r.pieces) {
-        const test::CgalMesh sm = test::toCgal(piece.mesh());
-        EXPECT_TRUE(CGAL::is_closed(sm));
-        std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
-        PMP::self_intersections(sm, std::back_inserter(pairs));
-        size_t capCap = 0, capSurface = 0, surfaceSurface = 0;
-        for (const auto& [f, g2] : pairs) {
-          const bool a = piece.parentTriangle()[f.idx()] == cut::kCapTriangle, b = piece.parentTriangle()[g2.idx()] == cut::kCapTriangle;
-          (a && b ? capCap : (a || b ? capSurface : surfaceSurface))++;
-        }
-        EXPECT_TRUE(pairs.empty()) << capCap << " cap-cap, " << capSurface << " cap-surface, " << surfaceSurface
-                                   << " surface-surface pairs; plane " << i;
-        EXPECT_TRUE(PMP::is_outward_oriented(sm));
-        EXPECT_NEAR(PMP::volume(sm), piece.volume, 1e-9 * std::abs(piece.volume));
-        ++checked;
-      }
+      checked += expectPiecesCleanForCgal(r, i);
     }
   }
   EXPECT_GT(checked, 40u);
@@ -86,6 +91,35 @@ TEST(PlaneCutCgal, PiecesOfASampleOfCutsAreCleanSolidsForCgal) { expectCleanForC
 // border is shallow the cap crossed it (2 to 6 face pairs in about a quarter of the pieces). Such
 // vertices are now released from the band (report.releasedVertices) and the cut is made again.
 TEST(PlaneCutCgal, PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }
+
+// The cuts of the CT skull and the phantom, by the property test's planes (rho 0.05 mm), whose split
+// points moved off the plane away from input vertices (report.settledVertices): their pieces stay clean
+// solids, the caps tilted by up to rho at those points crossing neither themselves nor the surface.
+TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
+  size_t cuts = 0, pieces = 0;
+  for (const Case& c : sample(0.05, 1e-3)) {
+    if (c.name != "skull (CT)" && c.name != "phantom") continue;
+    SCOPED_TRACE(c.name);
+    const Aabb box = c.mesh.bounds();
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(0.1, 0.9);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int i = 0; i < 50; ++i) {
+      const cut::Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      cut::PlaneCutResult r;
+      try {
+        r = cut::cutByPlane(c.mesh, plane, {c.rho});
+      } catch (const cut::CutError&) {
+        continue;  // a plane that misses
+      }
+      if (r.report.settledVertices == 0) continue;
+      pieces += expectPiecesCleanForCgal(r, i);
+      ++cuts;
+    }
+  }
+  std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
+  EXPECT_GT(cuts, 10u);  // why: about a third of these meshes' cuts release vertices
+}
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface
 // intersects itself at the plane"; CGAL confirms that they do self-intersect.
