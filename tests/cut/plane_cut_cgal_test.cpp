@@ -100,12 +100,9 @@ TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
   for (const Case& c : sample(0.05, 1e-3)) {
     if (c.name != "skull (CT)" && c.name != "phantom") continue;
     SCOPED_TRACE(c.name);
-    const Aabb box = c.mesh.bounds();
-    std::mt19937 rng(42);
-    std::uniform_real_distribution<double> u(0.1, 0.9);
-    std::normal_distribution<double> g(0.0, 1.0);
+    const auto planes = test::propertyTestPlanes(c.mesh.bounds(), 50);
     for (int i = 0; i < 50; ++i) {
-      const cut::Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      const cut::Plane plane{planes[i].first, planes[i].second};
       cut::PlaneCutResult r;
       try {
         r = cut::cutByPlane(c.mesh, plane, {c.rho});

@@ -94,7 +94,9 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   double volume = 0, area = 0;
   for (const cut::PlaneCutPiece& piece : r.pieces) {
     const MeshAdjacency a(piece.mesh());
-    if (r.report.capped) EXPECT_TRUE(a.isClosed());  // an open cut leaves its section open
+    if (r.report.capped) {
+      EXPECT_TRUE(a.isClosed());  // an open cut leaves its section open
+    }
     EXPECT_TRUE(a.isManifold());
     EXPECT_TRUE(a.isConsistentlyOriented());
     EXPECT_EQ(piece.parentTriangle().size(), piece.mesh().nTriangles());
@@ -150,12 +152,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
     const Aabb box = m.mesh.bounds();
     const double diagonal = glm::length(box.size());
     const double rho = m.name == "skull (CT)" || m.name == "phantom" ? 0.05 : 1e-3 * diagonal;
-    std::mt19937 rng(42);
-    std::uniform_real_distribution<double> u(0.1, 0.9);
-    std::normal_distribution<double> g(0.0, 1.0);
+    const auto planes = test::propertyTestPlanes(box, 50);
     size_t here = 0;
     for (int i = 0; i < 50; ++i) {
-      const Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      const Plane plane{planes[i].first, planes[i].second};
       SCOPED_TRACE(i);
       // Does the plane reach past rho on both sides? Then the cut must work.
       const Vec3 n = glm::normalize(plane.normal);
@@ -508,12 +508,9 @@ TEST(PlaneCut, OpenCutsSettleTheirSplitPointsAndKeepEveryPromise) {
   for (const NamedMesh& m : realMeshes()) {
     if (m.name != "skull (CT)" && m.name != "phantom") continue;
     SCOPED_TRACE(m.name);
-    const Aabb box = m.mesh.bounds();
-    std::mt19937 rng(42);
-    std::uniform_real_distribution<double> u(0.1, 0.9);
-    std::normal_distribution<double> g(0.0, 1.0);
+    const auto planes = test::propertyTestPlanes(m.mesh.bounds(), 50);
     for (int i = 0; i < 50; ++i) {
-      const Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      const Plane plane{planes[i].first, planes[i].second};
       SCOPED_TRACE(i);
       try {
         const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {0.05, true});

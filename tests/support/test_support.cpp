@@ -1,9 +1,10 @@
 #include "test_support.h"
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <map>
-
-#include <unistd.h>
+#include <random>
 
 namespace test {
 
@@ -35,10 +36,37 @@ static std::vector<std::string> meshPaths(const std::vector<std::string>& names)
 // Sorted by a scan with `skullcut info`; the CGAL referee test (mesh_measures_cgal_test.cpp) checks
 // every entry again against CGAL's is_closed and volume, so a wrong entry fails a test.
 std::vector<std::string> closedMeshPaths() {
-  return meshPaths({"anchor_dense", "armadillo", "bear", "bones", "bull", "bunny00", "cactus", "camel",
-                    "couplingdown", "cow", "cube-meshed", "diplodocus", "dino", "double-torus-example", "eight",
-                    "elephant", "elk", "fandisk", "femur", "hand", "handle", "homer", "knot1", "knot2", "man",
-                    "pinion", "refined_elephant", "rotor_small", "sphere966", "triceratops", "turbine"});
+  return meshPaths({"anchor_dense",
+                    "armadillo",
+                    "bear",
+                    "bones",
+                    "bull",
+                    "bunny00",
+                    "cactus",
+                    "camel",
+                    "couplingdown",
+                    "cow",
+                    "cube-meshed",
+                    "diplodocus",
+                    "dino",
+                    "double-torus-example",
+                    "eight",
+                    "elephant",
+                    "elk",
+                    "fandisk",
+                    "femur",
+                    "hand",
+                    "handle",
+                    "homer",
+                    "knot1",
+                    "knot2",
+                    "man",
+                    "pinion",
+                    "refined_elephant",
+                    "rotor_small",
+                    "sphere966",
+                    "triceratops",
+                    "turbine"});
 }
 
 std::vector<std::string> openMeshPaths() {
@@ -76,6 +104,18 @@ Section sectionOf(const engine::TriMesh& mesh, double height) {
     if (crossing.size() == 2) s.border.emplace_back(crossing[0], crossing[1]);
   }
   return s;
+}
+
+std::vector<std::pair<engine::Vec3, engine::Vec3>> propertyTestPlanes(const engine::Aabb& box, int count) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0.1, 0.9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<std::pair<engine::Vec3, engine::Vec3>> planes;
+  for (int i = 0; i < count; ++i) {
+    const engine::Vec3 point = box.lo + engine::Vec3(u(rng), u(rng), u(rng)) * box.size();
+    planes.emplace_back(point, engine::Vec3(g(rng), g(rng), g(rng)));
+  }
+  return planes;
 }
 
 }  // namespace test

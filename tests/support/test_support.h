@@ -30,4 +30,9 @@ struct Section {
 };
 Section sectionOf(const engine::TriMesh& mesh, double height);
 
+// The planes of the plane cut's property test through box: count (point, normal) pairs, each point
+// uniform in the box's middle (fractions 0.1 to 0.9 of each side), each normal of standard normal
+// components; the same planes every time, from the seed 42.
+std::vector<std::pair<engine::Vec3, engine::Vec3>> propertyTestPlanes(const engine::Aabb& box, int count);
+
 }  // namespace test
