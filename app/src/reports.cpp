@@ -27,6 +27,7 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["clean_vertices"] = p.cleanVertices;
   j["released_vertices"] = p.releasedVertices;
   j["settled_vertices"] = p.settledVertices;
+  j["settled_with_new_fan"] = p.settledWithNewFan;
   j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;

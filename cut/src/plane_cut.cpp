@@ -298,28 +298,110 @@ bool diagonalFromFirstIsDelaunay(const Vec3& p, const Vec3& a, const Vec3& b, co
   return sineA * cosineQ + cosineA * sineQ >= 0.0;
 }
 
+// Triangulates the simple polygon with corners at (counter-clockwise seen along n) so that its smallest
+// angle is largest: dynamic programming over its diagonals, O(m^3) for m corners (a point's cap fan: m
+// is small). Only triangles at the first corner may meet the inside of the segments in keepAtFirst.
+// fan: m - 2 triangles of corner indices, counter-clockwise. False where there is none that the float
+// turns trust (a corner turned over, a diagonal through a corner).
+bool triangulatePolygon(const std::vector<Vec3>& at, const Vec3& n,
+                        const std::vector<std::pair<Vec3, Vec3>>& keepAtFirst, std::vector<Tri>& fan) {
+  const uint32_t m = uint32_t(at.size());
+  auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const double value = glm::dot(glm::cross(at[b] - at[a], at[c] - at[a]), n);
+    return std::abs(value) > 1e-9 * glm::length(at[b] - at[a]) * glm::length(at[c] - at[a]) ? value : 0.0;
+  };
+  // Whether segment s e meets the inside of triangle a b c: no side of either separates them.
+  auto meetsInside = [&](const Vec3& s, const Vec3& e, uint32_t a, uint32_t b, uint32_t c) {
+    auto side = [&](const Vec3& x, const Vec3& y, const Vec3& z) { return glm::dot(glm::cross(y - x, z - x), n); };
+    const uint32_t t[3] = {a, b, c};
+    for (int k = 0; k < 3; ++k)
+      if (side(at[t[k]], at[t[(k + 1) % 3]], s) <= 0.0 && side(at[t[k]], at[t[(k + 1) % 3]], e) <= 0.0) return false;
+    const double x = side(s, e, at[a]), y = side(s, e, at[b]), z = side(s, e, at[c]);
+    return !((x >= 0.0 && y >= 0.0 && z >= 0.0) || (x <= 0.0 && y <= 0.0 && z <= 0.0));
+  };
+  auto crosses = [&](uint32_t a, uint32_t b, uint32_t c, uint32_t d) {  // touching counts
+    return !(turn(a, b, c) * turn(a, b, d) > 0.0) && !(turn(c, d, a) * turn(c, d, b) > 0.0);
+  };
+  // Whether a b leaves a into a's inner angle.
+  auto inCone = [&](uint32_t a, uint32_t b) {
+    const uint32_t before = (a + m - 1) % m, after = (a + 1) % m;
+    return turn(before, a, after) > 0.0 ? turn(a, b, before) > 0.0 && turn(b, a, after) > 0.0
+                                        : !(turn(a, b, after) >= 0.0 && turn(b, a, before) >= 0.0);
+  };
+  // Whether a b is a side or a diagonal inside the polygon: in the inner angles at both ends, meeting no
+  // side that does not end at a or b.
+  std::vector<uint8_t> usable(size_t(m) * m, 0);
+  for (uint32_t a = 0; a < m; ++a)
+    for (uint32_t b = a + 1; b < m; ++b) {
+      bool ok = b == a + 1 || (a == 0 && b == m - 1);
+      if (!ok) {
+        ok = inCone(a, b) && inCone(b, a);
+        for (uint32_t s = 0; s < m && ok; ++s) {
+          const uint32_t e = (s + 1) % m;
+          if (s != a && s != b && e != a && e != b) ok = !crosses(a, b, s, e);
+        }
+      }
+      usable[size_t(a) * m + b] = usable[size_t(b) * m + a] = ok;
+    }
+  // best[a][b], a < b: the largest smallest-angle tangent of the polygon a..b cut off by a b, and its apex.
+  std::vector<double> best(size_t(m) * m, -1.0);
+  std::vector<uint32_t> apex(size_t(m) * m, 0);
+  for (uint32_t a = 0; a + 1 < m; ++a) best[size_t(a) * m + a + 1] = std::numeric_limits<double>::infinity();
+  for (uint32_t span = 2; span < m; ++span)
+    for (uint32_t a = 0; a + span < m; ++a) {
+      const uint32_t b = a + span;
+      if (!usable[size_t(a) * m + b]) continue;
+      for (uint32_t c = a + 1; c < b; ++c) {
+        const double left = best[size_t(a) * m + c], right = best[size_t(c) * m + b];
+        if (left < 0.0 || right < 0.0 || !(turn(a, c, b) > 0.0)) continue;
+        if (a != 0 && std::any_of(keepAtFirst.begin(), keepAtFirst.end(),
+                                  [&](const auto& s) { return meetsInside(s.first, s.second, a, c, b); }))
+          continue;
+        const double score = std::min({left, right, triangleMinAngleTan(at[a], at[c], at[b])});
+        if (score > best[size_t(a) * m + b]) best[size_t(a) * m + b] = score, apex[size_t(a) * m + b] = c;
+      }
+    }
+  if (!(best[m - 1] >= 0.0)) return false;
+  fan.clear();
+  std::vector<std::pair<uint32_t, uint32_t>> open{{0, m - 1}};
+  while (!open.empty()) {
+    const auto [a, b] = open.back();
+    open.pop_back();
+    if (b == a + 1) continue;
+    const uint32_t c = apex[size_t(a) * m + b];
+    fan.push_back({a, c, b});
+    open.push_back({a, c}), open.push_back({c, b});
+  }
+  return true;
+}
+
 // Moves the split points that came within rho of an input corner of their triangles (most often the end
 // of their edge: an input vertex within rho of the plane that an attempt released, its edge split where
 // it meets the plane) along their edge to the nearest point further than rho from every such corner and
 // within rho of the plane, so that they are no new vertices near input ones: the promise of section 3.2,
 // which drops such points. The surface does not change (a point stays on its edge, its triangles in their
 // input triangle's plane), nor do the parts' volumes; the border moves along the surface by less than
-// rho. A point moves only where the cap at it holds, seen along n: its cap triangles still turn
-// counter-clockwise, its new border edges cross no other border edge and no far edge of its fan, and
-// where it moves out of its fan, no border vertex lies in what the cap gains. Then no cap triangle at a
-// moved point may cross the surface next to it (the exact test of the attempts); a crossing puts its
-// points back, and those moved after them next to them. Points move one after another, each checked
-// against the points moved before. [nv, nSplit): the split points, splitting newFrom's edges; later
-// new vertices (chord midpoints) pin the ends of their chords. surface: the section's elements;
-// nearBorder, tilted: as the attempt's cap check took them (tilted is set for the points moved); border:
-// the border edges; inputNear: the input vertices (a point moves only where none is within rho of it).
-// Appends the points moved to settled and returns their largest distance from the plane (mm).
-double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSplit,
-                         const std::vector<std::pair<uint32_t, uint32_t>>& newFrom, const std::vector<double>& dist,
-                         double rho, const Vec3& n, const std::vector<Tri>& surface, const std::vector<Tri>& nearBorder,
-                         const std::vector<Tri>& cap, const std::vector<std::pair<uint32_t, uint32_t>>& border,
-                         const InputVerticesNear& inputNear, std::vector<uint8_t>& tilted,
-                         std::vector<uint32_t>& settled) {
+// rho. A point moves only where the cap at it holds, seen along n: its new border edges cross no other
+// border edge and no far edge of its fan, and where it moves out of its fan, no border vertex lies in
+// what the cap gains. Where its fan would turn over, the fan's polygon is triangulated anew
+// (triangulatePolygon). Then no cap triangle at a moved point may cross the surface next to it (the
+// exact test of the attempts); a crossing bans points and the moves start over. Points move one after
+// another, each checked against the points moved before. [nv, nSplit): the split points, splitting
+// newFrom's edges; later new vertices (chord midpoints) pin the ends of their chords. surface: the
+// section's elements; nearBorder, tilted: as the attempt's cap check took them (tilted is set for the
+// points moved); cap, border: the attempt's; inputNear: the input vertices (a point moves only where
+// none is within rho of it). Appends the points moved to settled and sets settledCap to the cap with
+// its new fans (same size, left empty where no fan changed).
+struct Settling {
+  double largestDistance = 0.0;  // of a moved point from the plane (mm)
+  size_t newFans = 0;            // moved points whose fan was triangulated anew
+};
+Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSplit,
+                           const std::vector<std::pair<uint32_t, uint32_t>>& newFrom, const std::vector<double>& dist,
+                           double rho, const Vec3& n, const std::vector<Tri>& surface,
+                           const std::vector<Tri>& nearBorder, const std::vector<Tri>& cap,
+                           const std::vector<std::pair<uint32_t, uint32_t>>& border, const InputVerticesNear& inputNear,
+                           std::vector<uint8_t>& tilted, std::vector<uint32_t>& settled, std::vector<Tri>& settledCap) {
   const double keep = rho * (1.0 + 1e-6);  // what a moved point keeps from input corners
   constexpr uint32_t kNone = 0xffffffffu;
   // The split points near an input corner of a triangle of theirs (one within rho of the plane: the
@@ -332,7 +414,7 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
         for (uint32_t v : t)
           if (v >= nv && v < nSplit && slot[v] == kNone && glm::length(positions[c] - positions[v]) < rho)
             slot[v] = uint32_t(points.size()), points.push_back(v);
-  if (points.empty()) return 0.0;
+  if (points.empty()) return {};
   for (size_t k = nSplit - nv; k < newFrom.size(); ++k)
     for (uint32_t end : {newFrom[k].first, newFrom[k].second})
       if (end < nSplit) slot[end] = kNone;
@@ -350,7 +432,7 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
       for (uint32_t v : tris[t])
         if (v < slot.size() && slot[v] != kNone) at[next[slot[v]]++] = t;
   };
-  std::vector<uint32_t> surfaceBegin, surfaceAt, capBegin, capAt;
+  std::vector<uint32_t> surfaceBegin, surfaceAt;
   incidence(surface, surfaceBegin, surfaceAt);
   auto forEachInputCorner = [&](uint32_t i, auto&& f) {
     for (uint32_t k = surfaceBegin[i]; k < surfaceBegin[i + 1]; ++k)
@@ -398,8 +480,7 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
     to[i] = A + best * E;
     toDist[i] = dist[a] + best * slope;
   }
-  if (candidates.empty()) return 0.0;
-  incidence(cap, capBegin, capAt);
+  if (candidates.empty()) return {};
   // Turn of a b c seen from +n, zero below the margin where it is not trusted: > 0 counter-clockwise.
   auto turn = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
     const double value = glm::dot(glm::cross(b - a, c - a), n);
@@ -422,150 +503,220 @@ double settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSp
   };
   std::vector<InPlane> inPlane;
   auto project = [&](const Vec3& p) { return InPlane{glm::dot(p, axisU), glm::dot(p, axisW)}; };
-  std::vector<uint8_t> isMoved(positions.size(), 0);
-  std::vector<uint32_t> moved, order(positions.size(), kNone);  // order: when a point moved
-  std::vector<Vec3> from(nPoints);                              // where a moved point was
-  for (const uint32_t v : candidates) {
-    const uint32_t i = slot[v];
-    const Vec3 p = positions[v], q = to[i];
-    bool fits = true;
-    // The cap at v: one fan (v x y) counter-clockwise, from the border neighbour a0 to the other, ak.
-    uint32_t a0 = kNone, ak = kNone;
-    int starts = 0, ends = 0;
-    bool inside = false;
-    for (uint32_t k = capBegin[i]; k < capBegin[i + 1] && fits; ++k) {
-      const Tri& t = cap[capAt[k]];
-      const int r = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-      const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
-      fits &= turn(q, positions[x], positions[y]) > 0.0;
-      inside |= strictlyIn(q, p, positions[x], positions[y]);
-      bool xStarts = true, yEnds = true;
-      for (uint32_t m = capBegin[i]; m < capBegin[i + 1]; ++m) {
-        const Tri& u = cap[capAt[m]];
-        const int ru = u[0] == v ? 0 : (u[1] == v ? 1 : 2);
-        xStarts &= u[(ru + 2) % 3] != x;
-        yEnds &= u[(ru + 1) % 3] != y;
-      }
-      if (xStarts) a0 = x, ++starts;
-      if (yEnds) ak = y, ++ends;
-    }
-    if (!fits) continue;
-    if (capBegin[i] != capBegin[i + 1]) {
-      if (starts != 1 || ends != 1) continue;  // not one fan: the border passes v twice
-      const Vec3 &A0 = positions[a0], &AK = positions[ak];
-      // The new border edges q a0 and q ak meet neither the fan's far edges nor the other old border edge.
-      bool clear = !meet(q, A0, p, AK) && !meet(q, AK, p, A0);
-      for (uint32_t k = capBegin[i]; k < capBegin[i + 1] && clear; ++k) {
-        const Tri& t = cap[capAt[k]];
-        const int r = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+  // The cap as the moves leave it (settledCap) and, per point, its triangles there. A fan that a move
+  // would turn over is triangulated anew in its own triangles' places: its far corners stay.
+  settledCap = cap;
+  std::vector<std::vector<uint32_t>> capOf(nPoints);
+  std::vector<uint32_t> rewrittenBy(cap.size(), kNone);  // per cap triangle: the point whose move rewrote it
+  auto listCapTriangles = [&] {
+    for (auto& list : capOf) list.clear();
+    for (uint32_t c = 0; c < cap.size(); ++c)
+      for (uint32_t v : cap[c])
+        if (v < slot.size() && slot[v] != kNone) capOf[slot[v]].push_back(c);
+  };
+  listCapTriangles();
+  auto at = [](const Tri& t, uint32_t v) { return t[0] == v ? 0 : (t[1] == v ? 1 : 2); };
+  // What a crossing left of a point's move: free, only where its fan holds, or none.
+  enum Ban : uint8_t { kFree, kKeepFan, kStay };
+  std::vector<uint8_t> isMoved(positions.size(), 0), banned(nPoints, kFree);
+  std::vector<uint32_t> moved;
+  std::vector<Vec3> from(nPoints);  // where a moved point was
+  std::vector<uint32_t> chain, corners;
+  std::vector<Vec3> cornerAt;
+  std::vector<std::pair<Vec3, Vec3>> mustBeAtQ;
+  std::vector<Tri> fan;
+  auto moveAll = [&] {
+    for (const uint32_t v : candidates) {
+      const uint32_t i = slot[v];
+      if (banned[i] == kStay) continue;
+      const Vec3 p = positions[v], q = to[i];
+      const std::vector<uint32_t>& mine = capOf[i];
+      // The cap at v: one fan (v x y) counter-clockwise, from the border neighbour a0 to the other, ak.
+      uint32_t a0 = kNone, ak = kNone;
+      int starts = 0, ends = 0;
+      bool inside = false, fits = true;
+      for (const uint32_t c : mine) {
+        const Tri& t = settledCap[c];
+        const int r = at(t, v);
         const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
-        for (uint32_t e : {a0, ak})
-          if (x != e && y != e) clear &= !meet(q, positions[e], positions[x], positions[y]);
-      }
-      if (!clear) continue;
-      if (!inside) {
-        // Out of the fan, over a border edge at v (the cap lies left of v a0 and right of v ak): the cap
-        // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0 or
-        // q ak.
-        const bool convex = turn(p, A0, AK) > 0.0;
-        const bool overA0 = turn(p, A0, q) < 0.0;
-        const bool overAK = turn(p, AK, q) > 0.0;
-        if (!(convex ? overA0 || overAK : overA0 && overAK)) continue;
-        if (inPlane.empty()) {
-          inPlane.resize(positions.size());
-          for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
+        fits &= turn(q, positions[x], positions[y]) > 0.0;
+        inside |= strictlyIn(q, p, positions[x], positions[y]);
+        bool xStarts = true, yEnds = true;
+        for (const uint32_t m : mine) {
+          const Tri& u = settledCap[m];
+          const int ru = at(u, v);
+          xStarts &= u[(ru + 2) % 3] != x;
+          yEnds &= u[(ru + 1) % 3] != y;
         }
-        const bool splitAtVQ = turn(p, q, A0) * turn(p, q, AK) < 0.0;
-        const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
-        InPlane lo = quad[0], hi = quad[0];
-        for (const InPlane& c : quad)
-          lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
-        bool empty = true;
-        for (size_t e = 0; e < border.size() && empty; ++e) {
-          const auto [x, y] = border[e];
-          const InPlane &X = inPlane[x], &Y = inPlane[y];
-          if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
-              std::min(X.w, Y.w) > hi.w)
-            continue;
-          for (uint32_t z : {x, y})
-            if (z != v && z != a0 && z != ak)
-              empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
-                                   : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
-          for (uint32_t end : {a0, ak})
-            if (x != v && y != v && x != end && y != end) empty &= !meet(q, positions[end], positions[x], positions[y]);
-        }
-        if (!empty) continue;
+        if (xStarts) a0 = x, ++starts;
+        if (yEnds) ak = y, ++ends;
       }
-    }
-    if (inputNear.any(q)) continue;  // another input vertex near it
-    order[v] = uint32_t(moved.size());
-    moved.push_back(v);
-    from[i] = p;
-    positions[v] = q;
-    if (!inPlane.empty()) inPlane[v] = project(q);
-    tilted[v] = 1;
-    isMoved[v] = 1;
-  }
-  if (moved.empty()) return 0.0;
-  // The cap and surface triangles at moved points (or at points put back) against each other. A point
-  // put back takes with it the points moved after it that share a triangle with it: their checks saw it
-  // moved.
-  std::vector<uint8_t> changed(isMoved);
-  std::vector<uint32_t> back;
-  auto putBack = [&](uint32_t v) {
-    back.assign(1, v);
-    while (!back.empty()) {
-      const uint32_t u = back.back();
-      back.pop_back();
-      if (!isMoved[u]) continue;
-      const uint32_t i = slot[u];
-      positions[u] = from[i];
-      tilted[u] = 0, isMoved[u] = 0, changed[u] = 1;
-      for (const auto& [begin, at, tris] : {std::tie(surfaceBegin, surfaceAt, surface), std::tie(capBegin, capAt, cap)})
-        for (uint32_t k = begin[i]; k < begin[i + 1]; ++k)
-          for (uint32_t c : tris[at[k]])
-            if (c < order.size() && isMoved[c] && order[c] > order[u]) back.push_back(c);
+      if (!mine.empty()) {
+        if (starts != 1 || ends != 1) continue;  // not one fan: the border passes v twice
+        const Vec3 &A0 = positions[a0], &AK = positions[ak];
+        // The new border edges q a0 and q ak meet neither the fan's far edges nor the other old border edge.
+        bool clear = !meet(q, A0, p, AK) && !meet(q, AK, p, A0);
+        for (uint32_t k = 0; k < mine.size() && clear; ++k) {
+          const Tri& t = settledCap[mine[k]];
+          const int r = at(t, v);
+          const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
+          for (uint32_t e : {a0, ak})
+            if (x != e && y != e) clear &= !meet(q, positions[e], positions[x], positions[y]);
+        }
+        if (!clear) continue;
+        if (!inside) {
+          // Out of the fan, over a border edge at v (the cap lies left of v a0 and right of v ak): the cap
+          // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0
+          // or q ak.
+          const bool convex = turn(p, A0, AK) > 0.0;
+          const bool overA0 = turn(p, A0, q) < 0.0;
+          const bool overAK = turn(p, AK, q) > 0.0;
+          if (!(convex ? overA0 || overAK : overA0 && overAK)) continue;
+          if (inPlane.empty()) {
+            inPlane.resize(positions.size());
+            for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
+          }
+          const bool splitAtVQ = turn(p, q, A0) * turn(p, q, AK) < 0.0;
+          const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
+          InPlane lo = quad[0], hi = quad[0];
+          for (const InPlane& c : quad)
+            lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
+          bool empty = true;
+          for (size_t e = 0; e < border.size() && empty; ++e) {
+            const auto [x, y] = border[e];
+            const InPlane &X = inPlane[x], &Y = inPlane[y];
+            if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
+                std::min(X.w, Y.w) > hi.w)
+              continue;
+            for (uint32_t z : {x, y})
+              if (z != v && z != a0 && z != ak)
+                empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
+                                     : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
+            for (uint32_t end : {a0, ak})
+              if (x != v && y != v && x != end && y != end)
+                empty &= !meet(q, positions[end], positions[x], positions[y]);
+          }
+          if (!empty) continue;
+        }
+        if (!fits && banned[i] == kKeepFan) continue;
+        if (!fits) {
+          // The fan would turn over at q: triangulate the polygon q a0 ... ak anew (it is simple: q's
+          // border edges cross none of its edges).
+          chain.assign(1, a0);
+          while (chain.back() != ak && chain.size() <= mine.size()) {
+            const uint32_t x = chain.back();
+            for (const uint32_t c : mine) {
+              const Tri& t = settledCap[c];
+              const int r = at(t, v);
+              if (t[(r + 1) % 3] == x) chain.push_back(t[(r + 2) % 3]);
+            }
+            if (chain.back() == x) break;
+          }
+          if (chain.back() != ak || chain.size() != mine.size() + 1) continue;
+          corners.assign(1, v);
+          corners.insert(corners.end(), chain.begin(), chain.end());
+          cornerAt.clear();
+          for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
+          // Where the cap grows, the surface triangles at q cross the plane along a0 p and ak p, now inside
+          // the cap: only triangles at q may cover them (they meet those surface triangles in an edge).
+          mustBeAtQ.clear();
+          if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
+          if (!triangulatePolygon(cornerAt, n, mustBeAtQ, fan)) continue;
+          if (inputNear.any(q)) continue;  // another input vertex near it
+          // The new triangles take the fan's places; the lists of the corners follow.
+          const std::vector<uint32_t> places = mine;
+          for (uint32_t c : corners)
+            if (c < slot.size() && slot[c] != kNone) {
+              std::vector<uint32_t>& list = capOf[slot[c]];
+              list.erase(std::remove_if(list.begin(), list.end(),
+                                        [&](uint32_t x) { return std::count(places.begin(), places.end(), x); }),
+                         list.end());
+            }
+          for (size_t k = 0; k < places.size(); ++k) {
+            const Tri t{corners[fan[k][0]], corners[fan[k][1]], corners[fan[k][2]]};
+            settledCap[places[k]] = t;
+            rewrittenBy[places[k]] = v;
+            for (uint32_t c : t)
+              if (c < slot.size() && slot[c] != kNone) capOf[slot[c]].push_back(places[k]);
+          }
+        }
+      }
+      if (fits && inputNear.any(q)) continue;  // another input vertex near it
+      moved.push_back(v);
+      from[i] = p;
+      positions[v] = q;
+      if (!inPlane.empty()) inPlane[v] = project(q);
+      tilted[v] = 1;
+      isMoved[v] = 1;
     }
   };
-  // Only the triangles with a corner in a moved point's triangles can be in a pair to test.
-  std::vector<uint8_t> nearMoved(positions.size(), 0);
-  for (uint32_t v : moved) {
-    const uint32_t i = slot[v];
-    for (uint32_t k = surfaceBegin[i]; k < surfaceBegin[i + 1]; ++k)
-      for (uint32_t c : surface[surfaceAt[k]]) nearMoved[c] = 1;
-    for (uint32_t k = capBegin[i]; k < capBegin[i + 1]; ++k)
-      for (uint32_t c : cap[capAt[k]]) nearMoved[c] = 1;
-  }
-  auto trianglesNearMoved = [&](const std::vector<Tri>& tris) {
-    std::vector<Tri> out;
-    for (const Tri& t : tris)
-      if (nearMoved[t[0]] || nearMoved[t[1]] || nearMoved[t[2]]) out.push_back(t);
-    return out;
+  auto undoAll = [&] {
+    for (uint32_t v : moved) positions[v] = from[slot[v]], tilted[v] = 0, isMoved[v] = 0;
+    moved.clear();
+    inPlane.clear();
+    if (std::any_of(rewrittenBy.begin(), rewrittenBy.end(), [&](uint32_t r) { return r != kNone; })) {
+      settledCap = cap;
+      std::fill(rewrittenBy.begin(), rewrittenBy.end(), kNone);
+      listCapTriangles();
+    }
   };
-  const std::vector<Tri> capNear = trianglesNearMoved(cap), surfaceNear = trianglesNearMoved(nearBorder);
-  for (int round = 0; !cap.empty(); ++round) {
-    std::vector<uint8_t> capIsNew(capNear.size()), surfaceIsNew(surfaceNear.size());
-    for (size_t c = 0; c < capNear.size(); ++c)
-      capIsNew[c] = changed[capNear[c][0]] || changed[capNear[c][1]] || changed[capNear[c][2]];
-    for (size_t t = 0; t < surfaceNear.size(); ++t)
-      surfaceIsNew[t] = changed[surfaceNear[t][0]] || changed[surfaceNear[t][1]] || changed[surfaceNear[t][2]];
+  // The cap and surface triangles at moved points against each other. A crossing at a triangulated fan
+  // leaves that point's fan as it was (it moves only where the fan holds), any other crossing keeps its
+  // moved points where they were, and the moves start over. After eight rounds with crossings, none
+  // moves (each round bans at least one point; the property test's cuts need at most three).
+  for (int round = 0;; ++round) {
+    moveAll();
+    if (moved.empty() || cap.empty()) break;
+    // Only the triangles with a corner in a moved point's triangle or in a new fan's can be in a pair.
+    std::vector<uint8_t> nearMoved(positions.size(), 0);
+    for (uint32_t v : moved) {
+      const uint32_t i = slot[v];
+      for (uint32_t k = surfaceBegin[i]; k < surfaceBegin[i + 1]; ++k)
+        for (uint32_t c : surface[surfaceAt[k]]) nearMoved[c] = 1;
+      for (uint32_t c : capOf[i])
+        for (uint32_t x : settledCap[c]) nearMoved[x] = 1;
+    }
+    for (uint32_t c = 0; c < cap.size(); ++c)
+      if (rewrittenBy[c] != kNone)
+        for (uint32_t x : settledCap[c]) nearMoved[x] = 1;
+    std::vector<Tri> capNear, surfaceNear;
+    std::vector<uint32_t> capNearAt;
+    std::vector<uint8_t> capIsNew, surfaceIsNew;
+    auto isNew = [&](const Tri& t) { return isMoved[t[0]] || isMoved[t[1]] || isMoved[t[2]]; };
+    for (uint32_t c = 0; c < cap.size(); ++c) {
+      const Tri& t = settledCap[c];
+      if (!nearMoved[t[0]] && !nearMoved[t[1]] && !nearMoved[t[2]]) continue;
+      capNear.push_back(t), capNearAt.push_back(c);
+      capIsNew.push_back(isNew(t) || rewrittenBy[c] != kNone);
+    }
+    for (const Tri& t : nearBorder)
+      if (nearMoved[t[0]] || nearMoved[t[1]] || nearMoved[t[2]])
+        surfaceNear.push_back(t), surfaceIsNew.push_back(isNew(t));
     const auto crossing =
         detail::crossingCapTriangles(positions, tilted, surfaceNear, capNear, &capIsNew, &surfaceIsNew, false);
-    if (crossing.empty() || std::find(isMoved.begin(), isMoved.end(), uint8_t(1)) == isMoved.end()) break;
-    std::fill(changed.begin(), changed.end(), uint8_t(0));
-    if (round == 2) {  // after three rounds, all go back
-      for (uint32_t v : moved) putBack(v);
-      continue;
-    }
-    for (const auto& [c, t] : crossing)
+    if (crossing.empty()) break;
+    for (const auto& [c, t] : crossing) {
+      if (const uint32_t by = rewrittenBy[capNearAt[c]]; by != kNone) {
+        banned[slot[by]] = std::max(banned[slot[by]], uint8_t(kKeepFan));
+        continue;
+      }
       for (const Tri* tri : {&capNear[c], &surfaceNear[t]})
         for (uint32_t v : *tri)
-          if (isMoved[v]) putBack(v);
+          if (isMoved[v]) banned[slot[v]] = kStay;
+    }
+    undoAll();
+    if (round == 7) break;
   }
-  double largest = 0.0;
-  for (uint32_t v : moved)
-    if (isMoved[v]) largest = std::max(largest, std::abs(toDist[slot[v]])), settled.push_back(v);
-  return largest;
+  Settling result;
+  for (uint32_t v : moved) {
+    result.largestDistance = std::max(result.largestDistance, std::abs(toDist[slot[v]]));
+    settled.push_back(v);
+  }
+  std::vector<uint8_t> newFan(nPoints, 0);
+  for (uint32_t r : rewrittenBy)
+    if (r != kNone && !newFan[slot[r]]) newFan[slot[r]] = 1, ++result.newFans;
+  if (result.newFans == 0) settledCap.clear();
+  return result;
 }
 
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
@@ -1741,6 +1892,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   // the pieces wait for them).
   std::atomic<bool> settled{false};
   double settleMs = 0.0;
+  std::vector<Tri> settledCap;  // the cap as settling left it, where it triangulated a fan anew (else empty)
   detail::Beside measuring([&] {
     {
       struct Done {
@@ -1752,11 +1904,12 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       } done{settled};
       const double tSettle = nowMs();
       if (sc.tilted.empty()) sc.tilted.assign(positions.size(), 0);
-      report.maxBorderDistance =
-          std::max(report.maxBorderDistance,
-                   settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris,
-                                     sc.nearBorder, sc.cap, sc.border, inputNear, sc.tilted, sc.offPlane));
+      const Settling settling =
+          settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris, sc.nearBorder,
+                            sc.cap, sc.border, inputNear, sc.tilted, sc.offPlane, settledCap);
+      report.maxBorderDistance = std::max(report.maxBorderDistance, settling.largestDistance);
       report.settledVertices = sc.offPlane.size();
+      report.settledWithNewFan = settling.newFans;
       for (uint32_t v = sc.nSplit; v < positions.size(); ++v) sc.offPlane.push_back(v);  // chord midpoints
       settleMs = nowMs() - tSettle;
     }
@@ -1809,7 +1962,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     };
     for (size_t t = 0; t < sc.tris.size(); ++t)
       if (sc.isNew[t]) measure(sc.tris[t], false);
-    for (const Tri& c : sc.cap) {
+    for (const Tri& c : settledCap.empty() ? sc.cap : settledCap) {
       measure(c, true);
       report.capArea +=
           0.5 * glm::length(glm::cross(positions[c[1]] - positions[c[0]], positions[c[2]] - positions[c[0]]));
@@ -1920,6 +2073,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   const double tFlood = nowMs();
 
   settled.wait(false, std::memory_order_acquire);
+  if (!settledCap.empty()) sc.cap = settledCap;  // separate read the cap as the attempt left it
   // === The pieces: one per search, and one per component the plane does not reach. The largest, and
   // any other that is a large part of the input, stay marks on the input (MarkedPiece) until their
   // mesh is first asked for; the others are copied here, vertices renumbered in order of first use.

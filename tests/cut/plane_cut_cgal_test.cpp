@@ -118,6 +118,30 @@ TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
   EXPECT_GT(cuts, 10u);  // why: about a third of these meshes' cuts release vertices
 }
 
+// The cuts of the sample by the property test's planes (rho as there) in which a split point's move would
+// have turned its cap fan over, so that the fan was triangulated anew (report.settledWithNewFan): the new
+// fans cross neither the rest of the cap nor the surface, and the pieces stay clean solids.
+TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
+  size_t cuts = 0, pieces = 0, fans = 0;
+  for (const Case& c : sample(0.05, 1e-3)) {
+    SCOPED_TRACE(c.name);
+    const auto planes = test::propertyTestPlanes(c.mesh.bounds(), 50);
+    for (int i = 0; i < 50; ++i) {
+      cut::PlaneCutResult r;
+      try {
+        r = cut::cutByPlane(c.mesh, {planes[i].first, planes[i].second}, {c.rho});
+      } catch (const cut::CutError&) {
+        continue;  // a plane that misses
+      }
+      if (r.report.settledWithNewFan == 0) continue;
+      pieces += expectPiecesCleanForCgal(r, i);
+      fans += r.report.settledWithNewFan, ++cuts;
+    }
+  }
+  std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
+  EXPECT_GT(cuts, 20u);  // why: 42 of these cuts triangulate fans anew (100 fans)
+}
+
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface
 // intersects itself at the plane"; CGAL confirms that they do self-intersect.
 TEST(PlaneCutCgal, MeshesWhoseSectionsCrossDoSelfIntersect) {

@@ -146,7 +146,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
-  size_t cleanVertices = 0, nearAll = 0, attempts = 0;
+  size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -172,6 +172,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         cleanVertices += r.report.cleanVertices;
         nearAll += r.report.newVerticesNearInput;
         attempts += r.report.attempts;
+        settled += r.report.settledVertices, newFans += r.report.settledWithNewFan;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
@@ -201,15 +202,20 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
-  // why: the split points next to released vertices move away from them where the cap allows; 1305 near
-  // vertices are left for 2734 released (4653 when they stayed where the edges meet the plane)
-  EXPECT_LT(nearAfterRelease, releasedVertices);
+  // why: the split points next to released vertices move away from them where the cap allows, their fans
+  // triangulated anew where the move would turn them over: 1054 near vertices are left for 2734 released
+  // (1304 without the new fans, 4653 when the points stayed where the edges meet the plane)
+  EXPECT_LT(nearAfterRelease, releasedVertices * 2 / 5);
+  EXPECT_GT(newFans, 0u);
+  EXPECT_LE(newFans, settled);
   std::printf(
       "%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
       "%zu with vertices released from the band (%zu vertices, leaving %zu new vertices near input ones)\n",
       cuts, refused, refusedCutting, nearInput, released, releasedVertices, nearAfterRelease);
   std::printf("%zu vertices within rho cut cleanly; %zu new vertices near input ones in all; %zu attempts\n",
               cleanVertices, nearAll, attempts);
+  std::printf("%zu split points settled off input vertices, %zu of them with their cap fan triangulated anew\n",
+              settled, newFans);
 }
 
 namespace {
@@ -299,6 +305,22 @@ TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
   EXPECT_GT(r.report.settledVertices, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_GT(r.report.maxBorderDistance, 0.0);
+  EXPECT_LE(r.report.maxBorderDistance, rho);
+}
+
+// The CT skull and the property test's plane 1, written out: the one released vertex's split point can
+// move off it only out of its cap fan, which would turn one of the fan's thin triangles over; the fan's
+// polygon is triangulated anew instead. Without the new fan that point stays within rho of the vertex.
+TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(138.4844137951398, 78.572973785164251, 89.976781130978438),
+                    Vec3(-0.15951646118647261, 0.079831791276719882, -0.92882812166838824)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.releasedVertices, 1u);
+  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
 
