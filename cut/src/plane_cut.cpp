@@ -525,6 +525,122 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   std::vector<Vec3> cornerAt;
   std::vector<std::pair<Vec3, Vec3>> mustBeAtQ;
   std::vector<Tri> fan;
+  // Per vertex, its triangles in the attempt's cap (built when first needed); with the places rewritten
+  // since (newPlaces), where the cap triangle at a directed edge is found.
+  std::vector<uint32_t> capBegin, capAt, newPlaces;
+  auto has = [](const Tri& t, uint32_t a, uint32_t b) {
+    return (t[0] == a && t[1] == b) || (t[1] == a && t[2] == b) || (t[2] == a && t[0] == b);
+  };
+  auto capTriangleAt = [&](uint32_t a, uint32_t b) {  // the cap triangle with edge a b, or kNone
+    if (capBegin.empty()) {
+      capBegin.assign(positions.size() + 1, 0);
+      for (const Tri& t : cap)
+        for (uint32_t x : t) ++capBegin[x + 1];
+      for (size_t x = 0; x < positions.size(); ++x) capBegin[x + 1] += capBegin[x];
+      capAt.resize(capBegin.back());
+      std::vector<uint32_t> next(capBegin.begin(), capBegin.end() - 1);
+      for (uint32_t c = 0; c < cap.size(); ++c)
+        for (uint32_t x : cap[c]) capAt[next[x]++] = c;
+    }
+    for (uint32_t k = capBegin[a]; k < capBegin[a + 1]; ++k)
+      if (has(settledCap[capAt[k]], a, b)) return capAt[k];
+    for (uint32_t c : newPlaces)
+      if (has(settledCap[c], a, b)) return c;
+    return kNone;
+  };
+  // Puts the triangles of fan (indices into corners, one per place) into the cap triangles places, for
+  // v's move: the corners' lists of triangles follow, and the places join newPlaces.
+  auto rewrite = [&](uint32_t v, const std::vector<uint32_t>& places) {
+    for (uint32_t c : corners)
+      if (c < slot.size() && slot[c] != kNone) {
+        std::vector<uint32_t>& list = capOf[slot[c]];
+        list.erase(std::remove_if(list.begin(), list.end(),
+                                  [&](uint32_t x) { return std::count(places.begin(), places.end(), x); }),
+                   list.end());
+      }
+    for (size_t k = 0; k < places.size(); ++k) {
+      const Tri t{corners[fan[k][0]], corners[fan[k][1]], corners[fan[k][2]]};
+      settledCap[places[k]] = t;
+      rewrittenBy[places[k]] = v;
+      for (uint32_t c : t)
+        if (c < slot.size() && slot[c] != kNone) capOf[slot[c]].push_back(places[k]);
+      newPlaces.push_back(places[k]);
+    }
+  };
+  // Whether an input vertex lies within rho of point i's target: asked once, through the tree.
+  std::vector<int8_t> inputNearTo(nPoints, -1);
+  auto nearInputAt = [&](uint32_t i) {
+    if (inputNearTo[i] < 0) inputNearTo[i] = inputNear.any(to[i]);
+    return inputNearTo[i] == 1;
+  };
+  // Where q lies beyond v's fan, in the cap (its border edges cross the fan's far edges, or it is out of
+  // the fan without crossing v's border edges): the fan grown by up to three rings of cap triangles
+  // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
+  // polygon whose corners are all its vertices (no vertex inside) and stays simple so. The cap shrinks
+  // at v, so the surface triangles at q cross the plane outside it.
+  std::vector<uint32_t> region;
+  std::vector<std::pair<uint32_t, uint32_t>> sides;
+  auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q) {
+    if (banned[i] == kKeepFan) return false;
+    region = capOf[i];
+    for (const uint32_t c : capOf[i]) {
+      const Tri& t = settledCap[c];
+      const int r = at(t, v);
+      const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
+      const uint32_t across = capTriangleAt(y, x);
+      if (across != kNone && std::count(region.begin(), region.end(), across) == 0) region.push_back(across);
+    }
+    auto holdsQ = [&] {
+      for (const uint32_t c : region) {
+        const Tri& t = settledCap[c];
+        if (strictlyIn(q, positions[t[0]], positions[t[1]], positions[t[2]])) return true;
+      }
+      return false;
+    };
+    for (int layer = 1; !holdsQ(); ++layer) {
+      if (layer == 3) return false;  // three rings (747 near vertices in the property test; 813 with one)
+      const size_t before = region.size();
+      for (size_t k = 0; k < before; ++k)
+        for (int e = 0; e < 3; ++e) {
+          const uint32_t x = settledCap[region[k]][e], y = settledCap[region[k]][(e + 1) % 3];
+          const uint32_t across = capTriangleAt(y, x);
+          if (across != kNone && std::count(region.begin(), region.end(), across) == 0) region.push_back(across);
+        }
+    }
+    // The region's sides: its edges whose other direction it does not have; one cycle from v.
+    sides.clear();
+    for (const uint32_t c : region)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = settledCap[c][k], b = settledCap[c][(k + 1) % 3];
+        bool inner = false;
+        for (const uint32_t d : region) inner |= has(settledCap[d], b, a);
+        if (!inner) sides.emplace_back(a, b);
+      }
+    if (sides.size() != region.size() + 2) return false;  // a vertex inside, or not one polygon
+    corners.assign(1, v);
+    while (corners.size() <= sides.size()) {
+      const uint32_t a = corners.back();
+      uint32_t next = kNone;
+      for (const auto& [x, y] : sides)
+        if (x == a) next = next == kNone ? y : kNone - 1;  // two sides from a: not a simple polygon
+      if (next >= kNone - 1) return false;
+      if (next == v) break;
+      if (std::count(corners.begin(), corners.end(), next)) return false;
+      corners.push_back(next);
+    }
+    if (corners.size() != sides.size()) return false;
+    // q's sides cross none of the others.
+    const uint32_t first = corners[1], last = corners.back();
+    for (const auto& [x, y] : sides)
+      for (const uint32_t e : {first, last})
+        if (x != v && y != v && x != e && y != e && meet(q, positions[e], positions[x], positions[y])) return false;
+    cornerAt.clear();
+    for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
+    if (!triangulatePolygon(cornerAt, n, {}, fan)) return false;
+    if (nearInputAt(i)) return false;  // another input vertex near it
+    rewrite(v, region);
+    return true;
+  };
   auto moveAll = [&] {
     for (const uint32_t v : candidates) {
       const uint32_t i = slot[v];
@@ -534,7 +650,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       // The cap at v: one fan (v x y) counter-clockwise, from the border neighbour a0 to the other, ak.
       uint32_t a0 = kNone, ak = kNone;
       int starts = 0, ends = 0;
-      bool inside = false, fits = true;
+      bool inside = false, fits = true, rewritten = false;  // rewritten: a new fan or region at q
       for (const uint32_t c : mine) {
         const Tri& t = settledCap[c];
         const int r = at(t, v);
@@ -563,43 +679,47 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           for (uint32_t e : {a0, ak})
             if (x != e && y != e) clear &= !meet(q, positions[e], positions[x], positions[y]);
         }
-        if (!clear) continue;
-        if (!inside) {
+        if (!clear) {
+          if (!(rewritten = regrow(v, i, q))) continue;
+        } else if (!inside) {
           // Out of the fan, over a border edge at v (the cap lies left of v a0 and right of v ak): the cap
           // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0
           // or q ak.
           const bool convex = turn(p, A0, AK) > 0.0;
           const bool overA0 = turn(p, A0, q) < 0.0;
           const bool overAK = turn(p, AK, q) > 0.0;
-          if (!(convex ? overA0 || overAK : overA0 && overAK)) continue;
-          if (inPlane.empty()) {
-            inPlane.resize(positions.size());
-            for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
+          if (!(convex ? overA0 || overAK : overA0 && overAK)) {
+            if (!(rewritten = regrow(v, i, q))) continue;
+          } else {
+            if (inPlane.empty()) {
+              inPlane.resize(positions.size());
+              for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
+            }
+            const bool splitAtVQ = turn(p, q, A0) * turn(p, q, AK) < 0.0;
+            const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
+            InPlane lo = quad[0], hi = quad[0];
+            for (const InPlane& c : quad)
+              lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
+            bool empty = true;
+            for (size_t e = 0; e < border.size() && empty; ++e) {
+              const auto [x, y] = border[e];
+              const InPlane &X = inPlane[x], &Y = inPlane[y];
+              if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
+                  std::min(X.w, Y.w) > hi.w)
+                continue;
+              for (uint32_t z : {x, y})
+                if (z != v && z != a0 && z != ak)
+                  empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
+                                       : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
+              for (uint32_t end : {a0, ak})
+                if (x != v && y != v && x != end && y != end)
+                  empty &= !meet(q, positions[end], positions[x], positions[y]);
+            }
+            if (!empty) continue;
           }
-          const bool splitAtVQ = turn(p, q, A0) * turn(p, q, AK) < 0.0;
-          const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
-          InPlane lo = quad[0], hi = quad[0];
-          for (const InPlane& c : quad)
-            lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
-          bool empty = true;
-          for (size_t e = 0; e < border.size() && empty; ++e) {
-            const auto [x, y] = border[e];
-            const InPlane &X = inPlane[x], &Y = inPlane[y];
-            if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
-                std::min(X.w, Y.w) > hi.w)
-              continue;
-            for (uint32_t z : {x, y})
-              if (z != v && z != a0 && z != ak)
-                empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
-                                     : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
-            for (uint32_t end : {a0, ak})
-              if (x != v && y != v && x != end && y != end)
-                empty &= !meet(q, positions[end], positions[x], positions[y]);
-          }
-          if (!empty) continue;
         }
-        if (!fits && banned[i] == kKeepFan) continue;
-        if (!fits) {
+        if (!rewritten && !fits) {
+          if (banned[i] == kKeepFan) continue;
           // The fan would turn over at q: triangulate the polygon q a0 ... ak anew (it is simple: q's
           // border edges cross none of its edges).
           chain.assign(1, a0);
@@ -622,26 +742,12 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           mustBeAtQ.clear();
           if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
           if (!triangulatePolygon(cornerAt, n, mustBeAtQ, fan)) continue;
-          if (inputNear.any(q)) continue;  // another input vertex near it
-          // The new triangles take the fan's places; the lists of the corners follow.
-          const std::vector<uint32_t> places = mine;
-          for (uint32_t c : corners)
-            if (c < slot.size() && slot[c] != kNone) {
-              std::vector<uint32_t>& list = capOf[slot[c]];
-              list.erase(std::remove_if(list.begin(), list.end(),
-                                        [&](uint32_t x) { return std::count(places.begin(), places.end(), x); }),
-                         list.end());
-            }
-          for (size_t k = 0; k < places.size(); ++k) {
-            const Tri t{corners[fan[k][0]], corners[fan[k][1]], corners[fan[k][2]]};
-            settledCap[places[k]] = t;
-            rewrittenBy[places[k]] = v;
-            for (uint32_t c : t)
-              if (c < slot.size() && slot[c] != kNone) capOf[slot[c]].push_back(places[k]);
-          }
+          if (nearInputAt(i)) continue;             // another input vertex near it
+          rewrite(v, std::vector<uint32_t>(mine));  // a copy: rewrite changes mine
+          rewritten = true;
         }
       }
-      if (fits && inputNear.any(q)) continue;  // another input vertex near it
+      if (!rewritten && nearInputAt(i)) continue;  // another input vertex near it
       moved.push_back(v);
       from[i] = p;
       positions[v] = q;
@@ -658,6 +764,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       settledCap = cap;
       std::fill(rewrittenBy.begin(), rewrittenBy.end(), kNone);
       listCapTriangles();
+      newPlaces.clear();
     }
   };
   // The cap and surface triangles at moved points against each other. A crossing at a triangulated fan

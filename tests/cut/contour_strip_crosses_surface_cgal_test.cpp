@@ -52,8 +52,8 @@ TEST(ContourStripCrossesSurface, SolidBladeCutsOnTheCtSkullGivePartsFreeOfSelfIn
       stripRefused += what.find("gap") != std::string::npos;
       continue;  // the other refusals (a wall too thin, a fold) are the contour tests' business
     }
-    SCOPED_TRACE("cut " + std::to_string(i) + " around " + std::to_string(around.x) + "," +
-                 std::to_string(around.y) + "," + std::to_string(around.z));
+    SCOPED_TRACE("cut " + std::to_string(i) + " around " + std::to_string(around.x) + "," + std::to_string(around.y) +
+                 "," + std::to_string(around.z));
     ++cuts;
     rerouted += r.report.stripReroutes > 0;
     EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(r.fragment)));

@@ -62,8 +62,10 @@ void runSequences(double bladeShare, std::vector<Counts>& counts) {
         const auto& fragments = scene.current().fragments;
         const FragmentState f = fragments[size_t(u(rng) * double(fragments.size())) % fragments.size()];
         if (u(rng) < 0.2) {  // move it first: later cuts go through a posed fragment
-          const Pose moved = Pose::translationBy({g(rng) * 5.0, g(rng) * 5.0, g(rng) * 5.0}) *
-                             Pose::rotationAbout(f.geometry->bounds().center(), {g(rng), g(rng), g(rng) + 1e-3}, g(rng) * 20.0) * f.pose;
+          const Pose moved =
+              Pose::translationBy({g(rng) * 5.0, g(rng) * 5.0, g(rng) * 5.0}) *
+              Pose::rotationAbout(f.geometry->bounds().center(), {g(rng), g(rng), g(rng) + 1e-3}, g(rng) * 20.0) *
+              f.pose;
           scene.setPose(f.id, moved, "move");
           ++moves;
           continue;
@@ -75,9 +77,11 @@ void runSequences(double bladeShare, std::vector<Counts>& counts) {
           // A solid blade cut: a circle traced on the surface, through the bone wall along the inward
           // normal; near an earlier plane half of the time, so it crosses that cut's cap.
           Vec3 around = box.lo + box.size() * Vec3(u(rng), u(rng), u(rng));
-          if (!planes.empty() && u(rng) < 0.5) around = planes[size_t(u(rng) * double(planes.size())) % planes.size()].point;
+          if (!planes.empty() && u(rng) < 0.5)
+            around = planes[size_t(u(rng) * double(planes.size())) % planes.size()].point;
           Vec3 inward;
-          const std::vector<Vec3> circle = cut::circleOnSurface(scene.fragment(f.id), around, 6.0 + 6.0 * u(rng), 96, &inward);
+          const std::vector<Vec3> circle =
+              cut::circleOnSurface(scene.fragment(f.id), around, 6.0 + 6.0 * u(rng), 96, &inward);
           cut::ContourCutParams params;
           params.tau = 0.5;
           params.solid = true;
@@ -134,9 +138,10 @@ void runSequences(double bladeShare, std::vector<Counts>& counts) {
       EXPECT_EQ(scene.current().fragments[0].geometry->mesh(), input.mesh);  // bit for bit
       EXPECT_EQ(scene.current().fragments[0].pose, Pose{});
     }
-    std::printf("%s: %zu plane cuts, %zu refused (other than missing the bone), %zu solid blade cuts (%zu refused), "
-                "%zu moves over 100 sequences\n",
-                input.name.c_str(), cuts, refused, blades, bladeRefused, moves);
+    std::printf(
+        "%s: %zu plane cuts, %zu refused (other than missing the bone), %zu solid blade cuts (%zu refused), "
+        "%zu moves over 100 sequences\n",
+        input.name.c_str(), cuts, refused, blades, bladeRefused, moves);
     counts.push_back({cuts, refused, moves, blades, bladeRefused});
   }
 }

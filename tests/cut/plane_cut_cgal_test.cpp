@@ -119,8 +119,9 @@ TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
 }
 
 // The cuts of the sample by the property test's planes (rho as there) in which a split point's move would
-// have turned its cap fan over, so that the fan was triangulated anew (report.settledWithNewFan): the new
-// fans cross neither the rest of the cap nor the surface, and the pieces stay clean solids.
+// have turned its cap fan over or left it, so that the fan or the cap around it was triangulated anew
+// (report.settledWithNewFan): the new triangles cross neither the rest of the cap nor the surface, and
+// the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
   size_t cuts = 0, pieces = 0, fans = 0;
   for (const Case& c : sample(0.05, 1e-3)) {
@@ -139,7 +140,7 @@ TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
     }
   }
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
-  EXPECT_GT(cuts, 20u);  // why: 42 of these cuts triangulate fans anew (100 fans)
+  EXPECT_GT(cuts, 20u);  // why: 51 of these cuts triangulate fans or regions anew (204 of them)
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

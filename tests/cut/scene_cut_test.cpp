@@ -21,7 +21,8 @@ TEST(SceneCut, APosedFragmentIsCutByAWorldPlaneInOneUndoableStep) {
   const TriMesh phantom = skullPhantom();
   const Aabb box = phantom.bounds();
   // Move the phantom away and turn it, so a wrong frame would miss it or cut elsewhere.
-  const Pose pose = Pose::translationBy({200.0, -50.0, 10.0}) * Pose::rotationAbout(box.center(), {0.0, 1.0, 0.0}, 90.0);
+  const Pose pose =
+      Pose::translationBy({200.0, -50.0, 10.0}) * Pose::rotationAbout(box.center(), {0.0, 1.0, 0.0}, 90.0);
   const FragmentId skull = scene.add({"skull", "phantom", FragmentGeometry::make(phantom), pose, {}}, "load");
   const auto before = scene.snapshot();
   // A horizontal world plane through the posed phantom's centre.
@@ -49,7 +50,8 @@ TEST(SceneCut, APosedFragmentIsCutByAWorldPlaneInOneUndoableStep) {
 
 TEST(SceneCut, ARefusedCutLeavesTheSceneAsItWas) {
   Scene scene;
-  const FragmentId id = scene.add({"box", "test", FragmentGeometry::make(test::box(Vec3(0.0), Vec3(10.0))), Pose{}, {}}, "load");
+  const FragmentId id =
+      scene.add({"box", "test", FragmentGeometry::make(test::box(Vec3(0.0), Vec3(10.0))), Pose{}, {}}, "load");
   const auto before = scene.snapshot();
   EXPECT_THROW(cut::cutFragmentByPlane(scene, id, {{0.0, 0.0, 50.0}, {0.0, 0.0, 1.0}}), cut::CutError);  // misses
   EXPECT_THROW(cut::cutFragmentByPlane(scene, 77, {{0.0, 0.0, 5.0}, {0.0, 0.0, 1.0}}), GeometryError);
@@ -76,7 +78,6 @@ TEST(SceneCut, SeparatePiecesGetUniqueNamesAcrossRepeatedCuts) {
   EXPECT_EQ(scene.current().fragments.size(), 5u);
   EXPECT_EQ(cut::uniqueFragmentName(scene.current(), "pair.below.1"), "pair.below.1.2");
 }
-
 
 // The scene's fragments keep one cut target each, with their geometry's tree, so a second cut of the
 // same fragment does not rebuild adjacency and components; a target never outlives its geometry.

@@ -98,8 +98,9 @@ struct PlaneCutReport {
   // Split points that came within rho of an input vertex (mostly a released one) and were moved along
   // their edge to just over rho from it, up to rho off the plane, where the cap allowed it.
   size_t settledVertices = 0;
-  // Of those, the ones whose move would have turned their cap fan over, so that the fan's polygon was
-  // triangulated anew (largest smallest angle, the surface triangles at the point kept off the others).
+  // Of those, the ones whose move would have turned their cap fan over or left it (into the cap), so that
+  // the fan's polygon, or that of the fan and up to three rings of cap triangles around it, was
+  // triangulated anew (largest smallest angle).
   size_t settledWithNewFan = 0;
   double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
