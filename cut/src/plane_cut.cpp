@@ -578,6 +578,37 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
   // polygon whose corners are all its vertices (no vertex inside) and stays simple so. The cap shrinks
   // at v, so the surface triangles at q cross the plane outside it.
+  // Whether the new triangles (fan, of corners) with v at q cross a surface triangle at one of their
+  // corners: the exact test of the rounds below, on them alone, so that a crossing costs this rewrite
+  // only and not another round.
+  std::vector<uint32_t> surfaceAtBegin, surfaceAtVertex;  // per vertex, its triangles in nearBorder
+  std::vector<Tri> newTriangles, surfaceNearNew;
+  std::vector<uint32_t> picked;
+  auto newTrianglesCross = [&](uint32_t v, const Vec3& q) {
+    if (surfaceAtBegin.empty()) {
+      surfaceAtBegin.assign(positions.size() + 1, 0);
+      for (const Tri& t : nearBorder)
+        for (uint32_t x : t) ++surfaceAtBegin[x + 1];
+      for (size_t x = 0; x < positions.size(); ++x) surfaceAtBegin[x + 1] += surfaceAtBegin[x];
+      surfaceAtVertex.resize(surfaceAtBegin.back());
+      std::vector<uint32_t> next(surfaceAtBegin.begin(), surfaceAtBegin.end() - 1);
+      for (uint32_t t = 0; t < nearBorder.size(); ++t)
+        for (uint32_t x : nearBorder[t]) surfaceAtVertex[next[x]++] = t;
+    }
+    newTriangles.clear(), surfaceNearNew.clear(), picked.clear();
+    for (const Tri& t : fan) newTriangles.push_back({corners[t[0]], corners[t[1]], corners[t[2]]});
+    for (uint32_t c : corners)
+      for (uint32_t k = surfaceAtBegin[c]; k < surfaceAtBegin[c + 1]; ++k)
+        if (std::count(picked.begin(), picked.end(), surfaceAtVertex[k]) == 0) picked.push_back(surfaceAtVertex[k]);
+    for (uint32_t t : picked) surfaceNearNew.push_back(nearBorder[t]);
+    const Vec3 p = positions[v];
+    const uint8_t wasTilted = tilted[v];
+    positions[v] = q, tilted[v] = 1;
+    const bool crosses =
+        !detail::crossingCapTriangles(positions, tilted, surfaceNearNew, newTriangles, nullptr, nullptr, false).empty();
+    positions[v] = p, tilted[v] = wasTilted;
+    return crosses;
+  };
   std::vector<uint32_t> region;
   std::vector<std::pair<uint32_t, uint32_t>> sides;
   auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q) {
@@ -598,7 +629,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       return false;
     };
     for (int layer = 1; !holdsQ(); ++layer) {
-      if (layer == 3) return false;  // three rings (747 near vertices in the property test; 813 with one)
+      if (layer == 3) return false;  // three rings: 747 near vertices in the property test, 813 with one
       const size_t before = region.size();
       for (size_t k = 0; k < before; ++k)
         for (int e = 0; e < 3; ++e) {
@@ -637,7 +668,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     cornerAt.clear();
     for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
     if (!triangulatePolygon(cornerAt, n, {}, fan)) return false;
-    if (nearInputAt(i)) return false;  // another input vertex near it
+    if (nearInputAt(i) || newTrianglesCross(v, q)) return false;  // an input vertex near it, or a crossing
     rewrite(v, region);
     return true;
   };
@@ -742,8 +773,8 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           mustBeAtQ.clear();
           if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
           if (!triangulatePolygon(cornerAt, n, mustBeAtQ, fan)) continue;
-          if (nearInputAt(i)) continue;             // another input vertex near it
-          rewrite(v, std::vector<uint32_t>(mine));  // a copy: rewrite changes mine
+          if (nearInputAt(i) || newTrianglesCross(v, q)) continue;  // an input vertex near it, or a crossing
+          rewrite(v, std::vector<uint32_t>(mine));                  // a copy: rewrite changes mine
           rewritten = true;
         }
       }

@@ -140,7 +140,7 @@ TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
     }
   }
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
-  EXPECT_GT(cuts, 20u);  // why: 51 of these cuts triangulate fans or regions anew (204 of them)
+  EXPECT_GT(cuts, 20u);  // why: 51 of these cuts triangulate fans or regions anew (202 of them)
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

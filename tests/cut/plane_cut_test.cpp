@@ -203,7 +203,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 729
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 746
   // near vertices are left for 2734 released (1054 with new fans only, 1304 without, 4653 when the
   // points stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
