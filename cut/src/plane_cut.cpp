@@ -375,6 +375,19 @@ bool triangulatePolygon(const std::vector<Vec3>& at, const Vec3& n,
   return true;
 }
 
+// Per vertex (of nVertices), the triangles of tris at it: those of v are at[begin[v] .. begin[v + 1]).
+void trianglesAtVertices(const std::vector<Tri>& tris, size_t nVertices, std::vector<uint32_t>& begin,
+                         std::vector<uint32_t>& at) {
+  begin.assign(nVertices + 1, 0);
+  for (const Tri& t : tris)
+    for (uint32_t v : t) ++begin[v + 1];
+  for (size_t v = 0; v < nVertices; ++v) begin[v + 1] += begin[v];
+  at.resize(begin.back());
+  std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
+  for (uint32_t t = 0; t < tris.size(); ++t)
+    for (uint32_t v : tris[t]) at[next[v]++] = t;
+}
+
 // Moves the split points that came within rho of an input corner of their triangles (most often the end
 // of their edge: an input vertex within rho of the plane that an attempt released, its edge split where
 // it meets the plane) along their edge to the nearest point further than rho from every such corner and
@@ -532,16 +545,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     return (t[0] == a && t[1] == b) || (t[1] == a && t[2] == b) || (t[2] == a && t[0] == b);
   };
   auto capTriangleAt = [&](uint32_t a, uint32_t b) {  // the cap triangle with edge a b, or kNone
-    if (capBegin.empty()) {
-      capBegin.assign(positions.size() + 1, 0);
-      for (const Tri& t : cap)
-        for (uint32_t x : t) ++capBegin[x + 1];
-      for (size_t x = 0; x < positions.size(); ++x) capBegin[x + 1] += capBegin[x];
-      capAt.resize(capBegin.back());
-      std::vector<uint32_t> next(capBegin.begin(), capBegin.end() - 1);
-      for (uint32_t c = 0; c < cap.size(); ++c)
-        for (uint32_t x : cap[c]) capAt[next[x]++] = c;
-    }
+    if (capBegin.empty()) trianglesAtVertices(cap, positions.size(), capBegin, capAt);
     for (uint32_t k = capBegin[a]; k < capBegin[a + 1]; ++k)
       if (has(settledCap[capAt[k]], a, b)) return capAt[k];
     for (uint32_t c : newPlaces)
@@ -573,11 +577,6 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     if (inputNearTo[i] < 0) inputNearTo[i] = inputNear.any(to[i]);
     return inputNearTo[i] == 1;
   };
-  // Where q lies beyond v's fan, in the cap (its border edges cross the fan's far edges, or it is out of
-  // the fan without crossing v's border edges): the fan grown by up to three rings of cap triangles
-  // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
-  // polygon whose corners are all its vertices (no vertex inside) and stays simple so. The cap shrinks
-  // at v, so the surface triangles at q cross the plane outside it.
   // Whether the new triangles (fan, of corners) with v at q cross a surface triangle at one of their
   // corners: the exact test of the rounds below, on them alone, so that a crossing costs this rewrite
   // only and not another round.
@@ -585,16 +584,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   std::vector<Tri> newTriangles, surfaceNearNew;
   std::vector<uint32_t> picked;
   auto newTrianglesCross = [&](uint32_t v, const Vec3& q) {
-    if (surfaceAtBegin.empty()) {
-      surfaceAtBegin.assign(positions.size() + 1, 0);
-      for (const Tri& t : nearBorder)
-        for (uint32_t x : t) ++surfaceAtBegin[x + 1];
-      for (size_t x = 0; x < positions.size(); ++x) surfaceAtBegin[x + 1] += surfaceAtBegin[x];
-      surfaceAtVertex.resize(surfaceAtBegin.back());
-      std::vector<uint32_t> next(surfaceAtBegin.begin(), surfaceAtBegin.end() - 1);
-      for (uint32_t t = 0; t < nearBorder.size(); ++t)
-        for (uint32_t x : nearBorder[t]) surfaceAtVertex[next[x]++] = t;
-    }
+    if (surfaceAtBegin.empty()) trianglesAtVertices(nearBorder, positions.size(), surfaceAtBegin, surfaceAtVertex);
     newTriangles.clear(), surfaceNearNew.clear(), picked.clear();
     for (const Tri& t : fan) newTriangles.push_back({corners[t[0]], corners[t[1]], corners[t[2]]});
     for (uint32_t c : corners)
@@ -609,6 +599,11 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     positions[v] = p, tilted[v] = wasTilted;
     return crosses;
   };
+  // Where q lies beyond v's fan, in the cap (its border edges cross the fan's far edges, or it is out of
+  // the fan without crossing v's border edges): the fan grown by up to three rings of cap triangles
+  // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
+  // polygon whose corners are all its vertices (no vertex inside) and stays simple so. The cap shrinks
+  // at v, so the surface triangles at q cross the plane outside it.
   std::vector<uint32_t> region;
   std::vector<std::pair<uint32_t, uint32_t>> sides;
   auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q) {
