@@ -396,9 +396,11 @@ void trianglesAtVertices(const std::vector<Tri>& tris, size_t nVertices, std::ve
 // input triangle's plane), nor do the parts' volumes; the border moves along the surface by less than
 // rho. A point moves only where the cap at it holds, seen along n: its new border edges cross no other
 // border edge and no far edge of its fan, and where it moves out of its fan, no border vertex lies in
-// what the cap gains. Where its fan would turn over, the fan's polygon is triangulated anew
-// (triangulatePolygon). Then no cap triangle at a moved point may cross the surface next to it (the
-// exact test of the attempts); a crossing bans points and the moves start over. Points move one after
+// what the cap gains. Where its fan would turn over, or it goes beyond its fan into the cap, the fan's
+// polygon (or that of the fan and up to three rings of cap triangles around it) is triangulated anew
+// (triangulatePolygon), if the new triangles cross no surface triangle at their corners. Then no cap
+// triangle at a moved point may cross the surface next to it (the exact test of the attempts); a
+// crossing bans points and the moves start over. Points move one after
 // another, each checked against the points moved before. [nv, nSplit): the split points, splitting
 // newFrom's edges; later new vertices (chord midpoints) pin the ends of their chords. surface: the
 // section's elements; nearBorder, tilted: as the attempt's cap check took them (tilted is set for the
