@@ -788,14 +788,13 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     for (uint32_t v : moved) positions[v] = from[slot[v]], tilted[v] = 0, isMoved[v] = 0;
     moved.clear();
     inPlane.clear();
-    if (std::any_of(rewrittenBy.begin(), rewrittenBy.end(), [&](uint32_t r) { return r != kNone; })) {
-      settledCap = cap;
-      std::fill(rewrittenBy.begin(), rewrittenBy.end(), kNone);
+    if (!newPlaces.empty()) {
+      for (uint32_t c : newPlaces) settledCap[c] = cap[c], rewrittenBy[c] = kNone;
       listCapTriangles();
       newPlaces.clear();
     }
   };
-  // The cap and surface triangles at moved points against each other. A crossing at a triangulated fan
+  // The cap and surface triangles at moved points against each other. A crossing at a new fan or region
   // leaves that point's fan as it was (it moves only where the fan holds), any other crossing keeps its
   // moved points where they were, and the moves start over. After eight rounds with crossings, none
   // moves (each round bans at least one point; the property test's cuts need at most three).
@@ -811,9 +810,8 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       for (uint32_t c : capOf[i])
         for (uint32_t x : settledCap[c]) nearMoved[x] = 1;
     }
-    for (uint32_t c = 0; c < cap.size(); ++c)
-      if (rewrittenBy[c] != kNone)
-        for (uint32_t x : settledCap[c]) nearMoved[x] = 1;
+    for (uint32_t c : newPlaces)
+      for (uint32_t x : settledCap[c]) nearMoved[x] = 1;
     std::vector<Tri> capNear, surfaceNear;
     std::vector<uint32_t> capNearAt;
     std::vector<uint8_t> capIsNew, surfaceIsNew;
@@ -848,8 +846,8 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     settled.push_back(v);
   }
   std::vector<uint8_t> newFan(nPoints, 0);
-  for (uint32_t r : rewrittenBy)
-    if (r != kNone && !newFan[slot[r]]) newFan[slot[r]] = 1, ++result.newFans;
+  for (uint32_t c : newPlaces)
+    if (!newFan[slot[rewrittenBy[c]]]) newFan[slot[rewrittenBy[c]]] = 1, ++result.newFans;
   if (result.newFans == 0) settledCap.clear();
   return result;
 }
