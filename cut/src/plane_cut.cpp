@@ -966,6 +966,15 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
   // An input vertex a later attempt can release: on the plane here, and off it.
   auto releasable = [&](uint32_t v) { return v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]; };
+  // Of the given vertices, the releasable one furthest from the plane (its tilt moves the cap or the
+  // surface most), or kNoVertex.
+  constexpr uint32_t kNoVertex = 0xffffffffu;
+  auto furthestReleasable = [&](std::initializer_list<uint32_t> vertices) {
+    uint32_t best = kNoVertex;
+    for (uint32_t v : vertices)
+      if (releasable(v) && (best == kNoVertex || std::abs(dist[v]) > std::abs(dist[best]))) best = v;
+    return best;
+  };
   // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
   struct BandUse {
     int8_t side;
@@ -1153,10 +1162,12 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
           cap.insert(cap.end(), part.begin(), part.end());
         } catch (const engine::GeometryError& e) {
           // Where the border folds within rho (crossing edges with a vertex off the plane), release
-          // those vertices and cut again, rather than every vertex off the plane at the last attempt.
-          for (const auto& [x, y] : crossingBorderEdges(positions, edges, n))
-            for (uint32_t v : {edges[x].first, edges[x].second, edges[y].first, edges[y].second})
-              if (releasable(v)) retry.push_back(v);
+          // the furthest such vertex of each pair and cut again, rather than every vertex off the plane
+          // at the last attempt.
+          for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
+            const uint32_t v = furthestReleasable({edges[x].first, edges[x].second, edges[y].first, edges[y].second});
+            if (v != kNoVertex) retry.push_back(v);
+          }
           if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
           leftAsItWas = true;  // no cap to compare the next one with
           return std::nullopt;
@@ -1220,12 +1231,17 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     const auto crossing =
         detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
                                      incremental ? &surfaceIsNew : nullptr, false);
+    // One vertex per crossing pair: the surface triangle's corner furthest from the plane, else the cap
+    // triangle's. Releasing every corner of the pair released 2,734 vertices in the property test's
+    // cuts and left 764 new vertices near input ones; this releases 1,659 and leaves 374 (2026-12-22).
     for (const auto& [c, t] : crossing) {
-      const size_t before = retry.size();
-      for (const Tri* tri : {&cap[c], &nearBorder[t]})
-        for (uint32_t v : *tri)
-          if (releasable(v)) retry.push_back(v);
-      leftAsItWas |= retry.size() == before;  // nothing of this pair is released: it may cross again
+      const Tri &surface = nearBorder[t], &capTriangle = cap[c];
+      uint32_t v = furthestReleasable({surface[0], surface[1], surface[2]});
+      if (v == kNoVertex) v = furthestReleasable({capTriangle[0], capTriangle[1], capTriangle[2]});
+      if (v != kNoVertex)
+        retry.push_back(v);
+      else
+        leftAsItWas = true;  // nothing of this pair is released: it may cross again
     }
     if (!crossing.empty()) {
       if (retry.empty()) {
@@ -1931,9 +1947,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     besideMs = nowMs() - tBegin;
   };
 
-  // === Cut the section. A few attempts at most: each releases the vertices whose tilt made the cap
-  // cross the surface. Should the section still fold within rho (its border crossing itself once
-  // projected, or the cap still crossing the surface), the last attempt releases every vertex off the
+  // === Cut the section. A few attempts at most: each releases, per crossing, the vertex whose tilt
+  // made the cap cross the surface (six rounds: the property test's cuts need five at most). Should the
+  // section still fold within rho (its border crossing itself once projected, or the cap still crossing
+  // the surface), the last attempt releases every vertex off the
   // plane: the border then runs through points on the plane only and cannot fold, at the price of new
   // vertices near input ones, which the report counts.
   PlaneCutResult result;
@@ -1969,13 +1986,13 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       }
     } guard{failed};
     try {
-      for (int round = 0; round < 4 && !cutSection; ++round) {
+      for (int round = 0; round < 6 && !cutSection; ++round) {
         std::vector<uint32_t> retry;
         cutSection = run(false, retry);
         if (cutSection) break;
-        // Release the corners of the crossing pairs, not their neighbours in the band as well: those
-        // that release cleanly already are, and the others would leave more new vertices near input
-        // ones (the property test's 1598 cuts: 4,877 instead of 6,439, for 43 more attempts).
+        // Release the vertices the attempt named (one per crossing pair), not their neighbours in the
+        // band as well: those that release cleanly already are, and the others would leave more new
+        // vertices near input ones.
         std::vector<uint32_t> fresh;
         for (uint32_t v : retry)
           if (!released[v]) released[v] = 1, ++nReleased, fresh.push_back(v);
