@@ -14,6 +14,7 @@
 #include <numeric>
 #include <optional>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_map>
 
 #include "cap_check.h"
@@ -966,13 +967,34 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
   // An input vertex a later attempt can release: on the plane here, and off it.
   auto releasable = [&](uint32_t v) { return v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]; };
-  // Of the given vertices, the releasable one furthest from the plane (its tilt moves the cap or the
-  // surface most), or kNoVertex.
+  // How many new vertices within rho of v releasing it would make: its edges to vertices on the other
+  // side that the plane meets within rho of it. (All triangles at v are section triangles.)
+  std::vector<uint32_t> sectionAtBegin, sectionAt;  // built when a crossing first asks
+  auto nearSplitsOf = [&](uint32_t v) {
+    if (sectionAtBegin.empty()) trianglesAtVertices(s.local, nv, sectionAtBegin, sectionAt);
+    int count = 0;
+    for (uint32_t k = sectionAtBegin[v]; k < sectionAtBegin[v + 1]; ++k) {
+      const Tri& t = s.local[sectionAt[k]];
+      const uint32_t w = t[0] == v ? t[1] : (t[1] == v ? t[2] : t[0]);  // each edge at v once
+      if (label[w] == 0 || (label[w] > 0) == (dist[v] > 0)) continue;
+      count += dist[v] / (dist[v] - dist[w]) * glm::length(positions[w] - positions[v]) < rho;
+    }
+    return count;
+  };
+  // Of the given vertices, the releasable one to release, or kNoVertex: the one with the fewest
+  // nearSplitsOf, then one of the first nFirst, then the one furthest from the plane (its tilt moves the
+  // cap or the surface most).
   constexpr uint32_t kNoVertex = 0xffffffffu;
-  auto furthestReleasable = [&](std::initializer_list<uint32_t> vertices) {
+  auto toRelease = [&](std::initializer_list<uint32_t> vertices, size_t nFirst) {
     uint32_t best = kNoVertex;
-    for (uint32_t v : vertices)
-      if (releasable(v) && (best == kNoVertex || std::abs(dist[v]) > std::abs(dist[best]))) best = v;
+    std::tuple<int, bool, double> bestKey;
+    size_t k = 0;
+    for (uint32_t v : vertices) {
+      const bool first = k++ < nFirst;
+      if (!releasable(v)) continue;
+      const std::tuple<int, bool, double> key{nearSplitsOf(v), !first, -std::abs(dist[v])};
+      if (best == kNoVertex || key < bestKey) best = v, bestKey = key;
+    }
     return best;
   };
   // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
@@ -1162,10 +1184,10 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
           cap.insert(cap.end(), part.begin(), part.end());
         } catch (const engine::GeometryError& e) {
           // Where the border folds within rho (crossing edges with a vertex off the plane), release
-          // the furthest such vertex of each pair and cut again, rather than every vertex off the plane
-          // at the last attempt.
+          // one such vertex of each pair and cut again, rather than every vertex off the plane at the
+          // last attempt.
           for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
-            const uint32_t v = furthestReleasable({edges[x].first, edges[x].second, edges[y].first, edges[y].second});
+            const uint32_t v = toRelease({edges[x].first, edges[x].second, edges[y].first, edges[y].second}, 4);
             if (v != kNoVertex) retry.push_back(v);
           }
           if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
@@ -1231,13 +1253,16 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     const auto crossing =
         detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
                                      incremental ? &surfaceIsNew : nullptr, false);
-    // One vertex per crossing pair: the surface triangle's corner furthest from the plane, else the cap
-    // triangle's. Releasing every corner of the pair released 2,734 vertices in the property test's
-    // cuts and left 764 new vertices near input ones; this releases 1,659 and leaves 374 (2026-12-22).
+    // One vertex per crossing pair, the surface triangle's corners first among those that would make as
+    // few new vertices near input ones. Releasing every corner of the pair released 2,734 vertices in
+    // the property test's cuts and left 764 new vertices near input ones; the surface triangle's corner
+    // furthest from the plane, else the cap triangle's, 1,659 and 374; this, 1,551 and 291 (2026-12-22).
+    // (Fewest near first over all six corners gave 241, for 60 more attempts and a third one on the 1M
+    // skull's small piece.)
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
-      uint32_t v = furthestReleasable({surface[0], surface[1], surface[2]});
-      if (v == kNoVertex) v = furthestReleasable({capTriangle[0], capTriangle[1], capTriangle[2]});
+      const uint32_t v =
+          toRelease({surface[0], surface[1], surface[2], capTriangle[0], capTriangle[1], capTriangle[2]}, 3);
       if (v != kNoVertex)
         retry.push_back(v);
       else

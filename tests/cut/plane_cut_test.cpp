@@ -203,13 +203,13 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 356
-  // near vertices are left for 1659 released (with every corner of a crossing pair released: 746 for
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 273
+  // near vertices are left for 1551 released (with every corner of a crossing pair released: 746 for
   // 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
-  // why: each crossing releases one vertex, not every corner of its pair: 374 near vertices in all
-  // (764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 4);
+  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones:
+  // 291 in all (374 with the corner furthest from the plane, 764 when every corner went)
+  EXPECT_LT(nearAll, cuts / 5);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
   std::printf(
