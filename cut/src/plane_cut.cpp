@@ -1253,12 +1253,13 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     const auto crossing =
         detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
                                      incremental ? &surfaceIsNew : nullptr, false);
-    // One vertex per crossing pair, the surface triangle's corners first among those that would make as
-    // few new vertices near input ones. Releasing every corner of the pair released 2,734 vertices in
-    // the property test's cuts and left 764 new vertices near input ones; the surface triangle's corner
-    // furthest from the plane, else the cap triangle's, 1,659 and 374; this, 1,551 and 291 (2026-12-22).
-    // (Fewest near first over all six corners gave 241, for 60 more attempts and a third one on the 1M
-    // skull's small piece.)
+    // One vertex per crossing pair: of its six corners, one whose release makes the fewest new vertices
+    // within rho of it, the surface triangle's before the cap triangle's, then the furthest from the
+    // plane. In the property test's cuts, releasing every corner of the pair released 2,734 vertices and
+    // left 764 new vertices near input ones; the surface triangle's corner furthest from the plane (else
+    // the cap triangle's), 1,659 and 374; this, 1,551 and 291 (2026-12-22). Fewest first with no
+    // preference for the surface triangle gave 241, for 27 more attempts and a third one on the 1M
+    // skull's small piece.
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
       const uint32_t v =
@@ -1972,12 +1973,12 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
     besideMs = nowMs() - tBegin;
   };
 
-  // === Cut the section. A few attempts at most: each releases, per crossing, the vertex whose tilt
-  // made the cap cross the surface (six rounds: the property test's cuts need five at most). Should the
-  // section still fold within rho (its border crossing itself once projected, or the cap still crossing
-  // the surface), the last attempt releases every vertex off the
-  // plane: the border then runs through points on the plane only and cannot fold, at the price of new
-  // vertices near input ones, which the report counts.
+  // === Cut the section. A few attempts at most: each releases, per crossing, a vertex whose tilt made
+  // the cap cross the surface (up to six rounds, as one vertex per crossing may take more than the four
+  // that sufficed when every corner went). Should the section still fold within rho (its border crossing
+  // itself once projected, or the cap still crossing the surface), the last attempt releases every
+  // vertex off the plane: the border then runs through points on the plane only and cannot fold, at the
+  // price of new vertices near input ones, which the report counts.
   PlaneCutResult result;
   PlaneCutReport& report = result.report;
   std::map<std::string, double>& timings = report.timingsMs;
