@@ -276,7 +276,7 @@ TEST(PlaneCut, AVertexWithinRhoOverASteepSurfaceStaysOnThePlane) {
 // Regression: where the projected border folded within rho (two border edges crossing, at vertices up to
 // rho off the plane), the cut went straight to its last attempt, which releases every vertex off the
 // plane: on man.off and the property test's plane 15, 74 vertices, leaving 140 new vertices near input
-// ones. Now the vertices of the crossing edges are released and the cut is made again (12 released).
+// ones. Now a vertex of each pair of crossing edges is released and the cut is made again.
 TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
   const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
   const Plane plane{Vec3(0.0659840181436879, 0.015002081955205609, -0.019703820229245217),
@@ -292,6 +292,22 @@ TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
   }
   EXPECT_GT(r.report.attempts, 1u);  // why: the first attempt's border folds
   EXPECT_LT(r.report.releasedVertices, (offThePlane - r.report.cleanVertices) / 2);
+}
+
+// Regression: where the cap crossed the surface, every corner of the crossing pair that could be released
+// was: on rotor_small.off and the property test's plane 4, 5 vertices, leaving 1 new vertex near an input
+// one. Now each crossing pair releases one corner, one whose release puts the fewest new vertices within
+// rho of it: 2 released, none near.
+TEST(PlaneCut, ACrossingReleasesOneVertexOfItsPair) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/rotor_small.off");
+  const Plane plane{Vec3(0.13255488929261944, 0.21246463642029356, -0.058298852938451273),
+                    Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
+  const double rho = 0.00087455906880896277;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.attempts, 2u);  // why: the first attempt needs vertices released
+  EXPECT_EQ(r.report.releasedVertices, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
 // Regression: a vertex released off the plane (its tilt made the cap cross the surface) had its edges split
