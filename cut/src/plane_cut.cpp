@@ -182,6 +182,8 @@ struct Section {
   std::vector<Vec3> positions;      // local input vertices, then the attempt's new vertices
   uint32_t nInput = 0;
   std::vector<int8_t> sideByArea;  // per triangle, once an attempt needed it: the side with more of its area
+  // Per local input vertex, the section triangles at it (trianglesAtVertices), once an attempt needed them.
+  std::vector<uint32_t> trianglesBegin, trianglesAt;
 };
 
 // What an attempt made of the section: the local elements (the section's triangles, split), the cap,
@@ -969,12 +971,11 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   auto releasable = [&](uint32_t v) { return v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]; };
   // How many new vertices within rho of v releasing it would make: its edges to vertices on the other
   // side that the plane meets within rho of it. (All triangles at v are section triangles.)
-  std::vector<uint32_t> sectionAtBegin, sectionAt;  // built when a crossing first asks
   auto nearSplitsOf = [&](uint32_t v) {
-    if (sectionAtBegin.empty()) trianglesAtVertices(s.local, nv, sectionAtBegin, sectionAt);
+    if (s.trianglesBegin.empty()) trianglesAtVertices(s.local, nv, s.trianglesBegin, s.trianglesAt);
     int count = 0;
-    for (uint32_t k = sectionAtBegin[v]; k < sectionAtBegin[v + 1]; ++k) {
-      const Tri& t = s.local[sectionAt[k]];
+    for (uint32_t k = s.trianglesBegin[v]; k < s.trianglesBegin[v + 1]; ++k) {
+      const Tri& t = s.local[s.trianglesAt[k]];
       const uint32_t w = t[0] == v ? t[1] : (t[1] == v ? t[2] : t[0]);  // each edge at v once
       if (label[w] == 0 || (label[w] > 0) == (dist[v] > 0)) continue;
       count += dist[v] / (dist[v] - dist[w]) * glm::length(positions[w] - positions[v]) < rho;
