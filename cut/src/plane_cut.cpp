@@ -613,14 +613,18 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   std::vector<std::pair<uint32_t, uint32_t>> sides;
   auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q) {
     if (banned[i] == kKeepFan) return false;
+    // One ring more: the cap triangles across the region's edges (for the fan, across its far edges).
+    auto grow = [&] {
+      const size_t before = region.size();
+      for (size_t k = 0; k < before; ++k)
+        for (int e = 0; e < 3; ++e) {
+          const uint32_t x = settledCap[region[k]][e], y = settledCap[region[k]][(e + 1) % 3];
+          const uint32_t across = capTriangleAt(y, x);
+          if (across != kNone && std::count(region.begin(), region.end(), across) == 0) region.push_back(across);
+        }
+    };
     region = capOf[i];
-    for (const uint32_t c : capOf[i]) {
-      const Tri& t = settledCap[c];
-      const int r = at(t, v);
-      const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
-      const uint32_t across = capTriangleAt(y, x);
-      if (across != kNone && std::count(region.begin(), region.end(), across) == 0) region.push_back(across);
-    }
+    grow();
     auto holdsQ = [&] {
       for (const uint32_t c : region) {
         const Tri& t = settledCap[c];
@@ -630,13 +634,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     };
     for (int layer = 1; !holdsQ(); ++layer) {
       if (layer == 3) return false;  // three rings: 747 near vertices in the property test, 813 with one
-      const size_t before = region.size();
-      for (size_t k = 0; k < before; ++k)
-        for (int e = 0; e < 3; ++e) {
-          const uint32_t x = settledCap[region[k]][e], y = settledCap[region[k]][(e + 1) % 3];
-          const uint32_t across = capTriangleAt(y, x);
-          if (across != kNone && std::count(region.begin(), region.end(), across) == 0) region.push_back(across);
-        }
+      grow();
     }
     // The region's sides: its edges whose other direction it does not have; one cycle from v.
     sides.clear();
