@@ -28,6 +28,8 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["released_vertices"] = p.releasedVertices;
   j["settled_vertices"] = p.settledVertices;
   j["settled_with_new_fan"] = p.settledWithNewFan;
+  j["chords_kept_whole"] = p.chordsKeptWhole;
+  j["chords_flipped"] = p.chordsFlipped;
   j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;

@@ -204,6 +204,7 @@ struct SectionCut {
   std::vector<std::pair<uint32_t, uint32_t>> newFrom, border;
   std::vector<Tri> nearBorder;
   std::vector<uint8_t> tilted;
+  std::vector<uint64_t> chords;  // edges inside one side between border vertices, kept whole (edgeKey)
 };
 
 // The grid cell of coordinate x (in cells), held in range where a tiny rho makes x huge or infinite.
@@ -286,6 +287,12 @@ std::vector<uint8_t> cleanVertices(const Section& s, double rho) {
   std::vector<uint8_t> clean(s.nInput, 0);
   for (uint32_t v = 0; v < s.nInput; ++v) clean[v] = s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho && !unclean[v];
   return clean;
+}
+
+// Turn of a b c seen from +n, zero below the margin where it is not trusted: > 0 counter-clockwise.
+double turnSeenFrom(const Vec3& n, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double value = glm::dot(glm::cross(b - a, c - a), n);
+  return std::abs(value) > 1e-9 * glm::length(b - a) * glm::length(c - a) ? value : 0.0;
 }
 
 // Whether p-b is the Delaunay diagonal of the convex quad p a b q (counter-clockwise, in one plane), so
@@ -418,7 +425,8 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
                            const std::vector<std::pair<uint32_t, uint32_t>>& newFrom, const std::vector<double>& dist,
                            double rho, const Vec3& n, const std::vector<Tri>& surface,
                            const std::vector<Tri>& nearBorder, const std::vector<Tri>& cap,
-                           const std::vector<std::pair<uint32_t, uint32_t>>& border, const InputVerticesNear& inputNear,
+                           const std::vector<std::pair<uint32_t, uint32_t>>& border,
+                           const std::vector<uint64_t>& chords, const InputVerticesNear& inputNear,
                            std::vector<uint8_t>& tilted, std::vector<uint32_t>& settled, std::vector<Tri>& settledCap) {
   const double keep = rho * (1.0 + 1e-6);  // what a moved point keeps from input corners
   constexpr uint32_t kNone = 0xffffffffu;
@@ -499,11 +507,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     toDist[i] = dist[a] + best * slope;
   }
   if (candidates.empty()) return {};
-  // Turn of a b c seen from +n, zero below the margin where it is not trusted: > 0 counter-clockwise.
-  auto turn = [&](const Vec3& a, const Vec3& b, const Vec3& c) {
-    const double value = glm::dot(glm::cross(b - a, c - a), n);
-    return std::abs(value) > 1e-9 * glm::length(b - a) * glm::length(c - a) ? value : 0.0;
-  };
+  auto turn = [&](const Vec3& a, const Vec3& b, const Vec3& c) { return turnSeenFrom(n, a, b, c); };
   // Whether segments pq and rs meet, seen along n (touching counts).
   auto meet = [&](const Vec3& p, const Vec3& q, const Vec3& r, const Vec3& s) {
     return !(turn(p, q, r) * turn(p, q, s) > 0.0) && !(turn(r, s, p) * turn(r, s, q) > 0.0);
@@ -604,6 +608,15 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     positions[v] = p, tilted[v] = wasTilted;
     return crosses;
   };
+  // Whether the new triangles (fan, of corners) have an edge that is a chord kept whole: it would have
+  // four triangles.
+  auto takesChord = [&] {
+    for (const Tri& t : fan)
+      for (int k = 0; k < 3; ++k)
+        if (std::binary_search(chords.begin(), chords.end(), edgeKey(corners[t[k]], corners[t[(k + 1) % 3]])))
+          return true;
+    return false;
+  };
   // Where q lies beyond v's fan, in the cap (its border edges cross the fan's far edges, or it is out of
   // the fan without crossing v's border edges): the fan grown by up to three rings of cap triangles
   // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
@@ -665,7 +678,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
         if (x != v && y != v && x != e && y != e && meet(q, positions[e], positions[x], positions[y])) return false;
     cornerAt.clear();
     for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
-    if (!triangulatePolygon(cornerAt, n, {}, fan)) return false;
+    if (!triangulatePolygon(cornerAt, n, {}, fan) || takesChord()) return false;
     if (nearInputAt(i) || newTrianglesCross(v, q)) return false;  // an input vertex near it, or a crossing
     rewrite(v, region);
     return true;
@@ -770,7 +783,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           // the cap: only triangles at q may cover them (they meet those surface triangles in an edge).
           mustBeAtQ.clear();
           if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
-          if (!triangulatePolygon(cornerAt, n, mustBeAtQ, fan)) continue;
+          if (!triangulatePolygon(cornerAt, n, mustBeAtQ, fan) || takesChord()) continue;
           if (nearInputAt(i) || newTrianglesCross(v, q)) continue;  // an input vertex near it, or a crossing
           rewrite(v, std::vector<uint32_t>(mine));                  // a copy: rewrite changes mine
           rewritten = true;
@@ -1093,20 +1106,119 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
                      std::to_string(positions[v].y) + ", " + std::to_string(positions[v].z) + ")");
   auto onBorder = [&](uint32_t v) { return v < isBorder.size() && isBorder[v]; };
 
-  // Chords: an edge inside one side whose two ends are both on the border. The cap may take the same
-  // two vertices as one of its edges, which would give that edge three triangles; split each chord at
-  // its midpoint (it stays within rho of the plane, the surface is unchanged).
-  if (capped) {
-    std::unordered_map<uint64_t, uint32_t> chordMidpoint;
-    for (const EdgeUse& e : bandEdges) {
-      const uint64_t key = e.key;
-      const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
-      if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b)) {
-        chordMidpoint.emplace(key, uint32_t(positions.size()));
-        positions.push_back(0.5 * (positions[a] + positions[b]));
-        newFrom.emplace_back(a, b);
+  const double t3 = nowMs();
+
+  // === Cap the section: one triangulation, used by both sides with opposite orientations.
+  std::vector<Tri>& cap = out.cap;
+  std::vector<uint8_t> capIsNew;
+  if (capped && !border.empty()) {
+    // One triangulation of the whole section first: nested loops (outer and inner table) are holes and
+    // islands of each other. If the loops cross, the input holds several solids that overlap (separate
+    // bones of one segmentation): cap each solid on its own, a cavity going with the solid around it.
+    try {
+      cap = capper.cap(positions, border, &capIsNew);
+    } catch (const engine::GeometryError&) {
+      capIsNew.clear();
+      std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> bySolid;
+      std::map<uint32_t, uint32_t> solidOf;
+      for (size_t i = 0; i < border.size(); ++i) {
+        auto [it, fresh] = solidOf.emplace(borderComponent[i], 0);
+        if (fresh) it->second = solidOfComponent(target, borderComponent[i]);
+        bySolid[it->second].push_back(border[i]);
+      }
+      for (const auto& [id, edges] : bySolid) {
+        try {
+          const std::vector<Tri> part = capSection(positions, edges, n);
+          cap.insert(cap.end(), part.begin(), part.end());
+        } catch (const engine::GeometryError& e) {
+          // Where the border folds within rho (crossing edges with a vertex off the plane), release
+          // one such vertex of each pair and cut again, rather than every vertex off the plane at the
+          // last attempt.
+          for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
+            const uint32_t v = toRelease({edges[x].first, edges[x].second, edges[y].first, edges[y].second}, 4);
+            if (v != kNoVertex) retry.push_back(v);
+          }
+          if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
+          leftAsItWas = true;  // no cap to compare the next one with
+          return std::nullopt;
+        }
       }
     }
+  }
+  const double tCapped = nowMs();
+
+  // Chords: an edge inside one side whose two ends are both on the border. Where the cap takes the
+  // same two vertices as one of its edges, that edge would have three triangles. If the chord is
+  // shorter than 2 rho and the cap's two triangles at it make a convex quad seen along n, the cap takes
+  // the quad's other diagonal instead (unless that is an edge of the surface or of the cap already);
+  // else the chord is split at its midpoint (it stays within rho of the plane, the surface is
+  // unchanged), which a shorter chord puts within rho of an input vertex. The others stay whole, and
+  // settling makes no cap edge of them (out.chords).
+  if (capped) {
+    std::vector<uint64_t> chords;
+    std::vector<uint8_t> atChord(positions.size(), 0);
+    for (const EdgeUse& e : bandEdges) {
+      const uint32_t a = uint32_t(e.key >> 32), b = uint32_t(e.key & 0xffffffffu);
+      if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b))
+        chords.push_back(e.key), atChord[a] = atChord[b] = 1;
+    }
+    std::vector<uint32_t> capAtChords;  // the cap triangles with a corner at a chord
+    if (!chords.empty())
+      for (uint32_t c = 0; c < cap.size(); ++c)
+        if (atChord[cap[c][0]] || atChord[cap[c][1]] || atChord[cap[c][2]]) capAtChords.push_back(c);
+    auto has = [&](uint32_t c, uint32_t x, uint32_t y) {  // whether cap triangle c has the edge x y
+      const Tri& t = cap[c];
+      return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
+    };
+    auto capAt = [&](uint32_t a, uint32_t b) {  // the cap triangles at chord a b
+      std::vector<uint32_t> at;
+      for (uint32_t c : capAtChords)
+        if (has(c, a, b)) at.push_back(c);
+      return at;
+    };
+    auto isBandEdge = [&](uint64_t key) {  // bandEdges are in key order
+      const auto it = std::lower_bound(bandEdges.begin(), bandEdges.end(), key,
+                                       [](const EdgeUse& e, uint64_t k) { return e.key < k; });
+      return it != bandEdges.end() && it->key == key;
+    };
+    auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
+      return turnSeenFrom(n, positions[a], positions[b], positions[c]);
+    };
+    // Flips the cap edge a b (a chord) where it can; marks the two triangles new.
+    auto flip = [&](uint32_t a, uint32_t b, const std::vector<uint32_t>& at) {
+      if (at.size() != 2) return false;
+      uint32_t t1 = at[0], t2 = at[1];
+      auto third = [&](uint32_t t, uint32_t x, uint32_t y) {  // the corner after x y in t, if t runs x y
+        for (int i = 0; i < 3; ++i)
+          if (cap[t][i] == x && cap[t][(i + 1) % 3] == y) return cap[t][(i + 2) % 3];
+        return kNoVertex;
+      };
+      if (third(t1, a, b) == kNoVertex) std::swap(t1, t2);
+      const uint32_t c = third(t1, a, b), d = third(t2, b, a);
+      if (c == kNoVertex || d == kNoVertex || !(turn(d, b, c) > 0.0) || !(turn(c, a, d) > 0.0)) return false;
+      if (isBandEdge(edgeKey(c, d))) return false;
+      for (uint32_t k = 0; k < cap.size(); ++k)  // (none in one plane cap; caps of several solids overlap)
+        if (has(k, c, d)) return false;
+      capper.forget(positions, cap[t1]), capper.forget(positions, cap[t2]);
+      cap[t1] = {a, d, c};
+      cap[t2] = {d, b, c};
+      if (capIsNew.size() == cap.size()) capIsNew[t1] = capIsNew[t2] = 1;
+      return true;
+    };
+    std::unordered_map<uint64_t, uint32_t> chordMidpoint;
+    for (const uint64_t key : chords) {
+      const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
+      const std::vector<uint32_t> at = capAt(a, b);
+      if (at.empty() || (glm::length(positions[a] - positions[b]) < 2.0 * rho && flip(a, b, at))) {
+        report.chordsFlipped += !at.empty();
+        out.chords.push_back(key);  // in key order, as bandEdges
+        continue;
+      }
+      chordMidpoint.emplace(key, uint32_t(positions.size()));
+      positions.push_back(0.5 * (positions[a] + positions[b]));
+      newFrom.emplace_back(a, b);
+    }
+    report.chordsKeptWhole = out.chords.size();
     report.splitEdges += chordMidpoint.size();
     if (!chordMidpoint.empty()) {
       const size_t count = tris.size();
@@ -1157,46 +1269,6 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       report.maxBorderDistance = std::max(report.maxBorderDistance, v < nv ? std::abs(dist[v]) : 0.0);
     }
   }
-  const double t3 = nowMs();
-
-  // === Cap the section: one triangulation, used by both sides with opposite orientations.
-  std::vector<Tri>& cap = out.cap;
-  std::vector<uint8_t> capIsNew;
-  if (capped && !border.empty()) {
-    // One triangulation of the whole section first: nested loops (outer and inner table) are holes and
-    // islands of each other. If the loops cross, the input holds several solids that overlap (separate
-    // bones of one segmentation): cap each solid on its own, a cavity going with the solid around it.
-    try {
-      cap = capper.cap(positions, border, &capIsNew);
-    } catch (const engine::GeometryError&) {
-      capIsNew.clear();
-      std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> bySolid;
-      std::map<uint32_t, uint32_t> solidOf;
-      for (size_t i = 0; i < border.size(); ++i) {
-        auto [it, fresh] = solidOf.emplace(borderComponent[i], 0);
-        if (fresh) it->second = solidOfComponent(target, borderComponent[i]);
-        bySolid[it->second].push_back(border[i]);
-      }
-      for (const auto& [id, edges] : bySolid) {
-        try {
-          const std::vector<Tri> part = capSection(positions, edges, n);
-          cap.insert(cap.end(), part.begin(), part.end());
-        } catch (const engine::GeometryError& e) {
-          // Where the border folds within rho (crossing edges with a vertex off the plane), release
-          // one such vertex of each pair and cut again, rather than every vertex off the plane at the
-          // last attempt.
-          for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
-            const uint32_t v = toRelease({edges[x].first, edges[x].second, edges[y].first, edges[y].second}, 4);
-            if (v != kNoVertex) retry.push_back(v);
-          }
-          if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
-          leftAsItWas = true;  // no cap to compare the next one with
-          return std::nullopt;
-        }
-      }
-    }
-  }
-  const double tCapped = nowMs();
   // A lone group goes to the other side when the cap covers it (or there is no cap): the cap triangle
   // at one of its border edges lies on the group's side of that edge, in the plane. Where the cap has
   // a hole for it instead (a dimple within rho, nested in the section), it stays.
@@ -2081,7 +2153,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       if (sc.tilted.empty()) sc.tilted.assign(positions.size(), 0);
       const Settling settling =
           settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris, sc.nearBorder,
-                            sc.cap, sc.border, inputNear, sc.tilted, sc.offPlane, settledCap);
+                            sc.cap, sc.border, sc.chords, inputNear, sc.tilted, sc.offPlane, settledCap);
       report.maxBorderDistance = std::max(report.maxBorderDistance, settling.largestDistance);
       report.settledVertices = sc.offPlane.size();
       report.settledWithNewFan = settling.newFans;

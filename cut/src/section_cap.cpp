@@ -423,11 +423,20 @@ struct SectionCapper::State {
   bool haveDt = false;
   FlatMap<PointKey, uint32_t> vertexAt;  // the last call's vertices by projected point
   FlatMap<uint64_t, char> lastFaces;     // the last cap's triangles by vertex ids (21 bits each)
+  std::vector<uint64_t> forgotten;       // of those, the ones the caller changed since (forget)
+  bool forgetAll = false;                // a changed one whose vertices were not found
 
   void reset() {
     haveDt = false;
     vertexAt.reset(0);
     lastFaces.reset(0);
+    forgotten.clear();
+    forgetAll = false;
+  }
+  static uint64_t faceKeyOf(uint64_t a, uint64_t b, uint64_t c) {
+    uint64_t key[3] = {a, b, c};
+    std::sort(key, key + 3);
+    return key[0] << 42 | key[1] << 21 | key[2];
   }
   Kernel::Point_2 project(const engine::Vec3& p) const { return {glm::dot(p, u), glm::dot(p, v)}; }
 
@@ -559,12 +568,14 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
   for (const auto& t : triangles) {
     cap.push_back({ids[t[0]], ids[t[1]], ids[t[2]]});  // counter-clockwise
     if (!triangulated) continue;
-    uint64_t key[3] = {vertexOf[t[0]], vertexOf[t[1]], vertexOf[t[2]]};
-    std::sort(key, key + 3);
-    const uint64_t faceKey = key[0] << 42 | key[1] << 21 | key[2];
+    const uint64_t faceKey = State::faceKeyOf(vertexOf[t[0]], vertexOf[t[1]], vertexOf[t[2]]);
     faces.insert(faceKey, 1);
-    if (isNew) isNew->push_back(!s.lastFaces.find(faceKey));
+    if (isNew)
+      isNew->push_back(s.forgetAll || !s.lastFaces.find(faceKey) ||
+                       std::find(s.forgotten.begin(), s.forgotten.end(), faceKey) != s.forgotten.end());
   }
+  s.forgotten.clear();
+  s.forgetAll = false;
   if (!triangulated && isNew) isNew->assign(cap.size(), 1);
   if (triangulated) {
     s.lastFaces = std::move(faces);
@@ -572,6 +583,21 @@ std::vector<engine::Tri> SectionCapper::cap(const std::vector<engine::Vec3>& pos
     for (uint32_t i = 0; i < n; ++i) s.vertexAt.insert(keyOf(points[i]), vertexOf[i]);
   }
   return cap;
+}
+
+void SectionCapper::forget(const std::vector<engine::Vec3>& positions, const engine::Tri& t) {
+  State& s = *state_;
+  if (!s.haveDt) return;  // the next call makes every triangle new
+  uint32_t vertex[3];
+  for (int i = 0; i < 3; ++i) {
+    const uint32_t* found = s.vertexAt.find(keyOf(s.project(positions[t[i]])));
+    if (!found) {
+      s.forgetAll = true;
+      return;
+    }
+    vertex[i] = *found;
+  }
+  s.forgotten.push_back(State::faceKeyOf(vertex[0], vertex[1], vertex[2]));
 }
 
 std::vector<std::pair<uint32_t, uint32_t>> crossingBorderEdges(const std::vector<engine::Vec3>& positions,

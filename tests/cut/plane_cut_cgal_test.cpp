@@ -92,38 +92,14 @@ TEST(PlaneCutCgal, PiecesOfASampleOfCutsAreCleanSolidsForCgal) { expectCleanForC
 // vertices are now released from the band (report.releasedVertices) and the cut is made again.
 TEST(PlaneCutCgal, PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }
 
-// The cuts of the CT skull and the phantom, by the property test's planes (rho 0.05 mm), whose split
-// points moved off the plane away from input vertices (report.settledVertices): their pieces stay clean
-// solids, the caps tilted by up to rho at those points crossing neither themselves nor the surface.
-TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
-  size_t cuts = 0, pieces = 0;
-  for (const Case& c : sample(0.05, 1e-3)) {
-    if (c.name != "skull (CT)" && c.name != "phantom") continue;
-    SCOPED_TRACE(c.name);
-    const auto planes = test::propertyTestPlanes(c.mesh.bounds(), 50);
-    for (int i = 0; i < 50; ++i) {
-      const cut::Plane plane{planes[i].first, planes[i].second};
-      cut::PlaneCutResult r;
-      try {
-        r = cut::cutByPlane(c.mesh, plane, {c.rho});
-      } catch (const cut::CutError&) {
-        continue;  // a plane that misses
-      }
-      if (r.report.settledVertices == 0) continue;
-      pieces += expectPiecesCleanForCgal(r, i);
-      ++cuts;
-    }
-  }
-  std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
-  EXPECT_GT(cuts, 10u);  // why: about a third of these meshes' cuts release vertices
-}
+namespace {
 
-// The cuts of the sample by the property test's planes (rho as there) in which a split point's move would
-// have turned its cap fan over or left it, so that the fan or the cap around it was triangulated anew
-// (report.settledWithNewFan): the new triangles cross neither the rest of the cap nor the surface, and
-// the pieces stay clean solids.
-TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
-  size_t cuts = 0, pieces = 0, fans = 0;
+// The cuts of the sample by the property test's planes (rho 0.05 mm, or 1e-3 of the size) that keep
+// takes (from the case and the result; keep also counts what it likes): their pieces are checked by
+// expectPiecesCleanForCgal. Returns how many cuts and pieces it checked.
+template <class Keep>
+std::pair<size_t, size_t> checkPropertyCuts(const Keep& keep) {
+  size_t cuts = 0, pieces = 0;
   for (const Case& c : sample(0.05, 1e-3)) {
     SCOPED_TRACE(c.name);
     const auto planes = test::propertyTestPlanes(c.mesh.bounds(), 50);
@@ -134,13 +110,52 @@ TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
       } catch (const cut::CutError&) {
         continue;  // a plane that misses
       }
-      if (r.report.settledWithNewFan == 0) continue;
+      if (!keep(c, r)) continue;
       pieces += expectPiecesCleanForCgal(r, i);
-      fans += r.report.settledWithNewFan, ++cuts;
+      ++cuts;
     }
   }
+  return {cuts, pieces};
+}
+
+}  // namespace
+
+// The cuts of the CT skull and the phantom whose split points moved off the plane away from input
+// vertices (report.settledVertices): their pieces stay clean solids, the caps tilted by up to rho at
+// those points crossing neither themselves nor the surface.
+TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
+  const auto [cuts, pieces] = checkPropertyCuts([](const Case& c, const cut::PlaneCutResult& r) {
+    return (c.name == "skull (CT)" || c.name == "phantom") && r.report.settledVertices > 0;
+  });
+  std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
+  EXPECT_GT(cuts, 10u);  // why: about a third of these meshes' cuts release vertices
+}
+
+// The cuts in which a split point's move would have turned its cap fan over or left it, so that the
+// fan or the cap around it was triangulated anew (report.settledWithNewFan): the new triangles cross
+// neither the rest of the cap nor the surface, and the pieces stay clean solids.
+TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
+  size_t fans = 0;
+  const auto [cuts, pieces] = checkPropertyCuts([&](const Case&, const cut::PlaneCutResult& r) {
+    fans += r.report.settledWithNewFan;
+    return r.report.settledWithNewFan > 0;
+  });
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
   EXPECT_GT(cuts, 20u);  // why: 51 of these cuts triangulate fans or regions anew (202 of them)
+}
+
+// The cuts with chords (edges inside one side between two border vertices) left whole, where the cap
+// does not take them or takes the other diagonal of its two triangles at them (report.chordsKeptWhole,
+// chordsFlipped): no edge has three triangles or four, and the flipped cap triangles cross nothing.
+TEST(PlaneCutCgal, CutsWithChordsKeptWholeGiveCleanSolids) {
+  size_t chords = 0, flipped = 0;
+  const auto [cuts, pieces] = checkPropertyCuts([&](const Case&, const cut::PlaneCutResult& r) {
+    chords += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
+    return r.report.chordsKeptWhole > 0;
+  });
+  std::printf("%zu cuts with %zu chords kept whole (%zu flipped), %zu pieces checked\n", cuts, chords, flipped, pieces);
+  EXPECT_GT(cuts, 5u);     // why: 13 of these cuts keep 17 chords whole
+  EXPECT_GT(flipped, 0u);  // why: 5 of them by the other diagonal
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

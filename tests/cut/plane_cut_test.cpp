@@ -146,7 +146,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
-  size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0;
+  size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0, chordsWhole = 0, flipped = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -173,6 +173,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         nearAll += r.report.newVerticesNearInput;
         attempts += r.report.attempts;
         settled += r.report.settledVertices, newFans += r.report.settledWithNewFan;
+        chordsWhole += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
@@ -203,15 +204,20 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 273
-  // near vertices are left for 1551 released (with every corner of a crossing pair released: 746 for
-  // 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the plane)
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 237
+  // near vertices are left for 1525 released (273 for 1551 with every chord the cap took split; with
+  // every corner of a crossing pair released: 746 for 2734, 1304 without new fans, 4653 when the points
+  // stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
-  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones:
-  // 291 in all (374 with the corner furthest from the plane, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 5);
+  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones,
+  // and the cap takes the other diagonal at a short chord rather than split it: 252 in all (291 with
+  // every chord the cap took split, 374 with the corner furthest from the plane released, 764 when
+  // every corner went)
+  EXPECT_LT(nearAll, cuts / 6);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
+  EXPECT_GT(flipped, 0u);
+  EXPECT_LE(flipped, chordsWhole);
   std::printf(
       "%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
       "%zu with vertices released from the band (%zu vertices, leaving %zu new vertices near input ones)\n",
@@ -220,6 +226,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
               cleanVertices, nearAll, attempts);
   std::printf("%zu split points settled off input vertices, %zu of them with their cap fan triangulated anew\n",
               settled, newFans);
+  std::printf("%zu chords kept whole, %zu of them with the cap's other diagonal\n", chordsWhole, flipped);
 }
 
 namespace {
@@ -307,6 +314,22 @@ TEST(PlaneCut, ACrossingReleasesOneVertexOfItsPair) {
   expectPromises(m, plane, rho, r);
   EXPECT_EQ(r.report.attempts, 2u);  // why: the first attempt needs vertices released
   EXPECT_EQ(r.report.releasedVertices, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a chord (an edge inside one side between two border vertices) that the cap took as an
+// edge too was split at its midpoint, which a chord shorter than 2 rho puts within rho of an input
+// vertex: the CT skull and the property test's plane 10, written out, left 1 new vertex near an input
+// one. The cap now takes the other diagonal of its two triangles at the chord, which stays whole.
+TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(95.660821033765018, 99.897816065366413, 137.1782175189887),
+                    Vec3(0.63630510360007797, -1.3667821579956796, -1.8756767319872569)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.chordsFlipped, 1u);
+  EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 

@@ -161,6 +161,32 @@ TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
   EXPECT_EQ(size_t(std::count(isNew.begin(), isNew.end(), 1)), again.size());
 }
 
+// A triangle the caller changed in the cap it got (forget) counts new when the next cap makes it again,
+// though the capper's own last cap had it: the caller's test of the pairs that changed must test it.
+TEST(SectionCap, AForgottenTriangleIsNewInTheNextCap) {
+  const TriMesh skull = defaultSkullMesh();
+  const Aabb box = skull.bounds();
+  const Vec3 normal(0, 0, 1);
+  const Section a = sectionOf(skull, box.lo.z + 0.5 * box.size().z);
+  cut::SectionCapper capper(normal);
+  std::vector<uint8_t> isNew;
+  const std::vector<Tri> first = capper.cap(a.positions, a.border, &isNew);
+  ASSERT_GT(first.size(), 100u);
+  capper.forget(a.positions, first[7]);
+  capper.forget(a.positions, first[first.size() / 2]);
+  const std::vector<Tri> second = capper.cap(a.positions, a.border, &isNew);
+  ASSERT_EQ(second.size(), first.size());
+  ASSERT_EQ(isNew.size(), second.size());
+  const Corners forgotten[2] = {cornersOf(a, first[7]), cornersOf(a, first[first.size() / 2])};
+  for (size_t k = 0; k < second.size(); ++k) {
+    const Corners c = cornersOf(a, second[k]);
+    EXPECT_EQ(bool(isNew[k]), c == forgotten[0] || c == forgotten[1]) << "cap triangle " << k;
+  }
+  // why: what was forgotten is forgotten once; the cap after that compares with the last one only.
+  capper.cap(a.positions, a.border, &isNew);
+  EXPECT_EQ(std::count(isNew.begin(), isNew.end(), 1), 0);
+}
+
 // The edges that make a border cross itself, as crossingBorderEdges finds them: none in a square; the
 // two sides of a bow tie (a square with two corners swapped) that cross in its middle; and two edges of
 // one end that fold back over each other along a line.

@@ -102,6 +102,11 @@ struct PlaneCutReport {
   // the fan's polygon, or that of the fan and up to three rings of cap triangles around it, was
   // triangulated anew (largest smallest angle).
   size_t settledWithNewFan = 0;
+  // Chords: edges inside one side whose two ends are on the border. Those the cap does not take as an
+  // edge stay whole, and so do those shorter than 2 rho where the cap can take the other diagonal of its
+  // two triangles at them instead (chordsFlipped); the others are split at their midpoint.
+  size_t chordsKeptWhole = 0;
+  size_t chordsFlipped = 0;
   double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
   double smallestNewAngleDeg = 0;                            // over the new triangles (split and cap)

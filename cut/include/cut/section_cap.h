@@ -52,6 +52,9 @@ class SectionCapper {
   std::vector<engine::Tri> cap(const std::vector<engine::Vec3>& positions,
                                const std::vector<std::pair<uint32_t, uint32_t>>& border,
                                std::vector<uint8_t>* isNew = nullptr);
+  // The caller changed triangle t of the last call's cap (in the caller's ids, over positions as then):
+  // the next call's isNew counts that triangle new should it make it again.
+  void forget(const std::vector<engine::Vec3>& positions, const engine::Tri& t);
 
  private:
   struct State;
