@@ -981,7 +981,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   // An input vertex a later attempt can release: on the plane here, and off it.
   auto releasable = [&](uint32_t v) { return v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]; };
   // How many new vertices within rho of v releasing it would make: its edges to vertices on the other
-  // side that the plane meets within rho of it. (All triangles at v are section triangles.)
+  // side that the plane meets within rho of it, by the labels as they stand (with the vertices chosen
+  // for release in this attempt on their sides). (All triangles at v are section triangles.)
   auto nearSplitsOf = [&](uint32_t v) {
     if (s.trianglesBegin.empty()) trianglesAtVertices(s.local, nv, s.trianglesBegin, s.trianglesAt);
     int count = 0;
@@ -1136,7 +1137,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
           // last attempt.
           for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
             const uint32_t v = toRelease({edges[x].first, edges[x].second, edges[y].first, edges[y].second}, 4);
-            if (v != kNoVertex) retry.push_back(v);
+            if (v != kNoVertex) retry.push_back(v), label[v] = dist[v] > 0 ? 1 : -1;
           }
           if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
           leftAsItWas = true;  // no cap to compare the next one with
@@ -1330,13 +1331,17 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // left 764 new vertices near input ones; the surface triangle's corner furthest from the plane (else
     // the cap triangle's), 1,659 and 374; this, 1,551 and 291 (2026-12-22). Fewest first with no
     // preference for the surface triangle gave 241, for 27 more attempts and a third one on the 1M
-    // skull's small piece.
+    // skull's small piece. A vertex chosen here is labelled on its side at once, so that the choices
+    // after it count the edges it makes cross (two ends of a short edge, released for two pairs, left
+    // a split point no move could take rho from both): with chords flipped, 252 -> 231 (2026-12-22).
+    // Leaving out the pairs that a vertex chosen already touches released fewer (1,391 for 1,507) and
+    // left 212, but gave the small piece a third attempt.
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
       const uint32_t v =
           toRelease({surface[0], surface[1], surface[2], capTriangle[0], capTriangle[1], capTriangle[2]}, 3);
       if (v != kNoVertex)
-        retry.push_back(v);
+        retry.push_back(v), label[v] = dist[v] > 0 ? 1 : -1;
       else
         leftAsItWas = true;  // nothing of this pair is released: it may cross again
     }

@@ -204,13 +204,14 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 237
-  // near vertices are left for 1525 released (273 for 1551 with every chord the cap took split; with
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 216
+  // near vertices are left for 1507 released (273 for 1551 with every chord the cap took split; with
   // every corner of a crossing pair released: 746 for 2734, 1304 without new fans, 4653 when the points
   // stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
-  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones,
-  // and the cap takes the other diagonal at a short chord rather than split it: 252 in all (291 with
+  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones
+  // (counting the vertices chosen before it in the attempt), and the cap takes the other diagonal at a
+  // short chord rather than split it: 231 in all (252 with the choices blind to each other, 291 with
   // every chord the cap took split, 374 with the corner furthest from the plane released, 764 when
   // every corner went)
   EXPECT_LT(nearAll, cuts / 6);
@@ -314,6 +315,22 @@ TEST(PlaneCut, ACrossingReleasesOneVertexOfItsPair) {
   expectPromises(m, plane, rho, r);
   EXPECT_EQ(r.report.attempts, 2u);  // why: the first attempt needs vertices released
   EXPECT_EQ(r.report.releasedVertices, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: two crossings of one attempt each released a vertex, and neither choice saw the other's:
+// refined_elephant.off and the property test's plane 26, written out, released 6 vertices, two of
+// them the ends of an edge shorter than 2 rho on opposite sides of the plane, whose split point no
+// move could take rho from both (1 new vertex near an input one). A vertex chosen for one crossing now
+// counts as released for the choices after it in the same attempt: 5 released, none near.
+TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
+  const Plane plane{Vec3(-0.16072074445456519, -0.13976425880664139, 0.17165609458119091),
+                    Vec3(-0.72029799326755151, 0.60548311184852166, 0.88751159365465826)};
+  const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.releasedVertices, 5u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
