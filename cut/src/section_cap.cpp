@@ -464,6 +464,9 @@ struct SectionCapper::State {
       if (ok) return true;
       std::fill(vertexOf.begin(), vertexOf.end(), kNone);
     }
+    // Built anew, the vertex ids start over: the last cap's triangles no longer name the same points.
+    lastFaces.reset(0);
+    forgotten.clear();
     haveDt = buildDelaunay(dt, points);
     if (!haveDt) return false;
     for (uint32_t i = 0; i < n; ++i) vertexOf[i] = 3 + i;

@@ -161,6 +161,23 @@ TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
   EXPECT_EQ(size_t(std::count(isNew.begin(), isNew.end(), 1)), again.size());
 }
 
+// A capper given a border that shares little with the last one triangulates it anew; none of the new
+// cap's triangles is the last one's, and each must count new (the triangulation's vertex ids start over).
+TEST(SectionCap, ACapBuiltAnewIsAllNew) {
+  const TriMesh skull = defaultSkullMesh();
+  const Aabb box = skull.bounds();
+  const Vec3 normal(0, 0, 1);
+  const Section a = sectionOf(skull, box.lo.z + 0.5 * box.size().z);
+  const Section b = sectionOf(skull, box.lo.z + 0.35 * box.size().z);
+  cut::SectionCapper capper(normal);
+  std::vector<uint8_t> isNew;
+  const std::set<Corners> first = cornersOf(a, capper.cap(a.positions, a.border, &isNew));
+  const std::vector<Tri> second = capper.cap(b.positions, b.border, &isNew);
+  ASSERT_EQ(isNew.size(), second.size());
+  for (size_t k = 0; k < second.size(); ++k) ASSERT_TRUE(!first.count(cornersOf(b, second[k])));
+  EXPECT_EQ(size_t(std::count(isNew.begin(), isNew.end(), 1)), second.size());
+}
+
 // A triangle the caller changed in the cap it got (forget) counts new when the next cap makes it again,
 // though the capper's own last cap had it: the caller's test of the pairs that changed must test it.
 TEST(SectionCap, AForgottenTriangleIsNewInTheNextCap) {
