@@ -1188,22 +1188,22 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // Flips the cap edge a b (a chord) where it can; marks the two triangles new.
     auto flip = [&](uint32_t a, uint32_t b, const std::vector<uint32_t>& at) {
       if (at.size() != 2) return false;
-      uint32_t t1 = at[0], t2 = at[1];
+      uint32_t first = at[0], second = at[1];
       auto third = [&](uint32_t t, uint32_t x, uint32_t y) {  // the corner after x y in t, if t runs x y
         for (int i = 0; i < 3; ++i)
           if (cap[t][i] == x && cap[t][(i + 1) % 3] == y) return cap[t][(i + 2) % 3];
         return kNoVertex;
       };
-      if (third(t1, a, b) == kNoVertex) std::swap(t1, t2);
-      const uint32_t c = third(t1, a, b), d = third(t2, b, a);
+      if (third(first, a, b) == kNoVertex) std::swap(first, second);
+      const uint32_t c = third(first, a, b), d = third(second, b, a);
       if (c == kNoVertex || d == kNoVertex || !(turn(d, b, c) > 0.0) || !(turn(c, a, d) > 0.0)) return false;
       if (isBandEdge(edgeKey(c, d))) return false;
       for (uint32_t k = 0; k < cap.size(); ++k)  // (none in one plane cap; caps of several solids overlap)
         if (has(k, c, d)) return false;
-      capper.forget(positions, cap[t1]), capper.forget(positions, cap[t2]);
-      cap[t1] = {a, d, c};
-      cap[t2] = {d, b, c};
-      if (capIsNew.size() == cap.size()) capIsNew[t1] = capIsNew[t2] = 1;
+      capper.forget(positions, cap[first]), capper.forget(positions, cap[second]);
+      cap[first] = {a, d, c};
+      cap[second] = {d, b, c};
+      if (capIsNew.size() == cap.size()) capIsNew[first] = capIsNew[second] = 1;
       return true;
     };
     std::unordered_map<uint64_t, uint32_t> chordMidpoint;
