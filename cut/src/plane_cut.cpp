@@ -414,7 +414,8 @@ void trianglesAtVertices(const std::vector<Tri>& tris, size_t nVertices, std::ve
 // another, each checked against the points moved before. [nv, nSplit): the split points, splitting
 // newFrom's edges; later new vertices (chord midpoints) pin the ends of their chords. surface: the
 // section's elements; nearBorder, tilted: as the attempt's cap check took them (tilted is set for the
-// points moved); cap, border: the attempt's; inputNear: the input vertices (a point moves only where
+// points moved); cap, border: the attempt's; chords: the chords it kept whole (edgeKey, sorted), which
+// no new fan or region may take as an edge; inputNear: the input vertices (a point moves only where
 // none is within rho of it). Appends the points moved to settled and sets settledCap to the cap with
 // its new fans (same size, left empty where no fan changed).
 struct Settling {
