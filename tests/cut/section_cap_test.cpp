@@ -24,6 +24,13 @@ using test::Section;
 using test::sectionOf;
 
 // A triangle as its sorted corners: caps over differently numbered vertices compare equal.
+// The CT skull's section by the plane z = lo + fraction of its bounding box's height (normal +z).
+Section skullSectionAt(double fraction) {
+  static const TriMesh skull = defaultSkullMesh();
+  const Aabb box = skull.bounds();
+  return sectionOf(skull, box.lo.z + fraction * box.size().z);
+}
+
 using Corners = std::array<std::array<double, 3>, 3>;
 Corners cornersOf(const Section& s, const Tri& t) {
   Corners c;
@@ -109,10 +116,8 @@ bool onACircleWithAnother(const Section& s, const Corners& corners) {
 }  // namespace
 
 TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
-  const TriMesh skull = defaultSkullMesh();
-  const Aabb box = skull.bounds();
   const Vec3 normal(0, 0, 1);
-  const Section a = sectionOf(skull, box.lo.z + 0.71 * box.size().z);
+  const Section a = skullSectionAt(0.71);
   ASSERT_GT(a.border.size(), 200u);
 
   cut::SectionCapper capper(normal);
@@ -164,11 +169,8 @@ TEST(SectionCap, AnUpdatedCapIsTheCapOfTheNewBorder) {
 // A capper given a border that shares little with the last one triangulates it anew; none of the new
 // cap's triangles is the last one's, and each must count new (the triangulation's vertex ids start over).
 TEST(SectionCap, ACapBuiltAnewIsAllNew) {
-  const TriMesh skull = defaultSkullMesh();
-  const Aabb box = skull.bounds();
   const Vec3 normal(0, 0, 1);
-  const Section a = sectionOf(skull, box.lo.z + 0.5 * box.size().z);
-  const Section b = sectionOf(skull, box.lo.z + 0.35 * box.size().z);
+  const Section a = skullSectionAt(0.5), b = skullSectionAt(0.35);
   cut::SectionCapper capper(normal);
   std::vector<uint8_t> isNew;
   const std::set<Corners> first = cornersOf(a, capper.cap(a.positions, a.border, &isNew));
@@ -181,10 +183,8 @@ TEST(SectionCap, ACapBuiltAnewIsAllNew) {
 // A triangle the caller changed in the cap it got (forget) counts new when the next cap makes it again,
 // though the capper's own last cap had it: the caller's test of the pairs that changed must test it.
 TEST(SectionCap, AForgottenTriangleIsNewInTheNextCap) {
-  const TriMesh skull = defaultSkullMesh();
-  const Aabb box = skull.bounds();
   const Vec3 normal(0, 0, 1);
-  const Section a = sectionOf(skull, box.lo.z + 0.5 * box.size().z);
+  const Section a = skullSectionAt(0.5);
   cut::SectionCapper capper(normal);
   std::vector<uint8_t> isNew;
   const std::vector<Tri> first = capper.cap(a.positions, a.border, &isNew);
@@ -278,9 +278,7 @@ TEST(SectionCap, DelaunayTrianglesHaveEmptyCircles) {
   // why: each of the 19 x 19 unit squares gives two triangles, the only Delaunay triangles of a grid
   EXPECT_EQ(checkedDelaunay(grid), 2u * 19 * 19);
 
-  const TriMesh skull = defaultSkullMesh();
-  const Aabb box = skull.bounds();
-  const Section s = sectionOf(skull, box.lo.z + 0.71 * box.size().z);
+  const Section s = skullSectionAt(0.71);
   std::vector<std::array<double, 2>> points;
   for (const Vec3& p : s.positions) points.push_back({p.x, p.y});
   // why: a triangulation of n points has 2n - h - 2 triangles, h the points on the convex hull; the
