@@ -334,6 +334,23 @@ TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
+// Regression: every chord (an edge inside one side between two border vertices) was split at its
+// midpoint, in case the cap took the same two vertices as an edge: the CT skull and the property test's
+// plane 29, written out, with no vertex released, left that midpoint within rho of an input vertex. The
+// cap there does not take the chord, which now stays whole.
+TEST(PlaneCut, AChordTheCapDoesNotTakeStaysWhole) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(127.30256298150576, 210.32758152503089, 204.3937087962646),
+                    Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.chordsKeptWhole, 1u);
+  EXPECT_EQ(r.report.chordsFlipped, 0u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
 // Regression: a chord (an edge inside one side between two border vertices) that the cap took as an
 // edge too was split at its midpoint, which a chord shorter than 2 rho puts within rho of an input
 // vertex: the CT skull and the property test's plane 10, written out, left 1 new vertex near an input
