@@ -407,7 +407,7 @@ void trianglesAtVertices(const std::vector<Tri>& tris, size_t nVertices, std::ve
 // rho. A point moves only where the cap at it holds, seen along n: its new border edges cross no other
 // border edge and no far edge of its fan, and where it moves out of its fan, no border vertex lies in
 // what the cap gains. Where its fan would turn over, or it goes beyond its fan into the cap, the fan's
-// polygon (or that of the fan and up to three rings of cap triangles around it) is triangulated anew
+// polygon (or that of the fan and up to six rings of cap triangles around it) is triangulated anew
 // (triangulatePolygon), if the new triangles cross no surface triangle at their corners. Then no cap
 // triangle at a moved point may cross the surface next to it (the exact test of the attempts); a
 // crossing bans points and the moves start over. Points move one after
@@ -619,7 +619,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     return false;
   };
   // Where q lies beyond v's fan, in the cap (its border edges cross the fan's far edges, or it is out of
-  // the fan without crossing v's border edges): the fan grown by up to three rings of cap triangles
+  // the fan without crossing v's border edges): the fan grown by up to six rings of cap triangles
   // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
   // polygon whose corners are all its vertices (no vertex inside) and stays simple so. The cap shrinks
   // at v, so the surface triangles at q cross the plane outside it.
@@ -647,7 +647,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       return false;
     };
     for (int layer = 1; !holdsQ(); ++layer) {
-      if (layer == 3) return false;  // three rings: 747 near vertices in the property test, 813 with one
+      if (layer == 6) return false;  // six rings: 228 near vertices in the property test, 231 with three, as with 12
       grow();
     }
     // The region's sides: its edges whose other direction it does not have; one cycle from v.

@@ -204,16 +204,16 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 216
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 213
   // near vertices are left for 1507 released (273 for 1551 with every chord the cap took split; with
   // every corner of a crossing pair released: 746 for 2734, 1304 without new fans, 4653 when the points
   // stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
   // why: each crossing releases one vertex, one whose release makes few new vertices near input ones
   // (counting the vertices chosen before it in the attempt), and the cap takes the other diagonal at a
-  // short chord rather than split it: 231 in all (252 with the choices blind to each other, 291 with
-  // every chord the cap took split, 374 with the corner furthest from the plane released, 764 when
-  // every corner went)
+  // short chord rather than split it: 228 in all (231 with regions of three rings of cap triangles
+  // rather than six, 252 with the choices blind to each other, 291 with every chord the cap took
+  // split, 374 with the corner furthest from the plane released, 764 when every corner went)
   EXPECT_LT(nearAll, cuts / 6);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);

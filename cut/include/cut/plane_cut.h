@@ -99,7 +99,7 @@ struct PlaneCutReport {
   // their edge to just over rho from it, up to rho off the plane, where the cap allowed it.
   size_t settledVertices = 0;
   // Of those, the ones whose move would have turned their cap fan over or left it (into the cap), so that
-  // the fan's polygon, or that of the fan and up to three rings of cap triangles around it, was
+  // the fan's polygon, or that of the fan and up to six rings of cap triangles around it, was
   // triangulated anew (largest smallest angle).
   size_t settledWithNewFan = 0;
   // Chords: edges inside one side whose two ends are on the border. Those the cap does not take as an
