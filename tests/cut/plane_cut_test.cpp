@@ -141,6 +141,13 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   EXPECT_NEAR(area, surfaceArea(input) + 2.0 * r.report.capArea, 1e-9 * area);
 }
 
+// The cut of m by plane with rho, its promises checked (expectPromises).
+PlaneCutResult cutKeepingPromises(const TriMesh& m, const Plane& plane, double rho) {
+  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
+  expectPromises(m, plane, rho, r);
+  return r;
+}
+
 }  // namespace
 
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
@@ -258,8 +265,7 @@ TEST(PlaneCut, AVertexWithinRhoOverAShallowSurfaceIsCutAsItIs) {
   const TriMesh m = liftedOctahedron(0.05, rho);  // why: the edge down meets the plane 0.01 from the corner
   ASSERT_TRUE(MeshAdjacency(m).isClosed());
   const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.cleanVertices, 1u);
   EXPECT_EQ(r.report.releasedVertices, 0u);
   EXPECT_EQ(r.report.splitEdges, 1u);  // why: the lifted corner to the lower pole
@@ -273,8 +279,7 @@ TEST(PlaneCut, AVertexWithinRhoOverASteepSurfaceStaysOnThePlane) {
   const double rho = 1e-3;
   const TriMesh m = liftedOctahedron(1.0, rho);  // why: the edge down meets the plane 0.7 rho from the corner
   const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.cleanVertices, 0u);
   EXPECT_EQ(r.report.splitEdges, 0u);
   EXPECT_DOUBLE_EQ(r.report.maxBorderDistance, 0.5 * rho);
@@ -290,8 +295,7 @@ TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
   const Plane plane{Vec3(0.0659840181436879, 0.015002081955205609, -0.019703820229245217),
                     Vec3(-1.0281157708138819, 0.29765044341577662, -0.11342125525543124)};
   const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   const Vec3 n = glm::normalize(plane.normal);
   size_t offThePlane = 0;  // within rho and off it: the last attempt releases these, less the clean ones
   for (const Vec3& p : m.positions) {
@@ -311,8 +315,7 @@ TEST(PlaneCut, ACrossingReleasesOneVertexOfItsPair) {
   const Plane plane{Vec3(0.13255488929261944, 0.21246463642029356, -0.058298852938451273),
                     Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const double rho = 0.00087455906880896277;  // 1e-3 of the bounding box's diagonal, as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.attempts, 2u);  // why: the first attempt needs vertices released
   EXPECT_EQ(r.report.releasedVertices, 2u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
@@ -328,8 +331,7 @@ TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
   const Plane plane{Vec3(-0.16072074445456519, -0.13976425880664139, 0.17165609458119091),
                     Vec3(-0.72029799326755151, 0.60548311184852166, 0.88751159365465826)};
   const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 5u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
@@ -343,8 +345,7 @@ TEST(PlaneCut, AChordTheCapDoesNotTakeStaysWhole) {
   const Plane plane{Vec3(127.30256298150576, 210.32758152503089, 204.3937087962646),
                     Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
   const double rho = 0.05;  // as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
   EXPECT_EQ(r.report.chordsKeptWhole, 1u);
   EXPECT_EQ(r.report.chordsFlipped, 0u);
@@ -360,8 +361,7 @@ TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
   const Plane plane{Vec3(95.660821033765018, 99.897816065366413, 137.1782175189887),
                     Vec3(0.63630510360007797, -1.3667821579956796, -1.8756767319872569)};
   const double rho = 0.05;  // as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.chordsFlipped, 1u);
   EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
@@ -376,8 +376,7 @@ TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
   const Plane plane{Vec3(-18.96138146997955, 65.256843409013541, 26.400142384429074),
                     Vec3(1.5465366890524506, 2.118886285789003, -0.34890118609181336)};
   const double rho = 0.05;  // as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_GT(r.report.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
   EXPECT_GT(r.report.settledVertices, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
@@ -393,8 +392,7 @@ TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
   const Plane plane{Vec3(138.4844137951398, 78.572973785164251, 89.976781130978438),
                     Vec3(-0.15951646118647261, 0.079831791276719882, -0.92882812166838824)};
   const double rho = 0.05;  // as in the property test
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 1u);
   EXPECT_EQ(r.report.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
@@ -419,8 +417,7 @@ TEST(PlaneCut, AFlatTopTheBorderCutsOffJoinsTheOtherSide) {
   const TriMesh m = extractIsosurface(v, {0.0, 1});
   const double rho = 1e-3;
   const Plane plane{Vec3(0, 0, 2.5 - 0.5 * rho), Vec3(0, 0, 1)};
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.piecesAbove, 1u);  // why: the tower's top; not the bump's top as well
   EXPECT_EQ(r.report.piecesBelow, 1u);
   EXPECT_EQ(r.report.borderLoops, 1u);
@@ -441,8 +438,7 @@ TEST(PlaneCut, AFlatDimpleTheCapLeavesOpenStaysOnItsSide) {
       {4, 9, 8}, {5, 6, 10}, {5, 10, 9}, {6, 7, 10}, {7, 4, 8}, {7, 8, 10}, {8, 9, 10}};  // the dimple, facing +z
   ASSERT_TRUE(MeshAdjacency(m).isClosed());
   const Plane plane{Vec3(0.5, 0.5, z0), Vec3(0, 0, 1)};
-  const PlaneCutResult r = cut::cutByPlane(m, plane, {rho});
-  expectPromises(m, plane, rho, r);
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.piecesAbove, 1u);
   EXPECT_EQ(r.report.piecesBelow, 1u);
   EXPECT_EQ(r.report.borderLoops, 2u);  // why: the cube's sides, and the dimple (a hole in the cap)
