@@ -1011,6 +1011,12 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     }
     return best;
   };
+  // Names v for the next attempt to release, and labels it on its side now, so that the choices after it
+  // in this attempt count the edges its release makes cross.
+  auto release = [&](uint32_t v) {
+    retry.push_back(v);
+    label[v] = dist[v] > 0 ? 1 : -1;
+  };
   // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
   struct BandUse {
     int8_t side;
@@ -1138,7 +1144,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
           // last attempt.
           for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
             const uint32_t v = toRelease({edges[x].first, edges[x].second, edges[y].first, edges[y].second}, 4);
-            if (v != kNoVertex) retry.push_back(v), label[v] = dist[v] > 0 ? 1 : -1;
+            if (v != kNoVertex) release(v);
           }
           if (retry.empty()) throw CutError(std::string(e.what()) + "; move the plane by more than rho");
           leftAsItWas = true;  // no cap to compare the next one with
@@ -1342,7 +1348,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       const uint32_t v =
           toRelease({surface[0], surface[1], surface[2], capTriangle[0], capTriangle[1], capTriangle[2]}, 3);
       if (v != kNoVertex)
-        retry.push_back(v), label[v] = dist[v] > 0 ? 1 : -1;
+        release(v);
       else
         leftAsItWas = true;  // nothing of this pair is released: it may cross again
     }
