@@ -271,6 +271,7 @@ class InputVerticesNear {
 // rho of an input one (which is why the paper takes the vertices within rho as on the plane, section
 // 3.2). The border then runs through points exactly on the plane, and tilts no cap triangle, wherever
 // the surface allows. Per local input vertex.
+
 std::vector<uint8_t> cleanVertices(const Section& s, double rho) {
   std::vector<uint8_t> unclean(s.nInput, 0);
   for (const Tri& t : s.local)
@@ -398,6 +399,43 @@ void trianglesAtVertices(const std::vector<Tri>& tris, size_t nVertices, std::ve
     for (uint32_t v : tris[t]) at[next[v]++] = t;
 }
 
+// The parameter t in [0, 1] of the point A + t (B - A) nearest t = now that lies within rho of the plane
+// (the ends' signed distances da and db, on either side of it) and at least rho from every point
+// forEachCorner(f) gives f, or -1 where there is none. The candidates are now itself, the ends of the
+// band and the points a hair over rho from a corner.
+template <class ForEachCorner>
+double nearestPlaceOnEdge(const Vec3& A, const Vec3& B, double da, double db, double rho, double now,
+                          ForEachCorner&& forEachCorner) {
+  const double keep = rho * (1.0 + 1e-6);
+  const Vec3 E = B - A;
+  const double lengthSquared = glm::dot(E, E);
+  if (!(lengthSquared > 0.0)) return -1.0;
+  // The plane's band: |da + t (db - da)| <= rho.
+  const double slope = db - da;
+  double lo = (-rho - da) / slope, hi = (rho - da) / slope;
+  if (lo > hi) std::swap(lo, hi);
+  lo = std::max(lo, 0.0), hi = std::min(hi, 1.0);
+  std::vector<double> stops{now, lo, hi};
+  forEachCorner([&](const Vec3& c) {
+    // |A + t E - c| = keep at the roots of |E|^2 t^2 + 2 t E.(A - c) + |A - c|^2 - keep^2.
+    const Vec3 ac = A - c;
+    const double half = glm::dot(E, ac), disc = half * half - lengthSquared * (glm::dot(ac, ac) - keep * keep);
+    if (disc <= 0.0) return;
+    const double root = std::sqrt(disc);
+    stops.push_back((-half - root) / lengthSquared);
+    stops.push_back((-half + root) / lengthSquared);
+  });
+  double best = -1.0, bestGap = std::numeric_limits<double>::infinity();
+  for (const double t : stops) {
+    if (t < lo || t > hi || std::abs(t - now) >= bestGap) continue;
+    const Vec3 q = A + t * E;
+    bool clear = std::abs(da + t * slope) <= rho;
+    forEachCorner([&](const Vec3& c) { clear &= glm::length(c - q) >= rho; });
+    if (clear) best = t, bestGap = std::abs(t - now);
+  }
+  return best;
+}
+
 // Moves the split points that came within rho of an input corner of their triangles (most often the end
 // of their edge: an input vertex within rho of the plane that an attempt released, its edge split where
 // it meets the plane) along their edge to the nearest point further than rho from every such corner and
@@ -429,7 +467,6 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
                            const std::vector<std::pair<uint32_t, uint32_t>>& border,
                            const std::vector<uint64_t>& chords, const InputVerticesNear& inputNear,
                            std::vector<uint8_t>& tilted, std::vector<uint32_t>& settled, std::vector<Tri>& settledCap) {
-  const double keep = rho * (1.0 + 1e-6);  // what a moved point keeps from input corners
   constexpr uint32_t kNone = 0xffffffffu;
   // The split points near an input corner of a triangle of theirs (one within rho of the plane: the
   // points are on it), but not at a chord.
@@ -466,7 +503,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       for (uint32_t c : surface[surfaceAt[k]])
         if (c < nv) f(c);
   };
-  // Where each point near an input corner goes: the point of its edge nearest it that is at least keep
+  // Where each point near an input corner goes: the point of its edge nearest it that is at least rho
   // from every input corner of its surface triangles and within rho of the plane, if there is one.
   std::vector<uint32_t> candidates;
   std::vector<Vec3> to(nPoints);
@@ -476,36 +513,14 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     if (i == kNone) continue;  // at a chord
     const auto [a, b] = newFrom[v - nv];
     const Vec3 A = positions[a], E = positions[b] - A;
-    const double lengthSquared = glm::dot(E, E);
-    if (!(lengthSquared > 0.0)) continue;
-    // The plane's band: |dist[a] + t (dist[b] - dist[a])| <= rho (the edge crosses the plane).
-    const double slope = dist[b] - dist[a];
-    double lo = (-rho - dist[a]) / slope, hi = (rho - dist[a]) / slope;
-    if (lo > hi) std::swap(lo, hi);
-    lo = std::max(lo, 0.0), hi = std::min(hi, 1.0);
-    const double now = glm::dot(positions[v] - A, E) / lengthSquared;
-    std::vector<double> stops{lo, hi};
-    forEachInputCorner(i, [&](uint32_t c) {
-      // |A + t E - c| = keep at the roots of |E|^2 t^2 + 2 t E.(A - c) + |A - c|^2 - keep^2.
-      const Vec3 ac = A - positions[c];
-      const double half = glm::dot(E, ac), disc = half * half - lengthSquared * (glm::dot(ac, ac) - keep * keep);
-      if (disc <= 0.0) return;
-      const double root = std::sqrt(disc);
-      stops.push_back((-half - root) / lengthSquared);
-      stops.push_back((-half + root) / lengthSquared);
+    const double now = glm::dot(positions[v] - A, E) / glm::dot(E, E);
+    const double best = nearestPlaceOnEdge(A, positions[b], dist[a], dist[b], rho, now, [&](auto&& f) {
+      forEachInputCorner(i, [&](uint32_t c) { f(positions[c]); });
     });
-    double best = -1.0, bestGap = std::numeric_limits<double>::infinity();
-    for (const double t : stops) {
-      if (t < lo || t > hi || std::abs(t - now) >= bestGap) continue;
-      const Vec3 q = A + t * E;
-      bool clear = std::abs(dist[a] + t * slope) <= rho;
-      forEachInputCorner(i, [&](uint32_t c) { clear &= glm::length(positions[c] - q) >= rho; });
-      if (clear) best = t, bestGap = std::abs(t - now);
-    }
     if (best < 0.0) continue;
     candidates.push_back(v);
     to[i] = A + best * E;
-    toDist[i] = dist[a] + best * slope;
+    toDist[i] = dist[a] + best * (dist[b] - dist[a]);
   }
   if (candidates.empty()) return {};
   auto turn = [&](const Vec3& a, const Vec3& b, const Vec3& c) { return turnSeenFrom(n, a, b, c); };
@@ -995,10 +1010,37 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     }
     return count;
   };
-  // Of the given vertices, the releasable one to release, or kNoVertex: the one with the fewest
-  // nearSplitsOf, then one of the first nFirst, then the one furthest from the plane (its tilt moves the
-  // cap or the surface most).
   constexpr uint32_t kNoVertex = 0xffffffffu;
+  // How many of the edges v w that releasing v would make cross the plane (w on the other side, as the
+  // labels stand) no split point could be settled at: no point of the edge within rho of the plane is
+  // rho from both its ends and the third corners of both its triangles (an edge shorter than 2 rho to a
+  // vertex released to the other side, a thin triangle), so that a new vertex would stay near an input one.
+  auto unsettledSplitsOf = [&](uint32_t v) {
+    if (s.trianglesBegin.empty()) trianglesAtVertices(s.local, nv, s.trianglesBegin, s.trianglesAt);
+    int count = 0;
+    for (uint32_t k = s.trianglesBegin[v]; k < s.trianglesBegin[v + 1]; ++k) {
+      const Tri& t = s.local[s.trianglesAt[k]];
+      const int i = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+      const uint32_t w = t[(i + 1) % 3], x = t[(i + 2) % 3];
+      if (label[w] == 0 || (label[w] > 0) == (dist[v] > 0)) continue;
+      uint32_t y = kNoVertex;  // the third corner of the triangle that runs w v
+      for (uint32_t m = s.trianglesBegin[v]; m < s.trianglesBegin[v + 1] && y == kNoVertex; ++m) {
+        const Tri& u = s.local[s.trianglesAt[m]];
+        const int j = u[0] == v ? 0 : (u[1] == v ? 1 : 2);
+        if (u[(j + 2) % 3] == w) y = u[(j + 1) % 3];
+      }
+      const double now = dist[v] / (dist[v] - dist[w]);
+      const double place = nearestPlaceOnEdge(positions[v], positions[w], dist[v], dist[w], rho, now, [&](auto&& g) {
+        for (uint32_t c : {v, w, x, y})
+          if (c != kNoVertex) g(positions[c]);
+      });
+      count += place < 0.0;
+    }
+    return count;
+  };
+  // Of the given vertices, the releasable one to release, or kNoVertex: the one with the fewest
+  // nearSplitsOf, a split that no point could be settled at counted twice, then one of the first nFirst,
+  // then the one furthest from the plane (its tilt moves the cap or the surface most).
   auto toRelease = [&](std::initializer_list<uint32_t> vertices, size_t nFirst) {
     uint32_t best = kNoVertex;
     std::tuple<int, bool, double> bestKey;
@@ -1006,7 +1048,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     for (uint32_t v : vertices) {
       const bool first = k++ < nFirst;
       if (!releasable(v)) continue;
-      const std::tuple<int, bool, double> key{nearSplitsOf(v), !first, -std::abs(dist[v])};
+      const std::tuple<int, bool, double> key{nearSplitsOf(v) + unsettledSplitsOf(v), !first, -std::abs(dist[v])};
       if (best == kNoVertex || key < bestKey) best = v, bestKey = key;
     }
     return best;
@@ -1342,7 +1384,11 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // after it count the edges it makes cross (two ends of a short edge, released for two pairs, left
     // a split point no move could take rho from both): with chords flipped, 252 -> 231 (2026-12-22).
     // Leaving out the pairs that a vertex chosen already touches released fewer (1,391 for 1,507) and
-    // left 212, but gave the small piece a third attempt.
+    // left 212, but gave the small piece a third attempt. A split that no point could be settled at
+    // counted twice (unsettledSplitsOf): 228 -> 208 (2026-12-23). Counting those first: 204, and a third
+    // attempt on the small piece; putting a clean vertex across such a split back on the plane as well:
+    // 195, and a fourth (2.2 ms against 1.7); putting back a vertex released for a crossing in an attempt
+    // before brought that crossing back, round after round: 1,073.
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
       const uint32_t v =

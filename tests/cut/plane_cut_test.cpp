@@ -211,17 +211,19 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 213
-  // near vertices are left for 1507 released (273 for 1551 with every chord the cap took split; with
-  // every corner of a crossing pair released: 746 for 2734, 1304 without new fans, 4653 when the points
-  // stayed where the edges meet the plane)
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 193
+  // near vertices are left for 1520 released (213 for 1507 with releases blind to splits that cannot be
+  // settled, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
+  // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
+  // plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
-  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones
-  // (counting the vertices chosen before it in the attempt), and the cap takes the other diagonal at a
-  // short chord rather than split it: 228 in all (231 with regions of three rings of cap triangles
-  // rather than six, 252 with the choices blind to each other, 291 with every chord the cap took
-  // split, 374 with the corner furthest from the plane released, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 6);
+  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones (a
+  // split point that no move can settle counted twice; the vertices chosen before it in the attempt
+  // counted as released), and the cap takes the other diagonal at a short chord rather than split it: 208
+  // in all (228 with the choice blind to splits that cannot be settled, 231 with regions of three rings
+  // of cap triangles rather than six, 252 with the choices blind to each other, 291 with every chord the
+  // cap took split, 374 with the corner furthest from the plane released, 764 when every corner went)
+  EXPECT_LT(nearAll, cuts / 7);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
   EXPECT_GT(flipped, 0u);
@@ -318,6 +320,21 @@ TEST(PlaneCut, ACrossingReleasesOneVertexOfItsPair) {
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.attempts, 2u);  // why: the first attempt needs vertices released
   EXPECT_EQ(r.report.releasedVertices, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: each crossing released the corner of its pair that made the fewest new vertices within rho
+// of it, blind to splits that no point of their edge within rho of the plane is rho from the edge's ends
+// and third corners (no move can settle those): refined_elephant.off and the property test's plane 42,
+// written out, released 9 vertices and left 3 new vertices near input ones. Such a split now counts
+// twice in the choice: 7 released, none near.
+TEST(PlaneCut, AReleaseAvoidsSplitsThatCannotBeSettled) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
+  const Plane plane{Vec3(0.045060112983756895, -0.37769243998291413, 0.18521368720250719),
+                    Vec3(-0.91341254626826229, -0.67580467177404957, 1.8895476468029049)};
+  const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 7u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
