@@ -30,6 +30,7 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["settled_with_new_fan"] = p.settledWithNewFan;
   j["chords_kept_whole"] = p.chordsKeptWhole;
   j["chords_flipped"] = p.chordsFlipped;
+  j["cap_flips"] = p.capFlips;
   j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;

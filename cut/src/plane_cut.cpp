@@ -271,7 +271,6 @@ class InputVerticesNear {
 // rho of an input one (which is why the paper takes the vertices within rho as on the plane, section
 // 3.2). The border then runs through points exactly on the plane, and tilts no cap triangle, wherever
 // the surface allows. Per local input vertex.
-
 std::vector<uint8_t> cleanVertices(const Section& s, double rho) {
   std::vector<uint8_t> unclean(s.nInput, 0);
   for (const Tri& t : s.local)
@@ -1196,6 +1195,18 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     }
   }
   const double tCapped = nowMs();
+  auto has = [&](uint32_t c, uint32_t x, uint32_t y) {  // whether cap triangle c has the edge x y
+    const Tri& t = cap[c];
+    return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
+  };
+  auto isBandEdge = [&](uint64_t key) {  // bandEdges are in key order
+    const auto it = std::lower_bound(bandEdges.begin(), bandEdges.end(), key,
+                                     [](const EdgeUse& e, uint64_t k) { return e.key < k; });
+    return it != bandEdges.end() && it->key == key;
+  };
+  auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
+    return turnSeenFrom(n, positions[a], positions[b], positions[c]);
+  };
 
   // Chords: an edge inside one side whose two ends are both on the border. Where the cap takes the
   // same two vertices as one of its edges, that edge would have three triangles. If the chord is
@@ -1216,23 +1227,11 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     if (!chords.empty())
       for (uint32_t c = 0; c < cap.size(); ++c)
         if (atChord[cap[c][0]] || atChord[cap[c][1]] || atChord[cap[c][2]]) capAtChords.push_back(c);
-    auto has = [&](uint32_t c, uint32_t x, uint32_t y) {  // whether cap triangle c has the edge x y
-      const Tri& t = cap[c];
-      return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
-    };
     auto capAt = [&](uint32_t a, uint32_t b) {  // the cap triangles at chord a b
       std::vector<uint32_t> at;
       for (uint32_t c : capAtChords)
         if (has(c, a, b)) at.push_back(c);
       return at;
-    };
-    auto isBandEdge = [&](uint64_t key) {  // bandEdges are in key order
-      const auto it = std::lower_bound(bandEdges.begin(), bandEdges.end(), key,
-                                       [](const EdgeUse& e, uint64_t k) { return e.key < k; });
-      return it != bandEdges.end() && it->key == key;
-    };
-    auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
-      return turnSeenFrom(n, positions[a], positions[b], positions[c]);
     };
     // Flips the cap edge a b (a chord) where it can; marks the two triangles new.
     auto flip = [&](uint32_t a, uint32_t b, const std::vector<uint32_t>& at) {
@@ -1371,9 +1370,72 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
         surfaceIsNew.push_back(vertexChanged[t[0]] || vertexChanged[t[1]] || vertexChanged[t[2]]);
     }
     // On one thread: the other core runs the searches beside the attempts.
-    const auto crossing =
-        detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
-                                     incremental ? &surfaceIsNew : nullptr, false);
+    auto crossing = detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
+                                                 incremental ? &surfaceIsNew : nullptr, false);
+    // A cap triangle that crosses the surface next to it may hold once an edge of it is flipped to the
+    // other diagonal of its quad (convex seen along n; the diagonal no surface or cap edge): the cap then
+    // reaches the tilted vertex from other corners. Each crossing pair's cap triangle tries its edges in
+    // turn, and keeps the first flip after which neither new triangle crosses a surface triangle it
+    // touches; the pairs left release a vertex.
+    if (!crossing.empty()) {
+      std::vector<uint32_t> capBegin, capAtVertex, surfaceBegin, surfaceAt, flipped;
+      trianglesAtVertices(cap, positions.size(), capBegin, capAtVertex);
+      trianglesAtVertices(nearBorder, positions.size(), surfaceBegin, surfaceAt);
+      // The cap triangle other than c that runs b a, or kNoVertex: one at a first, or one flipped since.
+      auto across = [&](uint32_t c, uint32_t a, uint32_t b) {
+        auto runs = [&](uint32_t k) { return k != c && has(k, a, b); };
+        for (uint32_t k = capBegin[a]; k < capBegin[a + 1]; ++k)
+          if (runs(capAtVertex[k])) return capAtVertex[k];
+        for (uint32_t k : flipped)
+          if (runs(k)) return k;
+        return kNoVertex;
+      };
+      auto crossesNear = [&](uint32_t c, uint32_t d) {
+        std::vector<Tri> surfacePart;
+        for (uint32_t k : {c, d})
+          for (uint32_t v : cap[k])
+            for (uint32_t m = surfaceBegin[v]; m < surfaceBegin[v + 1]; ++m)
+              if (std::find(surfacePart.begin(), surfacePart.end(), nearBorder[surfaceAt[m]]) == surfacePart.end())
+                surfacePart.push_back(nearBorder[surfaceAt[m]]);
+        return !detail::crossingCapTriangles(positions, tilted, surfacePart, {cap[c], cap[d]}, nullptr, nullptr, false)
+                    .empty();
+      };
+      std::vector<uint8_t> changedHere(cap.size(), 0);
+      std::vector<std::pair<uint32_t, uint32_t>> left;
+      for (const auto& [c, t] : crossing) {
+        if (changedHere[c]) continue;  // flipped for a pair before, and checked then
+        bool held = false;
+        for (int e = 0; e < 3 && !held; ++e) {
+          const Tri before = cap[c];
+          const uint32_t a = before[e], b = before[(e + 1) % 3], x = before[(e + 2) % 3];
+          const uint32_t d = across(c, a, b);
+          if (d == kNoVertex || changedHere[d]) continue;
+          const Tri other = cap[d];
+          const uint32_t y =
+              other[0] != a && other[0] != b ? other[0] : (other[1] != a && other[1] != b ? other[1] : other[2]);
+          if (!(turn(y, b, x) > 0.0) || !(turn(x, a, y) > 0.0) || isBandEdge(edgeKey(x, y))) continue;
+          bool taken = false;
+          for (uint32_t k = capBegin[x]; k < capBegin[x + 1] && !taken; ++k) taken = has(capAtVertex[k], x, y);
+          for (uint32_t k : flipped) taken |= has(k, x, y);
+          if (taken) continue;
+          cap[c] = {a, y, x}, cap[d] = {y, b, x};
+          if (crossesNear(c, d)) {
+            cap[c] = before, cap[d] = other;
+            continue;
+          }
+          held = true;
+          capper.forget(positions, before), capper.forget(positions, other);
+          if (capIsNew.size() == cap.size()) capIsNew[c] = capIsNew[d] = 1;
+          changedHere[c] = changedHere[d] = 1;
+          flipped.push_back(c), flipped.push_back(d);
+          ++report.capFlips;
+        }
+        if (!held) left.emplace_back(c, t);
+      }
+      crossing.clear();
+      for (const auto& pair : left)
+        if (!changedHere[pair.first]) crossing.push_back(pair);
+    }
     // One vertex per crossing pair: of its six corners, one whose release makes the fewest new vertices
     // within rho of it, the surface triangle's before the cap triangle's, then the furthest from the
     // plane. In the property test's cuts, releasing every corner of the pair released 2,734 vertices and

@@ -120,15 +120,27 @@ std::pair<size_t, size_t> checkPropertyCuts(const Keep& keep) {
 
 }  // namespace
 
-// The cuts of the CT skull and the phantom whose split points moved off the plane away from input
-// vertices (report.settledVertices): their pieces stay clean solids, the caps tilted by up to rho at
-// those points crossing neither themselves nor the surface.
+// The cuts whose split points moved off the plane away from input vertices (report.settledVertices):
+// their pieces stay clean solids, the caps tilted by up to rho at those points crossing neither
+// themselves nor the surface.
 TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
-  const auto [cuts, pieces] = checkPropertyCuts([](const Case& c, const cut::PlaneCutResult& r) {
-    return (c.name == "skull (CT)" || c.name == "phantom") && r.report.settledVertices > 0;
-  });
+  const auto [cuts, pieces] =
+      checkPropertyCuts([](const Case&, const cut::PlaneCutResult& r) { return r.report.settledVertices > 0; });
   std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
-  EXPECT_GT(cuts, 10u);  // why: about a third of these meshes' cuts release vertices
+  EXPECT_GT(cuts, 10u);  // why: 32 of these cuts move split points
+}
+
+// The cuts in which cap triangles that crossed the surface next to them flipped an edge to the other
+// diagonal of their quad (report.capFlips): the flipped triangles cross neither the rest of the cap nor
+// the surface, and the pieces stay clean solids.
+TEST(PlaneCutCgal, CutsWithCapFlipsGiveCleanSolids) {
+  size_t flips = 0;
+  const auto [cuts, pieces] = checkPropertyCuts([&](const Case&, const cut::PlaneCutResult& r) {
+    flips += r.report.capFlips;
+    return r.report.capFlips > 0;
+  });
+  std::printf("%zu cuts with %zu cap flips, %zu pieces checked\n", cuts, flips, pieces);
+  EXPECT_GT(cuts, 20u);  // why: 80 of these cuts flip 370 cap edges
 }
 
 // The cuts in which a split point's move would have turned its cap fan over or left it, so that the
@@ -141,7 +153,9 @@ TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
     return r.report.settledWithNewFan > 0;
   });
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
-  EXPECT_GT(cuts, 20u);  // why: 51 of these cuts triangulate fans or regions anew (202 of them)
+  // why: 9 of these cuts triangulate 11 fans or regions anew (51 cuts and 202 before the cap flips made
+  // most releases needless)
+  EXPECT_GT(cuts, 5u);
 }
 
 // The cuts with chords (edges inside one side between two border vertices) left whole, where the cap

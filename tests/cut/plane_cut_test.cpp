@@ -154,6 +154,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
   size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0, chordsWhole = 0, flipped = 0;
+  size_t capFlips = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -181,6 +182,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         attempts += r.report.attempts;
         settled += r.report.settledVertices, newFans += r.report.settledWithNewFan;
         chordsWhole += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
+        capFlips += r.report.capFlips;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
@@ -209,21 +211,25 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_GT(cuts, 20u * 40u);
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
-  EXPECT_LT(released, cuts / 4);         // why: the clean vertices are cut as they are; 284 of 1598 release
+  // why: the clean vertices are cut as they are, and most crossings of the cap with the surface are undone
+  // by flipping a cap edge: 107 of 1598 cuts release (284 without the flips)
+  EXPECT_LT(released, cuts / 10);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 193
-  // near vertices are left for 1520 released (213 for 1507 with releases blind to splits that cannot be
-  // settled, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
-  // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
-  // plane)
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 52
+  // near vertices are left for 251 released (193 for 1520 without the cap flips, 213 for 1507 with
+  // releases blind to splits that cannot be settled, 273 for 1551 with every chord the cap took split;
+  // with every corner of a crossing pair released: 746 for 2734, 1304 without new fans, 4653 when the
+  // points stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 3);
-  // why: each crossing releases one vertex, one whose release makes few new vertices near input ones (a
-  // split point that no move can settle counted twice; the vertices chosen before it in the attempt
-  // counted as released), and the cap takes the other diagonal at a short chord rather than split it: 208
-  // in all (228 with the choice blind to splits that cannot be settled, 231 with regions of three rings
+  // why: a crossing of the cap with the surface flips a cap edge where that holds, else releases one
+  // vertex, one whose release makes few new vertices near input ones (a split point that no move can
+  // settle counted twice; the vertices chosen before it in the attempt counted as released), and the cap
+  // takes the other diagonal at a short chord rather than split it: 75 in all (208 without the cap flips,
+  // 228 with the choice blind to splits that cannot be settled, 231 with regions of three rings
   // of cap triangles rather than six, 252 with the choices blind to each other, 291 with every chord the
   // cap took split, 374 with the corner furthest from the plane released, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 7);
+  EXPECT_LT(nearAll, cuts / 16);
+  EXPECT_GT(capFlips, 0u);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
   EXPECT_GT(flipped, 0u);
@@ -236,7 +242,8 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
               cleanVertices, nearAll, attempts);
   std::printf("%zu split points settled off input vertices, %zu of them with their cap fan triangulated anew\n",
               settled, newFans);
-  std::printf("%zu chords kept whole, %zu of them with the cap's other diagonal\n", chordsWhole, flipped);
+  std::printf("%zu chords kept whole, %zu of them with the cap's other diagonal; %zu cap edges flipped\n", chordsWhole,
+              flipped, capFlips);
 }
 
 namespace {
@@ -310,43 +317,58 @@ TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
 
 // Regression: where the cap crossed the surface, every corner of the crossing pair that could be released
 // was: on rotor_small.off and the property test's plane 4, 5 vertices, leaving 1 new vertex near an input
-// one. Now each crossing pair releases one corner, one whose release puts the fewest new vertices within
-// rho of it: 2 released, none near.
-TEST(PlaneCut, ACrossingReleasesOneVertexOfItsPair) {
+// one; then one corner per pair: 2 released, in a second attempt. Now the crossing cap triangle flips an
+// edge to the other diagonal of its quad, after which it holds: one attempt, nothing released.
+TEST(PlaneCut, ACrossingCapTriangleFlipsAnEdgeRatherThanReleaseAVertex) {
   const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/rotor_small.off");
   const Plane plane{Vec3(0.13255488929261944, 0.21246463642029356, -0.058298852938451273),
                     Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const double rho = 0.00087455906880896277;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.attempts, 2u);  // why: the first attempt needs vertices released
-  EXPECT_EQ(r.report.releasedVertices, 2u);
+  EXPECT_EQ(r.report.attempts, 1u);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.capFlips, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression, on the CT skull and the property test's plane 36, written out: two crossing pairs released 2
+// vertices, and one of their split points stayed within rho of an input vertex. Two cap flips now hold
+// the cap off the surface: nothing released, none near.
+TEST(PlaneCut, CapFlipsKeepTheSkullsCapOffTheSurface) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(65.148218470868301, 178.79413681504548, 131.12877153377619),
+                    Vec3(0.60697570333469275, 0.19059879769959817, -0.01158332556437831)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.capFlips, 2u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
 // Regression: each crossing released the corner of its pair that made the fewest new vertices within rho
 // of it, blind to splits that no point of their edge within rho of the plane is rho from the edge's ends
 // and third corners (no move can settle those): refined_elephant.off and the property test's plane 42,
-// written out, released 9 vertices and left 3 new vertices near input ones. Such a split now counts
-// twice in the choice: 7 released, none near.
+// written out, released 9 vertices and left 3 new vertices near input ones (5 and 3 with the cap flips).
+// Such a split now counts twice in the choice: 3 released, none near.
 TEST(PlaneCut, AReleaseAvoidsSplitsThatCannotBeSettled) {
   const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
   const Plane plane{Vec3(0.045060112983756895, -0.37769243998291413, 0.18521368720250719),
                     Vec3(-0.91341254626826229, -0.67580467177404957, 1.8895476468029049)};
   const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 7u);
+  EXPECT_EQ(r.report.releasedVertices, 3u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
-// Regression: two crossings of one attempt each released a vertex, and neither choice saw the other's:
-// refined_elephant.off and the property test's plane 26, written out, released 6 vertices, two of
-// them the ends of an edge shorter than 2 rho on opposite sides of the plane, whose split point no
-// move could take rho from both (1 new vertex near an input one). A vertex chosen for one crossing now
-// counts as released for the choices after it in the same attempt: 5 released, none near.
+// Regression: two crossings of one attempt each released a vertex, and neither choice saw the other's,
+// so that the two ends of an edge shorter than 2 rho could go to opposite sides of the plane, where no
+// move can take the edge's split point rho from both. A vertex chosen for one crossing now counts as
+// released for the choices after it in the same attempt: refined_elephant.off and the property test's
+// plane 43, written out, release 5 vertices and leave none near (blind to each other: 7 and 3).
 TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
   const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
-  const Plane plane{Vec3(-0.16072074445456519, -0.13976425880664139, 0.17165609458119091),
-                    Vec3(-0.72029799326755151, 0.60548311184852166, 0.88751159365465826)};
+  const Plane plane{Vec3(0.20660956746459697, 0.26933354753859468, 0.2308994652997059),
+                    Vec3(-1.8803125881284144, 0.35441960044791471, -0.45503317899824841)};
   const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 5u);
@@ -385,13 +407,14 @@ TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
 }
 
 // Regression: a vertex released off the plane (its tilt made the cap cross the surface) had its edges split
-// where they meet the plane, within rho of it: the phantom and the property test's plane 37, 3 vertices
-// released and 6 new vertices near input ones. The split points now move along their edges to just over
-// rho from it, the border up to rho off the plane, where the cap allows.
+// where they meet the plane, within rho of it (the phantom and the property test's plane 37: 3 vertices
+// released and 6 new vertices near input ones; the cap flips now keep that cap off the surface). The split
+// points now move along their edges to just over rho from it, the border up to rho off the plane, where the
+// cap allows: here the CT skull and the property test's plane 47, written out, 2 released and 2 moved.
 TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
-  const TriMesh m = skullPhantom({2.0});
-  const Plane plane{Vec3(-18.96138146997955, 65.256843409013541, 26.400142384429074),
-                    Vec3(1.5465366890524506, 2.118886285789003, -0.34890118609181336)};
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(88.839508205028935, 126.54387148977139, 190.39867028085661),
+                    Vec3(0.57789714697797379, 0.18385550845112536, 0.15720185054005628)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_GT(r.report.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
@@ -401,13 +424,13 @@ TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
 
-// The CT skull and the property test's plane 1, written out: the one released vertex's split point can
-// move off it only out of its cap fan, which would turn one of the fan's thin triangles over; the fan's
-// polygon is triangulated anew instead. Without the new fan that point stays within rho of the vertex.
+// The phantom and the property test's plane 11, written out: the one released vertex's split point can
+// move off it only where its cap fan (or the cap around it) is triangulated anew. Without the new fan that
+// point stays within rho of the vertex (checked with the new fans turned off: 1 near).
 TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
-  const TriMesh m = defaultSkullMesh();
-  const Plane plane{Vec3(138.4844137951398, 78.572973785164251, 89.976781130978438),
-                    Vec3(-0.15951646118647261, 0.079831791276719882, -0.92882812166838824)};
+  const TriMesh m = skullPhantom({2.0});
+  const Plane plane{Vec3(47.759339959086731, 15.261627905975956, 31.869251770687242),
+                    Vec3(0.24112216620216353, 0.66228450126308702, -0.90672068008927642)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 1u);
