@@ -182,4 +182,22 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(
   return crossing;
 }
 
+bool anyCapTriangleCrosses(const std::vector<engine::Vec3>& positions, const std::vector<uint8_t>& tilted,
+                           const std::vector<engine::Tri>& surface, const std::vector<engine::Tri>& cap) {
+  auto isTilted = [&](const engine::Tri& t) { return tilted[t[0]] || tilted[t[1]] || tilted[t[2]]; };
+  auto touch = [](const engine::Tri& a, const engine::Tri& b) {
+    for (uint32_t v : a)
+      if (v == b[0] || v == b[1] || v == b[2]) return true;
+    return false;
+  };
+  for (const engine::Tri& c : cap) {
+    const bool tiltedCap = isTilted(c);
+    const TrianglePlane capPlane = planeOf(positions, c);
+    for (const engine::Tri& s : surface)
+      if ((tiltedCap || isTilted(s)) && touch(c, s) && cross(positions, c, capPlane, s, planeOf(positions, s)))
+        return true;
+  }
+  return false;
+}
+
 }  // namespace cut::detail

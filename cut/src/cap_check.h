@@ -26,4 +26,10 @@ std::vector<std::pair<uint32_t, uint32_t>> crossingCapTriangles(const std::vecto
                                                                 const std::vector<uint8_t>* surfaceIsNew = nullptr,
                                                                 bool twoThreads = true);
 
+// Whether a triangle of cap crosses a triangle of surface that shares a vertex with it, tested as
+// crossingCapTriangles tests them (tilted as there), for a few triangles: every pair is looked at, and
+// nothing of positions' size is built.
+bool anyCapTriangleCrosses(const std::vector<engine::Vec3>& positions, const std::vector<uint8_t>& tilted,
+                           const std::vector<engine::Tri>& surface, const std::vector<engine::Tri>& cap);
+
 }  // namespace cut::detail

@@ -265,6 +265,58 @@ class InputVerticesNear {
   std::vector<std::pair<uint64_t, uint32_t>> kept_;  // (key of the cell, input vertex), sorted
 };
 
+// The section's input vertices within rho of the plane, on a grid in the plane of cells 2 rho wide: a
+// point on the plane within rho of an input vertex can only be near one of these, and a disc of radius
+// rho meets at most four cells.
+class BandVertices {
+ public:
+  BandVertices(const std::vector<Vec3>& positions, const std::vector<double>& dist, uint32_t nInput, const Vec3& n,
+               double rho)
+      : rho_(rho) {
+    planeBasis(n, u_, w_);
+    for (uint32_t v = 0; v < nInput; ++v)
+      if (std::abs(dist[v]) <= rho) {
+        const auto [x, y] = inCells(positions[v]);
+        cells_.push_back({key(cellIndex(x), cellIndex(y)), positions[v]});
+      }
+    std::sort(cells_.begin(), cells_.end(), [](const Entry& a, const Entry& b) { return a.cell < b.cell; });
+    firstIn_.reset(cells_.size());
+    for (size_t k = cells_.size(); k-- > 0;) firstIn_.insert(cells_[k].cell, uint32_t(k));
+  }
+  // Calls f(position) for each of them within r <= 2 rho of p, while f returns true.
+  template <class F>
+  void forEachWithin(const Vec3& p, double r, F&& f) const {
+    if (cells_.empty()) return;
+    const auto [x, y] = inCells(p);
+    const double reach = r / (2.0 * rho_);
+    for (int64_t i = cellIndex(x - reach); i <= cellIndex(x + reach); ++i)
+      for (int64_t j = cellIndex(y - reach); j <= cellIndex(y + reach); ++j) {
+        const uint32_t* first = firstIn_.find(key(i, j));
+        for (size_t k = first ? *first : cells_.size(); k < cells_.size() && cells_[k].cell == key(i, j); ++k)
+          if (glm::length(cells_[k].position - p) < r && !f(cells_[k].position)) return;
+      }
+  }
+  bool any(const Vec3& p) const {
+    bool found = false;
+    forEachWithin(p, rho_, [&](const Vec3&) { return !(found = true); });
+    return found;
+  }
+
+ private:
+  struct Entry {
+    uint64_t cell;
+    Vec3 position;
+  };
+  std::pair<double, double> inCells(const Vec3& p) const {
+    return {glm::dot(p, u_) / (2 * rho_), glm::dot(p, w_) / (2 * rho_)};
+  }
+  static uint64_t key(int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); }
+  double rho_;
+  Vec3 u_, w_;
+  std::vector<Entry> cells_;                     // sorted by cell
+  detail::FlatMap<uint64_t, uint32_t> firstIn_;  // cell -> its first entry in cells_
+};
+
 // The section's vertices within rho of the plane (and off it) that every attempt cuts as what they are,
 // above or below, instead of as on the plane: each edge of theirs that crosses the plane meets it at
 // least rho from the corners of both its triangles, so that splitting it there puts no new vertex within
@@ -465,7 +517,8 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
                            const std::vector<Tri>& nearBorder, const std::vector<Tri>& cap,
                            const std::vector<std::pair<uint32_t, uint32_t>>& border,
                            const std::vector<uint64_t>& chords, const InputVerticesNear& inputNear,
-                           std::vector<uint8_t>& tilted, std::vector<uint32_t>& settled, std::vector<Tri>& settledCap) {
+                           const BandVertices& band, std::vector<uint8_t>& tilted, std::vector<uint32_t>& settled,
+                           std::vector<Tri>& settledCap) {
   constexpr uint32_t kNone = 0xffffffffu;
   // The split points near an input corner of a triangle of theirs (one within rho of the plane: the
   // points are on it), but not at a chord.
@@ -477,6 +530,9 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
         for (uint32_t v : t)
           if (v >= nv && v < nSplit && slot[v] == kNone && glm::length(positions[c] - positions[v]) < rho)
             slot[v] = uint32_t(points.size()), points.push_back(v);
+  // And those near an input vertex that is no corner of theirs (another sheet of the surface close by).
+  for (uint32_t v = nv; v < nSplit; ++v)
+    if (slot[v] == kNone && band.any(positions[v])) slot[v] = uint32_t(points.size()), points.push_back(v);
   if (points.empty()) return {};
   for (size_t k = nSplit - nv; k < newFrom.size(); ++k)
     for (uint32_t end : {newFrom[k].first, newFrom[k].second})
@@ -515,6 +571,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     const double now = glm::dot(positions[v] - A, E) / glm::dot(E, E);
     const double best = nearestPlaceOnEdge(A, positions[b], dist[a], dist[b], rho, now, [&](auto&& f) {
       forEachInputCorner(i, [&](uint32_t c) { f(positions[c]); });
+      band.forEachWithin(positions[v], 2.0 * rho, [&](const Vec3& p) { return f(p), true; });
     });
     if (best < 0.0) continue;
     candidates.push_back(v);
@@ -881,6 +938,111 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   return result;
 }
 
+// A cap triangle that crosses the surface next to it (at a vertex up to rho off the plane) may hold once an
+// edge of it is flipped to the other diagonal of its quad: convex seen along n, the diagonal no surface
+// edge (isSurfaceEdge) nor cap edge. The cap then reaches the tilted vertex from other corners. Each
+// crossing pair's cap triangle tries its edges in turn, and where the new triangles still cross, their
+// edges in turn (up to kFlipDepth flips in a row); the first chain of flips after which no triangle it
+// made crosses a surface triangle it touches is kept. Triangles flipped for one pair are not flipped
+// for another. Returns the pairs left, whose cap triangles did not change; appends to replaced the
+// triangles the flips replaced, sets flipped per cap triangle, and adds the flips kept to flips.
+constexpr int kFlipDepth = 2;
+std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
+    const std::vector<Vec3>& positions, const Vec3& n, const std::vector<uint8_t>& tilted,
+    const std::vector<Tri>& surface, const std::function<bool(uint32_t, uint32_t)>& isSurfaceEdge,
+    std::vector<Tri>& cap, const std::vector<std::pair<uint32_t, uint32_t>>& crossing, std::vector<Tri>& replaced,
+    std::vector<uint8_t>& flipped, size_t& flips) {
+  constexpr uint32_t kNone = 0xffffffffu;
+  std::vector<uint32_t> capBegin, capAt, surfaceBegin, surfaceAt;
+  trianglesAtVertices(cap, positions.size(), capBegin, capAt);
+  trianglesAtVertices(surface, positions.size(), surfaceBegin, surfaceAt);
+  flipped.assign(cap.size(), 0);
+  std::vector<uint32_t> touched;  // cap triangles a flip rewrote, kept or undone (they may hold new edges)
+  auto has = [&](uint32_t c, uint32_t x, uint32_t y) {
+    const Tri& t = cap[c];
+    return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
+  };
+  // The cap triangle other than c with the edge a b, or kNone.
+  auto across = [&](uint32_t c, uint32_t a, uint32_t b) {
+    for (uint32_t k = capBegin[a]; k < capBegin[a + 1]; ++k)
+      if (capAt[k] != c && has(capAt[k], a, b)) return capAt[k];
+    for (uint32_t k : touched)
+      if (k != c && has(k, a, b)) return k;
+    return kNone;
+  };
+  auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
+    return turnSeenFrom(n, positions[a], positions[b], positions[c]);
+  };
+  std::vector<std::pair<uint32_t, Tri>> undo;  // (cap triangle, what it was), flip after flip
+  // Flips edge e of cap triangle c where it may; false where it may not.
+  auto flipEdge = [&](uint32_t c, int e) {
+    const Tri before = cap[c];
+    const uint32_t a = before[e], b = before[(e + 1) % 3], x = before[(e + 2) % 3];
+    const uint32_t d = across(c, a, b);
+    if (d == kNone || flipped[d]) return false;
+    const Tri other = cap[d];
+    const uint32_t y =
+        other[0] != a && other[0] != b ? other[0] : (other[1] != a && other[1] != b ? other[1] : other[2]);
+    if (!(turn(y, b, x) > 0.0) || !(turn(x, a, y) > 0.0) || isSurfaceEdge(x, y)) return false;
+    for (uint32_t k = capBegin[x]; k < capBegin[x + 1]; ++k)
+      if (has(capAt[k], x, y)) return false;
+    for (uint32_t k : touched)
+      if (has(k, x, y)) return false;
+    undo.emplace_back(c, before), undo.emplace_back(d, other);
+    cap[c] = {a, y, x}, cap[d] = {y, b, x};
+    touched.push_back(c), touched.push_back(d);
+    return true;
+  };
+  auto undoTo = [&](size_t mark) {
+    for (; undo.size() > mark; undo.pop_back()) cap[undo.back().first] = undo.back().second;
+  };
+  // Whether the cap triangles flipped since mark cross no surface triangle they touch.
+  std::vector<uint32_t> ids;
+  std::vector<Tri> capPart, surfacePart;
+  auto holdsSince = [&](size_t mark) {
+    ids.clear(), capPart.clear(), surfacePart.clear();
+    for (size_t k = mark; k < undo.size(); ++k)
+      if (std::find(ids.begin(), ids.end(), undo[k].first) == ids.end()) ids.push_back(undo[k].first);
+    for (uint32_t c : ids) {
+      capPart.push_back(cap[c]);
+      for (uint32_t v : cap[c])
+        for (uint32_t m = surfaceBegin[v]; m < surfaceBegin[v + 1]; ++m)
+          if (std::find(surfacePart.begin(), surfacePart.end(), surface[surfaceAt[m]]) == surfacePart.end())
+            surfacePart.push_back(surface[surfaceAt[m]]);
+    }
+    return !detail::anyCapTriangleCrosses(positions, tilted, surfacePart, capPart);
+  };
+  // Tries the flips of c's edges, and after each the flips of the triangles it made (depth: flips so far).
+  std::function<bool(uint32_t, int, size_t)> fix = [&](uint32_t c, int depth, size_t chain) {
+    for (int e = 0; e < 3; ++e) {
+      const size_t mark = undo.size();
+      if (!flipEdge(c, e)) continue;
+      if (holdsSince(chain)) return true;
+      const uint32_t made[2] = {undo[mark].first, undo[mark + 1].first};
+      if (depth + 1 < kFlipDepth)
+        for (uint32_t k : made)
+          if (fix(k, depth + 1, chain)) return true;
+      undoTo(mark);
+    }
+    return false;
+  };
+  std::vector<std::pair<uint32_t, uint32_t>> left;
+  for (const auto& [c, t] : crossing) {
+    if (flipped[c]) continue;  // flipped for a pair before, and checked then
+    const size_t chain = undo.size();
+    if (!fix(c, 0, chain)) {
+      left.emplace_back(c, t);
+      continue;
+    }
+    flips += (undo.size() - chain) / 2;
+    for (size_t k = chain; k < undo.size(); ++k) flipped[undo[k].first] = 1, replaced.push_back(undo[k].second);
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> kept;
+  for (const auto& pair : left)
+    if (!flipped[pair.first]) kept.push_back(pair);
+  return kept;
+}
+
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
 // plane even within rho. When the cap would cross the surface next to it, or the projected border folds
 // within rho (crossing edges with a vertex off the plane), returns nothing and fills
@@ -1010,36 +1172,9 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     return count;
   };
   constexpr uint32_t kNoVertex = 0xffffffffu;
-  // How many of the edges v w that releasing v would make cross the plane (w on the other side, as the
-  // labels stand) no split point could be settled at: no point of the edge within rho of the plane is
-  // rho from both its ends and the third corners of both its triangles (an edge shorter than 2 rho to a
-  // vertex released to the other side, a thin triangle), so that a new vertex would stay near an input one.
-  auto unsettledSplitsOf = [&](uint32_t v) {
-    if (s.trianglesBegin.empty()) trianglesAtVertices(s.local, nv, s.trianglesBegin, s.trianglesAt);
-    int count = 0;
-    for (uint32_t k = s.trianglesBegin[v]; k < s.trianglesBegin[v + 1]; ++k) {
-      const Tri& t = s.local[s.trianglesAt[k]];
-      const int i = t[0] == v ? 0 : (t[1] == v ? 1 : 2);
-      const uint32_t w = t[(i + 1) % 3], x = t[(i + 2) % 3];
-      if (label[w] == 0 || (label[w] > 0) == (dist[v] > 0)) continue;
-      uint32_t y = kNoVertex;  // the third corner of the triangle that runs w v
-      for (uint32_t m = s.trianglesBegin[v]; m < s.trianglesBegin[v + 1] && y == kNoVertex; ++m) {
-        const Tri& u = s.local[s.trianglesAt[m]];
-        const int j = u[0] == v ? 0 : (u[1] == v ? 1 : 2);
-        if (u[(j + 2) % 3] == w) y = u[(j + 1) % 3];
-      }
-      const double now = dist[v] / (dist[v] - dist[w]);
-      const double place = nearestPlaceOnEdge(positions[v], positions[w], dist[v], dist[w], rho, now, [&](auto&& g) {
-        for (uint32_t c : {v, w, x, y})
-          if (c != kNoVertex) g(positions[c]);
-      });
-      count += place < 0.0;
-    }
-    return count;
-  };
   // Of the given vertices, the releasable one to release, or kNoVertex: the one with the fewest
-  // nearSplitsOf, a split that no point could be settled at counted twice, then one of the first nFirst,
-  // then the one furthest from the plane (its tilt moves the cap or the surface most).
+  // nearSplitsOf, then one of the first nFirst, then the one furthest from the plane (its tilt moves the
+  // cap or the surface most).
   auto toRelease = [&](std::initializer_list<uint32_t> vertices, size_t nFirst) {
     uint32_t best = kNoVertex;
     std::tuple<int, bool, double> bestKey;
@@ -1047,7 +1182,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     for (uint32_t v : vertices) {
       const bool first = k++ < nFirst;
       if (!releasable(v)) continue;
-      const std::tuple<int, bool, double> key{nearSplitsOf(v) + unsettledSplitsOf(v), !first, -std::abs(dist[v])};
+      const std::tuple<int, bool, double> key{nearSplitsOf(v), !first, -std::abs(dist[v])};
       if (best == kNoVertex || key < bestKey) best = v, bestKey = key;
     }
     return best;
@@ -1258,7 +1393,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     for (const uint64_t key : chords) {
       const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
       const std::vector<uint32_t> at = capAt(a, b);
-      if (at.empty() || (glm::length(positions[a] - positions[b]) < 2.0 * rho && flip(a, b, at))) {
+      if (at.empty() || flip(a, b, at)) {
         report.chordsFlipped += !at.empty();
         out.chords.push_back(key);  // in key order, as bandEdges
         continue;
@@ -1372,69 +1507,15 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // On one thread: the other core runs the searches beside the attempts.
     auto crossing = detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
                                                  incremental ? &surfaceIsNew : nullptr, false);
-    // A cap triangle that crosses the surface next to it may hold once an edge of it is flipped to the
-    // other diagonal of its quad (convex seen along n; the diagonal no surface or cap edge): the cap then
-    // reaches the tilted vertex from other corners. Each crossing pair's cap triangle tries its edges in
-    // turn, and keeps the first flip after which neither new triangle crosses a surface triangle it
-    // touches; the pairs left release a vertex.
     if (!crossing.empty()) {
-      std::vector<uint32_t> capBegin, capAtVertex, surfaceBegin, surfaceAt, flipped;
-      trianglesAtVertices(cap, positions.size(), capBegin, capAtVertex);
-      trianglesAtVertices(nearBorder, positions.size(), surfaceBegin, surfaceAt);
-      // The cap triangle other than c that runs b a, or kNoVertex: one at a first, or one flipped since.
-      auto across = [&](uint32_t c, uint32_t a, uint32_t b) {
-        auto runs = [&](uint32_t k) { return k != c && has(k, a, b); };
-        for (uint32_t k = capBegin[a]; k < capBegin[a + 1]; ++k)
-          if (runs(capAtVertex[k])) return capAtVertex[k];
-        for (uint32_t k : flipped)
-          if (runs(k)) return k;
-        return kNoVertex;
-      };
-      auto crossesNear = [&](uint32_t c, uint32_t d) {
-        std::vector<Tri> surfacePart;
-        for (uint32_t k : {c, d})
-          for (uint32_t v : cap[k])
-            for (uint32_t m = surfaceBegin[v]; m < surfaceBegin[v + 1]; ++m)
-              if (std::find(surfacePart.begin(), surfacePart.end(), nearBorder[surfaceAt[m]]) == surfacePart.end())
-                surfacePart.push_back(nearBorder[surfaceAt[m]]);
-        return !detail::crossingCapTriangles(positions, tilted, surfacePart, {cap[c], cap[d]}, nullptr, nullptr, false)
-                    .empty();
-      };
-      std::vector<uint8_t> changedHere(cap.size(), 0);
-      std::vector<std::pair<uint32_t, uint32_t>> left;
-      for (const auto& [c, t] : crossing) {
-        if (changedHere[c]) continue;  // flipped for a pair before, and checked then
-        bool held = false;
-        for (int e = 0; e < 3 && !held; ++e) {
-          const Tri before = cap[c];
-          const uint32_t a = before[e], b = before[(e + 1) % 3], x = before[(e + 2) % 3];
-          const uint32_t d = across(c, a, b);
-          if (d == kNoVertex || changedHere[d]) continue;
-          const Tri other = cap[d];
-          const uint32_t y =
-              other[0] != a && other[0] != b ? other[0] : (other[1] != a && other[1] != b ? other[1] : other[2]);
-          if (!(turn(y, b, x) > 0.0) || !(turn(x, a, y) > 0.0) || isBandEdge(edgeKey(x, y))) continue;
-          bool taken = false;
-          for (uint32_t k = capBegin[x]; k < capBegin[x + 1] && !taken; ++k) taken = has(capAtVertex[k], x, y);
-          for (uint32_t k : flipped) taken |= has(k, x, y);
-          if (taken) continue;
-          cap[c] = {a, y, x}, cap[d] = {y, b, x};
-          if (crossesNear(c, d)) {
-            cap[c] = before, cap[d] = other;
-            continue;
-          }
-          held = true;
-          capper.forget(positions, before), capper.forget(positions, other);
-          if (capIsNew.size() == cap.size()) capIsNew[c] = capIsNew[d] = 1;
-          changedHere[c] = changedHere[d] = 1;
-          flipped.push_back(c), flipped.push_back(d);
-          ++report.capFlips;
-        }
-        if (!held) left.emplace_back(c, t);
-      }
-      crossing.clear();
-      for (const auto& pair : left)
-        if (!changedHere[pair.first]) crossing.push_back(pair);
+      std::vector<Tri> replaced;
+      std::vector<uint8_t> flippedHere;
+      crossing = flipCapOffSurface(
+          positions, n, tilted, nearBorder, [&](uint32_t a, uint32_t b) { return isBandEdge(edgeKey(a, b)); }, cap,
+          crossing, replaced, flippedHere, report.capFlips);
+      for (const Tri& t : replaced) capper.forget(positions, t);
+      if (capIsNew.size() == cap.size())
+        for (size_t c = 0; c < cap.size(); ++c) capIsNew[c] |= flippedHere[c];
     }
     // One vertex per crossing pair: of its six corners, one whose release makes the fewest new vertices
     // within rho of it, the surface triangle's before the cap triangle's, then the furthest from the
@@ -1446,11 +1527,10 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // after it count the edges it makes cross (two ends of a short edge, released for two pairs, left
     // a split point no move could take rho from both): with chords flipped, 252 -> 231 (2026-12-22).
     // Leaving out the pairs that a vertex chosen already touches released fewer (1,391 for 1,507) and
-    // left 212, but gave the small piece a third attempt. A split that no point could be settled at
-    // counted twice (unsettledSplitsOf): 228 -> 208 (2026-12-23). Counting those first: 204, and a third
-    // attempt on the small piece; putting a clean vertex across such a split back on the plane as well:
-    // 195, and a fourth (2.2 ms against 1.7); putting back a vertex released for a crossing in an attempt
-    // before brought that crossing back, round after round: 1,073.
+    // left 212, but gave the small piece a third attempt. Before the cap flips (2026-12-23), counting
+    // twice the splits that no point of their edge could be settled at took 228 to 208, and putting a
+    // clean vertex across such a split back on the plane to 195 (for a fourth attempt on the small
+    // piece); with the flips, which leave a release to 101 vertices, the count gave 49 for 50.
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
       const uint32_t v =
@@ -2260,6 +2340,7 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   std::atomic<bool> settled{false};
   double settleMs = 0.0;
   std::vector<Tri> settledCap;  // the cap as settling left it, where it triangulated a fan anew (else empty)
+  std::optional<BandVertices> band;
   detail::Beside measuring([&] {
     {
       struct Done {
@@ -2270,10 +2351,11 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
         }
       } done{settled};
       const double tSettle = nowMs();
+      band.emplace(s.positions, s.dist, s.nInput, n, rho);
       if (sc.tilted.empty()) sc.tilted.assign(positions.size(), 0);
       const Settling settling =
           settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris, sc.nearBorder,
-                            sc.cap, sc.border, sc.chords, inputNear, sc.tilted, sc.offPlane, settledCap);
+                            sc.cap, sc.border, sc.chords, inputNear, *band, sc.tilted, sc.offPlane, settledCap);
       report.maxBorderDistance = std::max(report.maxBorderDistance, settling.largestDistance);
       report.settledVertices = sc.offPlane.size();
       report.settledWithNewFan = settling.newFans;
@@ -2281,40 +2363,14 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       settleMs = nowMs() - tSettle;
     }
     const double tMeasure = nowMs();
-    // A new vertex on the plane within rho of an input vertex can only be near an input vertex that is
-    // itself within rho of the plane: look among those, on a grid in the plane of cells 2 rho wide, where
-    // a disc of radius rho meets at most four cells.
+    // A new vertex on the plane within rho of an input vertex can only be near one within rho of the
+    // plane (band); those off the plane (up to rho) may be near input vertices further off it: ask inputNear.
     {
-      Vec3 u, w;
-      planeBasis(n, u, w);
-      auto cellKey = [](int64_t i, int64_t j) { return uint64_t(i & 0xffffffff) << 32 | uint64_t(j & 0xffffffff); };
-      std::vector<std::pair<uint64_t, uint32_t>> near;  // (cell, input vertex), sorted by cell
-      for (uint32_t v = 0; v < s.nInput; ++v)
-        if (std::abs(s.dist[v]) <= rho) {
-          const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-          near.emplace_back(cellKey(cellIndex(x), cellIndex(y)), v);
-        }
-      std::sort(near.begin(), near.end());
-      detail::FlatMap<uint64_t, uint32_t> firstIn;  // cell -> its first entry in near
-      firstIn.reset(near.size());
-      for (size_t k = near.size(); k-- > 0;) firstIn.insert(near[k].first, uint32_t(k));
-      // The new vertices off the plane (up to rho) may be near input vertices further off it: ask inputNear.
       std::vector<uint8_t> offPlane(positions.size() - s.nInput, 0);
       for (uint32_t v : sc.offPlane)
         offPlane[v - s.nInput] = 1, report.newVerticesNearInput += inputNear.any(positions[v]);
-      for (uint32_t v = s.nInput; v < positions.size() && !near.empty(); ++v) {
-        if (offPlane[v - s.nInput]) continue;
-        const double x = glm::dot(positions[v], u) / (2 * rho), y = glm::dot(positions[v], w) / (2 * rho);
-        const int64_t i = cellIndex(x), j = cellIndex(y);
-        const int64_t i2 = x - double(i) < 0.5 ? i - 1 : i + 1, j2 = y - double(j) < 0.5 ? j - 1 : j + 1;
-        bool close = false;
-        for (const uint64_t key : {cellKey(i, j), cellKey(i2, j), cellKey(i, j2), cellKey(i2, j2)}) {
-          const uint32_t* first = firstIn.find(key);
-          for (size_t k = first ? *first : near.size(); k < near.size() && near[k].first == key && !close; ++k)
-            close = glm::length(positions[near[k].second] - positions[v]) < rho;
-        }
-        report.newVerticesNearInput += close;
-      }
+      for (uint32_t v = s.nInput; v < positions.size(); ++v)
+        if (!offPlane[v - s.nInput]) report.newVerticesNearInput += band->any(positions[v]);
     }
     report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
     double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();

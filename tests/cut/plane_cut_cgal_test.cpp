@@ -98,9 +98,9 @@ namespace {
 // takes (from the case and the result; keep also counts what it likes): their pieces are checked by
 // expectPiecesCleanForCgal. Returns how many cuts and pieces it checked.
 template <class Keep>
-std::pair<size_t, size_t> checkPropertyCuts(const Keep& keep) {
+std::pair<size_t, size_t> checkPropertyCuts(const Keep& keep, const std::vector<Case>& cases = sample(0.05, 1e-3)) {
   size_t cuts = 0, pieces = 0;
-  for (const Case& c : sample(0.05, 1e-3)) {
+  for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const auto planes = test::propertyTestPlanes(c.mesh.bounds(), 50);
     for (int i = 0; i < 50; ++i) {
@@ -127,7 +127,7 @@ TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
   const auto [cuts, pieces] =
       checkPropertyCuts([](const Case&, const cut::PlaneCutResult& r) { return r.report.settledVertices > 0; });
   std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
-  EXPECT_GT(cuts, 10u);  // why: 32 of these cuts move split points
+  EXPECT_GT(cuts, 10u);  // why: 18 of these cuts move split points
 }
 
 // The cuts in which cap triangles that crossed the surface next to them flipped an edge to the other
@@ -140,22 +140,31 @@ TEST(PlaneCutCgal, CutsWithCapFlipsGiveCleanSolids) {
     return r.report.capFlips > 0;
   });
   std::printf("%zu cuts with %zu cap flips, %zu pieces checked\n", cuts, flips, pieces);
-  EXPECT_GT(cuts, 20u);  // why: 80 of these cuts flip 370 cap edges
+  EXPECT_GT(cuts, 20u);  // why: 82 of these cuts flip 640 cap edges
 }
 
 // The cuts in which a split point's move would have turned its cap fan over or left it, so that the
 // fan or the cap around it was triangulated anew (report.settledWithNewFan): the new triangles cross
 // neither the rest of the cap nor the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
+  // The sample, and four more meshes whose property-test cuts make new fans (with rho as in that test).
+  std::vector<Case> cases = sample(0.05, 1e-3);
+  for (const char* name : {"armadillo", "bear", "dino", "refined_elephant"}) {
+    TriMesh m = readMesh(test::cgalDataDir() + "/meshes/" + name + ".off");
+    const double rho = 1e-3 * glm::length(m.bounds().size());
+    cases.push_back({name, std::move(m), rho});
+  }
   size_t fans = 0;
-  const auto [cuts, pieces] = checkPropertyCuts([&](const Case&, const cut::PlaneCutResult& r) {
-    fans += r.report.settledWithNewFan;
-    return r.report.settledWithNewFan > 0;
-  });
+  const auto [cuts, pieces] = checkPropertyCuts(
+      [&](const Case&, const cut::PlaneCutResult& r) {
+        fans += r.report.settledWithNewFan;
+        return r.report.settledWithNewFan > 0;
+      },
+      cases);
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
-  // why: 9 of these cuts triangulate 11 fans or regions anew (51 cuts and 202 before the cap flips made
-  // most releases needless)
-  EXPECT_GT(cuts, 5u);
+  // why: 6 of these cuts triangulate 6 fans or regions anew (in the sample alone, 51 cuts and 202 fans
+  // before the cap flips made most releases needless)
+  EXPECT_GT(cuts, 3u);
 }
 
 // The cuts with chords (edges inside one side between two border vertices) left whole, where the cap
@@ -168,8 +177,8 @@ TEST(PlaneCutCgal, CutsWithChordsKeptWholeGiveCleanSolids) {
     return r.report.chordsKeptWhole > 0;
   });
   std::printf("%zu cuts with %zu chords kept whole (%zu flipped), %zu pieces checked\n", cuts, chords, flipped, pieces);
-  EXPECT_GT(cuts, 5u);     // why: 13 of these cuts keep 17 chords whole
-  EXPECT_GT(flipped, 0u);  // why: 5 of them by the other diagonal
+  EXPECT_GT(cuts, 5u);     // why: 25 of these cuts keep 36 chords whole
+  EXPECT_GT(flipped, 0u);  // why: 11 of them by the other diagonal
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

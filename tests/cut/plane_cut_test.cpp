@@ -212,23 +212,25 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   // why: the clean vertices are cut as they are, and most crossings of the cap with the surface are undone
-  // by flipping a cap edge: 107 of 1598 cuts release (284 without the flips)
-  EXPECT_LT(released, cuts / 10);
+  // by flipping cap edges: 51 of 1598 cuts release (107 with one flip per crossing, 284 without flips)
+  EXPECT_LT(released, cuts / 20);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 52
-  // near vertices are left for 251 released (193 for 1520 without the cap flips, 213 for 1507 with
-  // releases blind to splits that cannot be settled, 273 for 1551 with every chord the cap took split;
-  // with every corner of a crossing pair released: 746 for 2734, 1304 without new fans, 4653 when the
-  // points stayed where the edges meet the plane)
-  EXPECT_LT(nearAfterRelease, releasedVertices / 3);
-  // why: a crossing of the cap with the surface flips a cap edge where that holds, else releases one
-  // vertex, one whose release makes few new vertices near input ones (a split point that no move can
-  // settle counted twice; the vertices chosen before it in the attempt counted as released), and the cap
-  // takes the other diagonal at a short chord rather than split it: 75 in all (208 without the cap flips,
-  // 228 with the choice blind to splits that cannot be settled, 231 with regions of three rings
-  // of cap triangles rather than six, 252 with the choices blind to each other, 291 with every chord the
-  // cap took split, 374 with the corner furthest from the plane released, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 16);
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 28
+  // near vertices are left for 99 released (52 for 251 with one flip per crossing, 193 for 1520 without
+  // the cap flips, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
+  // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
+  // plane)
+  EXPECT_LT(nearAfterRelease, releasedVertices / 2);
+  // why: a crossing of the cap with the surface flips cap edges (two in a row at most) where that holds,
+  // else releases one vertex, one whose release makes few new vertices near input ones (the vertices
+  // chosen before it in the attempt counted as released); the cap takes the other diagonal at a chord
+  // rather than split it; split points near another part of the surface move as those near a corner do:
+  // 50 in all (228 before these flips and moves, 2026-12-23; with one thing at a time turned off: 186
+  // without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near another part
+  // of the surface left, 54 with the releases blind to each other, 61 without new fans. Earlier: 231 with
+  // regions of three rings of cap triangles rather than six, 291 with every chord the cap took split, 374
+  // with the corner furthest from the plane released, 764 when every corner went)
+  EXPECT_LT(nearAll, cuts / 25);
   EXPECT_GT(capFlips, 0u);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
@@ -317,8 +319,9 @@ TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
 
 // Regression: where the cap crossed the surface, every corner of the crossing pair that could be released
 // was: on rotor_small.off and the property test's plane 4, 5 vertices, leaving 1 new vertex near an input
-// one; then one corner per pair: 2 released, in a second attempt. Now the crossing cap triangle flips an
-// edge to the other diagonal of its quad, after which it holds: one attempt, nothing released.
+// one; then one corner per pair: 2 released, in a second attempt. Now the crossing cap triangles flip an
+// edge to the other diagonal of their quad (once more where the new triangles still cross), after which
+// they hold: one attempt, nothing released.
 TEST(PlaneCut, ACrossingCapTriangleFlipsAnEdgeRatherThanReleaseAVertex) {
   const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/rotor_small.off");
   const Plane plane{Vec3(0.13255488929261944, 0.21246463642029356, -0.058298852938451273),
@@ -327,7 +330,7 @@ TEST(PlaneCut, ACrossingCapTriangleFlipsAnEdgeRatherThanReleaseAVertex) {
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.attempts, 1u);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.capFlips, 2u);
+  EXPECT_EQ(r.report.capFlips, 3u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -345,33 +348,18 @@ TEST(PlaneCut, CapFlipsKeepTheSkullsCapOffTheSurface) {
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
-// Regression: each crossing released the corner of its pair that made the fewest new vertices within rho
-// of it, blind to splits that no point of their edge within rho of the plane is rho from the edge's ends
-// and third corners (no move can settle those): refined_elephant.off and the property test's plane 42,
-// written out, released 9 vertices and left 3 new vertices near input ones (5 and 3 with the cap flips).
-// Such a split now counts twice in the choice: 3 released, none near.
-TEST(PlaneCut, AReleaseAvoidsSplitsThatCannotBeSettled) {
-  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
-  const Plane plane{Vec3(0.045060112983756895, -0.37769243998291413, 0.18521368720250719),
-                    Vec3(-0.91341254626826229, -0.67580467177404957, 1.8895476468029049)};
-  const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
-  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 3u);
-  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
-}
-
 // Regression: two crossings of one attempt each released a vertex, and neither choice saw the other's,
 // so that the two ends of an edge shorter than 2 rho could go to opposite sides of the plane, where no
 // move can take the edge's split point rho from both. A vertex chosen for one crossing now counts as
-// released for the choices after it in the same attempt: refined_elephant.off and the property test's
-// plane 43, written out, release 5 vertices and leave none near (blind to each other: 7 and 3).
+// released for the choices after it in the same attempt: man.off and the property test's plane 6,
+// written out, release 2 vertices and leave none near (blind to each other: 2 and 1).
 TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
-  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
-  const Plane plane{Vec3(0.20660956746459697, 0.26933354753859468, 0.2308994652997059),
-                    Vec3(-1.8803125881284144, 0.35441960044791471, -0.45503317899824841)};
-  const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
+  const Plane plane{Vec3(-0.11023498932701664, 0.0789975818104246, 0.087997325346253485),
+                    Vec3(-0.44674146010739058, -0.40905189358504185, -1.1931582311980713)};
+  const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 5u);
+  EXPECT_EQ(r.report.releasedVertices, 2u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -410,11 +398,11 @@ TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
 // where they meet the plane, within rho of it (the phantom and the property test's plane 37: 3 vertices
 // released and 6 new vertices near input ones; the cap flips now keep that cap off the surface). The split
 // points now move along their edges to just over rho from it, the border up to rho off the plane, where the
-// cap allows: here the CT skull and the property test's plane 47, written out, 2 released and 2 moved.
+// cap allows: here the CT skull and the property test's plane 33, written out, 1 released and 1 moved.
 TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
   const TriMesh m = defaultSkullMesh();
-  const Plane plane{Vec3(88.839508205028935, 126.54387148977139, 190.39867028085661),
-                    Vec3(0.57789714697797379, 0.18385550845112536, 0.15720185054005628)};
+  const Plane plane{Vec3(125.40019193863411, 105.03337252365849, 156.84893435217435),
+                    Vec3(0.14697470129877119, 2.2733451340715694, -0.73454766728706533)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_GT(r.report.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
@@ -437,6 +425,38 @@ TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
   EXPECT_EQ(r.report.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
+}
+
+// Regression: a split point within rho of an input vertex that is no corner of its triangles (another
+// part of the surface close by) stayed where its edge meets the plane: camel.off and the property test's
+// plane 2, written out, with no vertex released, left 2 new vertices near input ones. Such points now
+// move along their edges as those near a corner do, away from the input vertices within 2 rho: 2 moved,
+// none near.
+TEST(PlaneCut, ASplitPointNearAnotherPartOfTheSurfaceMovesAwayFromIt) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/camel.off");
+  const Plane plane{Vec3(0.12037998538485506, -0.39079517546301179, 0.35084217150368591),
+                    Vec3(-2.4391058390843425, 1.5387149418682953, 1.4623781495192101)};
+  const double rho = 0.001432112272514973;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.settledVertices, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a chord (an edge inside one side between two border vertices) 2 rho long or longer that the
+// cap took as an edge too was split at its midpoint, which can lie within rho of a third corner of its
+// triangles: bunny00.off and the property test's plane 13, written out, left 2 new vertices near input
+// ones. The cap now takes the other diagonal of its two triangles at any such chord where it can: 3
+// chords kept whole, 2 of them flipped, none near.
+TEST(PlaneCut, ALongChordTheCapTakesIsFlippedNotSplit) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/bunny00.off");
+  const Plane plane{Vec3(-0.093357448320001146, 0.048534154744527436, -0.13943762981894284),
+                    Vec3(0.78420818532072945, -0.9337628528139833, 1.7265164895281302)};
+  const double rho = 0.0016024358976938829;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.chordsKeptWhole, 3u);
+  EXPECT_EQ(r.report.chordsFlipped, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
 // Regression: triangles wholly within rho of the plane that only border edges join to their side made a
