@@ -1344,12 +1344,14 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   };
 
   // Chords: an edge inside one side whose two ends are both on the border. Where the cap takes the
-  // same two vertices as one of its edges, that edge would have three triangles. If the chord is
-  // shorter than 2 rho and the cap's two triangles at it make a convex quad seen along n, the cap takes
-  // the quad's other diagonal instead (unless that is an edge of the surface or of the cap already);
-  // else the chord is split at its midpoint (it stays within rho of the plane, the surface is
-  // unchanged), which a shorter chord puts within rho of an input vertex. The others stay whole, and
-  // settling makes no cap edge of them (out.chords).
+  // same two vertices as one of its edges, that edge would have three triangles. If the cap's two
+  // triangles at it make a convex quad seen along n (or do once a side of the quad is flipped), the cap
+  // takes the quad's other diagonal instead (unless that is an edge of the surface or of the cap
+  // already); else the chord is split at its midpoint (it stays within rho of the plane, the surface is
+  // unchanged), which a chord shorter than 2 rho puts within rho of an input vertex, and a longer one may
+  // put near a third corner. The others stay whole, and settling makes no cap edge of them (out.chords).
+  // (Flipping only chords shorter than 2 rho left 54 new vertices near input ones over the property
+  // test, against 50; flipping no side first, 49 against 38.)
   if (capped) {
     std::vector<uint64_t> chords;
     std::vector<uint8_t> atChord(positions.size(), 0);
@@ -1390,10 +1392,30 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       return true;
     };
     std::unordered_map<uint64_t, uint32_t> chordMidpoint;
+    // Where the chord's quad is not convex (or its other diagonal is taken), flipping one of the quad's
+    // sides first may make it so; that flip is undone where the chord's still fails.
+    auto flipWithASideFirst = [&](uint32_t a, uint32_t b, const std::vector<uint32_t>& at) {
+      if (at.size() != 2) return false;
+      std::vector<std::pair<uint32_t, uint32_t>> sides;
+      for (uint32_t c : at)
+        for (int i = 0; i < 3; ++i) {
+          const uint32_t x = cap[c][i], y = cap[c][(i + 1) % 3];
+          if (!(edgeKey(x, y) == edgeKey(a, b))) sides.emplace_back(x, y);
+        }
+      for (const auto& [x, y] : sides) {
+        const std::vector<uint32_t> sideAt = capAt(x, y);
+        if (sideAt.size() != 2) continue;
+        const Tri before[2] = {cap[sideAt[0]], cap[sideAt[1]]};
+        if (!flip(x, y, sideAt)) continue;
+        if (flip(a, b, capAt(a, b))) return true;
+        cap[sideAt[0]] = before[0], cap[sideAt[1]] = before[1];
+      }
+      return false;
+    };
     for (const uint64_t key : chords) {
       const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
       const std::vector<uint32_t> at = capAt(a, b);
-      if (at.empty() || flip(a, b, at)) {
+      if (at.empty() || flip(a, b, at) || flipWithASideFirst(a, b, at)) {
         report.chordsFlipped += !at.empty();
         out.chords.push_back(key);  // in key order, as bandEdges
         continue;

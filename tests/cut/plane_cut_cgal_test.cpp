@@ -140,7 +140,7 @@ TEST(PlaneCutCgal, CutsWithCapFlipsGiveCleanSolids) {
     return r.report.capFlips > 0;
   });
   std::printf("%zu cuts with %zu cap flips, %zu pieces checked\n", cuts, flips, pieces);
-  EXPECT_GT(cuts, 20u);  // why: 82 of these cuts flip 640 cap edges
+  EXPECT_GT(cuts, 20u);  // why: 81 of these cuts flip 635 cap edges
 }
 
 // The cuts in which a split point's move would have turned its cap fan over or left it, so that the
@@ -177,8 +177,8 @@ TEST(PlaneCutCgal, CutsWithChordsKeptWholeGiveCleanSolids) {
     return r.report.chordsKeptWhole > 0;
   });
   std::printf("%zu cuts with %zu chords kept whole (%zu flipped), %zu pieces checked\n", cuts, chords, flipped, pieces);
-  EXPECT_GT(cuts, 5u);     // why: 25 of these cuts keep 36 chords whole
-  EXPECT_GT(flipped, 0u);  // why: 11 of them by the other diagonal
+  EXPECT_GT(cuts, 5u);     // why: 27 of these cuts keep 44 chords whole
+  EXPECT_GT(flipped, 0u);  // why: 16 of them by the other diagonal
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

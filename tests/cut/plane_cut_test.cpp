@@ -215,8 +215,8 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // by flipping cap edges: 51 of 1598 cuts release (107 with one flip per crossing, 284 without flips)
   EXPECT_LT(released, cuts / 20);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 28
-  // near vertices are left for 99 released (52 for 251 with one flip per crossing, 193 for 1520 without
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 22
+  // near vertices are left for 95 released (52 for 251 with one flip per crossing, 193 for 1520 without
   // the cap flips, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
   // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
   // plane)
@@ -224,13 +224,15 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // why: a crossing of the cap with the surface flips cap edges (two in a row at most) where that holds,
   // else releases one vertex, one whose release makes few new vertices near input ones (the vertices
   // chosen before it in the attempt counted as released); the cap takes the other diagonal at a chord
-  // rather than split it; split points near another part of the surface move as those near a corner do:
-  // 50 in all (228 before these flips and moves, 2026-12-23; with one thing at a time turned off: 186
-  // without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near another part
-  // of the surface left, 54 with the releases blind to each other, 61 without new fans. Earlier: 231 with
+  // rather than split it (flipping a side of the chord's quad first where that makes it convex); split
+  // points near another part of the surface move as those near a corner do: 38 in all (228 before these
+  // flips and moves, 2026-12-23; with one thing at a time turned off, before the sides flipped first
+  // (then 50): 186 without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near
+  // another part of the surface left, 54 with the releases blind to each other, 61 without new fans; 49
+  // without the sides flipped first. Earlier: 231 with
   // regions of three rings of cap triangles rather than six, 291 with every chord the cap took split, 374
   // with the corner furthest from the plane released, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 25);
+  EXPECT_LT(nearAll, cuts / 32);
   EXPECT_GT(capFlips, 0u);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
@@ -391,6 +393,22 @@ TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.chordsFlipped, 1u);
   EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a chord shorter than 2 rho that the cap took was split at its midpoint where the cap's two
+// triangles at it did not make a convex quad: the CT skull and the property test's plane 47, written
+// out, left that midpoint within rho of an input vertex. A side of the quad is now flipped first, which
+// makes it convex, and the chord then flips and stays whole (the side's flip is undone where it does not).
+TEST(PlaneCut, AChordWhoseQuadIsNotConvexFlipsASideOfItFirst) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(88.839508205028935, 126.54387148977139, 190.39867028085661),
+                    Vec3(0.57789714697797379, 0.18385550845112536, 0.15720185054005628)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.chordsKeptWhole, 1u);
+  EXPECT_EQ(r.report.chordsFlipped, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
