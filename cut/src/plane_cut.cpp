@@ -296,6 +296,7 @@ class BandVertices {
           if (glm::length(cells_[k].position - p) < r && !f(cells_[k].position)) return;
       }
   }
+  // Whether one of them lies within rho of p.
   bool any(const Vec3& p) const {
     bool found = false;
     forEachWithin(p, rho_, [&](const Vec3&) { return !(found = true); });
@@ -489,7 +490,8 @@ double nearestPlaceOnEdge(const Vec3& A, const Vec3& B, double da, double db, do
 
 // Moves the split points that came within rho of an input corner of their triangles (most often the end
 // of their edge: an input vertex within rho of the plane that an attempt released, its edge split where
-// it meets the plane) along their edge to the nearest point further than rho from every such corner and
+// it meets the plane), or of another input vertex within rho of the plane (another part of the surface
+// close by: band), along their edge to the nearest point further than rho from every such vertex and
 // within rho of the plane, so that they are no new vertices near input ones: the promise of section 3.2,
 // which drops such points. The surface does not change (a point stays on its edge, its triangles in their
 // input triangle's plane), nor do the parts' volumes; the border moves along the surface by less than
@@ -558,8 +560,9 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       for (uint32_t c : surface[surfaceAt[k]])
         if (c < nv) f(c);
   };
-  // Where each point near an input corner goes: the point of its edge nearest it that is at least rho
-  // from every input corner of its surface triangles and within rho of the plane, if there is one.
+  // Where each point goes: the point of its edge nearest it that is at least rho from every input corner
+  // of its surface triangles and from the band's input vertices within 2 rho of it, and within rho of
+  // the plane, if there is one.
   std::vector<uint32_t> candidates;
   std::vector<Vec3> to(nPoints);
   std::vector<double> toDist(nPoints, 0.0);
@@ -1012,7 +1015,8 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     }
     return !detail::anyCapTriangleCrosses(positions, tilted, surfacePart, capPart);
   };
-  // Tries the flips of c's edges, and after each the flips of the triangles it made (depth: flips so far).
+  // Tries the flips of c's edges, and after each the flips of the two triangles it made (depth: the flips
+  // made so far in the chain that began at undo[chain]).
   std::function<bool(uint32_t, int, size_t)> fix = [&](uint32_t c, int depth, size_t chain) {
     for (int e = 0; e < 3; ++e) {
       const size_t mark = undo.size();
@@ -1044,8 +1048,9 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
 }
 
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
-// plane even within rho. When the cap would cross the surface next to it, or the projected border folds
-// within rho (crossing edges with a vertex off the plane), returns nothing and fills
+// plane even within rho. When the cap would cross the surface next to it where no flip of cap edges
+// holds it off (flipCapOffSurface), or the projected border folds within rho (crossing edges with a
+// vertex off the plane), returns nothing and fills
 // retry with the vertices to release, and sets leftAsItWas when a crossing pair has none of them (the
 // next attempt must then test every pair). capper keeps the last attempt's cap; changed (null: all)
 // marks the local input vertices whose triangles may differ from the last attempt's, so that only pairs
@@ -1400,7 +1405,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       for (uint32_t c : at)
         for (int i = 0; i < 3; ++i) {
           const uint32_t x = cap[c][i], y = cap[c][(i + 1) % 3];
-          if (!(edgeKey(x, y) == edgeKey(a, b))) sides.emplace_back(x, y);
+          if (edgeKey(x, y) != edgeKey(a, b)) sides.emplace_back(x, y);
         }
       for (const auto& [x, y] : sides) {
         const std::vector<uint32_t> sideAt = capAt(x, y);
@@ -1529,6 +1534,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // On one thread: the other core runs the searches beside the attempts.
     auto crossing = detail::crossingCapTriangles(positions, tilted, nearBorder, cap, incremental ? &capIsNew : nullptr,
                                                  incremental ? &surfaceIsNew : nullptr, false);
+    // Cap edges flipped where that holds the cap off the surface; the pairs left release a vertex.
     if (!crossing.empty()) {
       std::vector<Tri> replaced;
       std::vector<uint8_t> flippedHere;
@@ -1551,8 +1557,9 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // Leaving out the pairs that a vertex chosen already touches released fewer (1,391 for 1,507) and
     // left 212, but gave the small piece a third attempt. Before the cap flips (2026-12-23), counting
     // twice the splits that no point of their edge could be settled at took 228 to 208, and putting a
-    // clean vertex across such a split back on the plane to 195 (for a fourth attempt on the small
-    // piece); with the flips, which leave a release to 101 vertices, the count gave 49 for 50.
+    // clean vertex across such a split back on the plane took it to 195 (for a fourth attempt on the
+    // small piece); with the flips, which leave about 100 vertices to release, the count gave 49 against
+    // 50, and went.
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
       const uint32_t v =
