@@ -941,6 +941,75 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   return result;
 }
 
+// Flips of cap edges, each to the other diagonal of the quad its two triangles make, logged so that they
+// can be undone (and the triangles they replaced told to the capper). A flip is made only where the quad
+// is convex seen along n and the other diagonal is no surface edge (isSurfaceEdge) nor cap edge.
+class CapFlips {
+ public:
+  CapFlips(std::vector<Tri>& cap, const std::vector<Vec3>& positions, const Vec3& n,
+           std::function<bool(uint32_t, uint32_t)> isSurfaceEdge)
+      : cap_(cap), positions_(positions), n_(n), isSurfaceEdge_(std::move(isSurfaceEdge)) {
+    trianglesAtVertices(cap, positions.size(), begin_, at_);
+  }
+  // The cap triangles with the edge a b: those at a first, and those flipped since (which may have it now).
+  std::vector<uint32_t> at(uint32_t a, uint32_t b) const {
+    std::vector<uint32_t> found;
+    auto add = [&](uint32_t c) {
+      if (has(c, a, b) && std::find(found.begin(), found.end(), c) == found.end()) found.push_back(c);
+    };
+    for (uint32_t k = begin_[a]; k < begin_[a + 1]; ++k) add(at_[k]);
+    for (const auto& [c, before] : log_) add(c);
+    for (uint32_t c : undone_) add(c);
+    return found;
+  }
+  // Flips the edge a b where it may; false where it may not (then nothing changes).
+  bool flip(uint32_t a, uint32_t b) {
+    const std::vector<uint32_t> two = at(a, b);
+    if (two.size() != 2) return false;  // a border edge (or caps of several solids that overlap)
+    uint32_t first = two[0], second = two[1];
+    if (third(first, a, b) == kNone) std::swap(first, second);
+    const uint32_t c = third(first, a, b), d = third(second, b, a);
+    if (c == kNone || d == kNone || !(turn(d, b, c) > 0.0) || !(turn(c, a, d) > 0.0) || isSurfaceEdge_(c, d) ||
+        !at(c, d).empty())
+      return false;
+    log_.emplace_back(first, cap_[first]), log_.emplace_back(second, cap_[second]);
+    cap_[first] = {a, d, c};
+    cap_[second] = {d, b, c};
+    return true;
+  }
+  // The flips so far, as (cap triangle, what it was): two entries per flip.
+  const std::vector<std::pair<uint32_t, Tri>>& log() const { return log_; }
+  // Undoes the flips after the first mark entries of the log.
+  void undoTo(size_t mark) {
+    for (; log_.size() > mark; log_.pop_back()) {
+      cap_[log_.back().first] = log_.back().second;
+      undone_.push_back(log_.back().first);
+    }
+  }
+
+ private:
+  static constexpr uint32_t kNone = 0xffffffffu;
+  bool has(uint32_t c, uint32_t x, uint32_t y) const {
+    const Tri& t = cap_[c];
+    return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
+  }
+  uint32_t third(uint32_t t, uint32_t x, uint32_t y) const {  // the corner after x y in t, if t runs x y
+    for (int i = 0; i < 3; ++i)
+      if (cap_[t][i] == x && cap_[t][(i + 1) % 3] == y) return cap_[t][(i + 2) % 3];
+    return kNone;
+  }
+  double turn(uint32_t a, uint32_t b, uint32_t c) const {
+    return turnSeenFrom(n_, positions_[a], positions_[b], positions_[c]);
+  }
+  std::vector<Tri>& cap_;
+  const std::vector<Vec3>& positions_;
+  Vec3 n_;
+  std::function<bool(uint32_t, uint32_t)> isSurfaceEdge_;
+  std::vector<uint32_t> begin_, at_;           // the cap triangles at each vertex, as the cap was made
+  std::vector<std::pair<uint32_t, Tri>> log_;  // the flips kept so far
+  std::vector<uint32_t> undone_;               // triangles of flips undone (they may hold other edges)
+};
+
 // A cap triangle that crosses the surface next to it (at a vertex up to rho off the plane) may hold once an
 // edge of it is flipped to the other diagonal of its quad: convex seen along n, the diagonal no surface
 // edge (isSurfaceEdge) nor cap edge. The cap then reaches the tilted vertex from other corners. Each
@@ -955,57 +1024,25 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     const std::vector<Tri>& surface, const std::function<bool(uint32_t, uint32_t)>& isSurfaceEdge,
     std::vector<Tri>& cap, const std::vector<std::pair<uint32_t, uint32_t>>& crossing, std::vector<Tri>& replaced,
     std::vector<uint8_t>& flipped, size_t& flips) {
-  constexpr uint32_t kNone = 0xffffffffu;
-  std::vector<uint32_t> capBegin, capAt, surfaceBegin, surfaceAt;
-  trianglesAtVertices(cap, positions.size(), capBegin, capAt);
+  CapFlips flipper(cap, positions, n, isSurfaceEdge);
+  std::vector<uint32_t> surfaceBegin, surfaceAt;
   trianglesAtVertices(surface, positions.size(), surfaceBegin, surfaceAt);
   flipped.assign(cap.size(), 0);
-  std::vector<uint32_t> touched;  // cap triangles a flip rewrote, kept or undone (they may hold new edges)
-  auto has = [&](uint32_t c, uint32_t x, uint32_t y) {
-    const Tri& t = cap[c];
-    return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
-  };
-  // The cap triangle other than c with the edge a b, or kNone.
-  auto across = [&](uint32_t c, uint32_t a, uint32_t b) {
-    for (uint32_t k = capBegin[a]; k < capBegin[a + 1]; ++k)
-      if (capAt[k] != c && has(capAt[k], a, b)) return capAt[k];
-    for (uint32_t k : touched)
-      if (k != c && has(k, a, b)) return k;
-    return kNone;
-  };
-  auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
-    return turnSeenFrom(n, positions[a], positions[b], positions[c]);
-  };
-  std::vector<std::pair<uint32_t, Tri>> undo;  // (cap triangle, what it was), flip after flip
-  // Flips edge e of cap triangle c where it may; false where it may not.
+  const auto& log = flipper.log();
+  // Flips edge e of cap triangle c where it may, unless that changes a triangle flipped for another pair.
   auto flipEdge = [&](uint32_t c, int e) {
-    const Tri before = cap[c];
-    const uint32_t a = before[e], b = before[(e + 1) % 3], x = before[(e + 2) % 3];
-    const uint32_t d = across(c, a, b);
-    if (d == kNone || flipped[d]) return false;
-    const Tri other = cap[d];
-    const uint32_t y =
-        other[0] != a && other[0] != b ? other[0] : (other[1] != a && other[1] != b ? other[1] : other[2]);
-    if (!(turn(y, b, x) > 0.0) || !(turn(x, a, y) > 0.0) || isSurfaceEdge(x, y)) return false;
-    for (uint32_t k = capBegin[x]; k < capBegin[x + 1]; ++k)
-      if (has(capAt[k], x, y)) return false;
-    for (uint32_t k : touched)
-      if (has(k, x, y)) return false;
-    undo.emplace_back(c, before), undo.emplace_back(d, other);
-    cap[c] = {a, y, x}, cap[d] = {y, b, x};
-    touched.push_back(c), touched.push_back(d);
-    return true;
-  };
-  auto undoTo = [&](size_t mark) {
-    for (; undo.size() > mark; undo.pop_back()) cap[undo.back().first] = undo.back().second;
+    const uint32_t a = cap[c][e], b = cap[c][(e + 1) % 3];
+    for (uint32_t k : flipper.at(a, b))
+      if (flipped[k]) return false;
+    return flipper.flip(a, b);
   };
   // Whether the cap triangles flipped since mark cross no surface triangle they touch.
   std::vector<uint32_t> ids;
   std::vector<Tri> capPart, surfacePart;
   auto holdsSince = [&](size_t mark) {
     ids.clear(), capPart.clear(), surfacePart.clear();
-    for (size_t k = mark; k < undo.size(); ++k)
-      if (std::find(ids.begin(), ids.end(), undo[k].first) == ids.end()) ids.push_back(undo[k].first);
+    for (size_t k = mark; k < log.size(); ++k)
+      if (std::find(ids.begin(), ids.end(), log[k].first) == ids.end()) ids.push_back(log[k].first);
     for (uint32_t c : ids) {
       capPart.push_back(cap[c]);
       for (uint32_t v : cap[c])
@@ -1016,30 +1053,30 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     return !detail::anyCapTriangleCrosses(positions, tilted, surfacePart, capPart);
   };
   // Tries the flips of c's edges, and after each the flips of the two triangles it made (depth: the flips
-  // made so far in the chain that began at undo[chain]).
+  // made so far in the chain that began at log[chain]).
   std::function<bool(uint32_t, int, size_t)> fix = [&](uint32_t c, int depth, size_t chain) {
     for (int e = 0; e < 3; ++e) {
-      const size_t mark = undo.size();
+      const size_t mark = log.size();
       if (!flipEdge(c, e)) continue;
       if (holdsSince(chain)) return true;
-      const uint32_t made[2] = {undo[mark].first, undo[mark + 1].first};
+      const uint32_t made[2] = {log[mark].first, log[mark + 1].first};
       if (depth + 1 < kFlipDepth)
         for (uint32_t k : made)
           if (fix(k, depth + 1, chain)) return true;
-      undoTo(mark);
+      flipper.undoTo(mark);
     }
     return false;
   };
   std::vector<std::pair<uint32_t, uint32_t>> left;
   for (const auto& [c, t] : crossing) {
     if (flipped[c]) continue;  // flipped for a pair before, and checked then
-    const size_t chain = undo.size();
+    const size_t chain = log.size();
     if (!fix(c, 0, chain)) {
       left.emplace_back(c, t);
       continue;
     }
-    flips += (undo.size() - chain) / 2;
-    for (size_t k = chain; k < undo.size(); ++k) flipped[undo[k].first] = 1, replaced.push_back(undo[k].second);
+    flips += (log.size() - chain) / 2;
+    for (size_t k = chain; k < log.size(); ++k) flipped[log[k].first] = 1, replaced.push_back(log[k].second);
   }
   std::vector<std::pair<uint32_t, uint32_t>> kept;
   for (const auto& pair : left)
@@ -1335,17 +1372,11 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     }
   }
   const double tCapped = nowMs();
-  auto has = [&](uint32_t c, uint32_t x, uint32_t y) {  // whether cap triangle c has the edge x y
-    const Tri& t = cap[c];
-    return (t[0] == x || t[1] == x || t[2] == x) && (t[0] == y || t[1] == y || t[2] == y);
-  };
-  auto isBandEdge = [&](uint64_t key) {  // bandEdges are in key order
+  auto isBandEdge = [&](uint32_t a, uint32_t b) {  // bandEdges are in key order
+    const uint64_t key = edgeKey(a, b);
     const auto it = std::lower_bound(bandEdges.begin(), bandEdges.end(), key,
                                      [](const EdgeUse& e, uint64_t k) { return e.key < k; });
     return it != bandEdges.end() && it->key == key;
-  };
-  auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
-    return turnSeenFrom(n, positions[a], positions[b], positions[c]);
   };
 
   // Chords: an edge inside one side whose two ends are both on the border. Where the cap takes the
@@ -1359,69 +1390,35 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   // test, against 50; flipping no side first, 49 against 38.)
   if (capped) {
     std::vector<uint64_t> chords;
-    std::vector<uint8_t> atChord(positions.size(), 0);
     for (const EdgeUse& e : bandEdges) {
       const uint32_t a = uint32_t(e.key >> 32), b = uint32_t(e.key & 0xffffffffu);
-      if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b))
-        chords.push_back(e.key), atChord[a] = atChord[b] = 1;
+      if (!(e.above == 1 && e.below == 1) && onBorder(a) && onBorder(b)) chords.push_back(e.key);
     }
-    std::vector<uint32_t> capAtChords;  // the cap triangles with a corner at a chord
-    if (!chords.empty())
-      for (uint32_t c = 0; c < cap.size(); ++c)
-        if (atChord[cap[c][0]] || atChord[cap[c][1]] || atChord[cap[c][2]]) capAtChords.push_back(c);
-    auto capAt = [&](uint32_t a, uint32_t b) {  // the cap triangles at chord a b
-      std::vector<uint32_t> at;
-      for (uint32_t c : capAtChords)
-        if (has(c, a, b)) at.push_back(c);
-      return at;
-    };
-    // Flips the cap edge a b (a chord) where it can; marks the two triangles new.
-    auto flip = [&](uint32_t a, uint32_t b, const std::vector<uint32_t>& at) {
-      if (at.size() != 2) return false;
-      uint32_t first = at[0], second = at[1];
-      auto third = [&](uint32_t t, uint32_t x, uint32_t y) {  // the corner after x y in t, if t runs x y
-        for (int i = 0; i < 3; ++i)
-          if (cap[t][i] == x && cap[t][(i + 1) % 3] == y) return cap[t][(i + 2) % 3];
-        return kNoVertex;
-      };
-      if (third(first, a, b) == kNoVertex) std::swap(first, second);
-      const uint32_t c = third(first, a, b), d = third(second, b, a);
-      if (c == kNoVertex || d == kNoVertex || !(turn(d, b, c) > 0.0) || !(turn(c, a, d) > 0.0)) return false;
-      if (isBandEdge(edgeKey(c, d))) return false;
-      for (uint32_t k = 0; k < cap.size(); ++k)  // (none in one plane cap; caps of several solids overlap)
-        if (has(k, c, d)) return false;
-      capper.forget(positions, cap[first]), capper.forget(positions, cap[second]);
-      cap[first] = {a, d, c};
-      cap[second] = {d, b, c};
-      if (capIsNew.size() == cap.size()) capIsNew[first] = capIsNew[second] = 1;
-      return true;
-    };
-    std::unordered_map<uint64_t, uint32_t> chordMidpoint;
+    std::optional<CapFlips> flips;
+    if (!chords.empty()) flips.emplace(cap, positions, n, isBandEdge);
     // Where the chord's quad is not convex (or its other diagonal is taken), flipping one of the quad's
     // sides first may make it so; that flip is undone where the chord's still fails.
-    auto flipWithASideFirst = [&](uint32_t a, uint32_t b, const std::vector<uint32_t>& at) {
-      if (at.size() != 2) return false;
+    auto flipWithASideFirst = [&](uint32_t a, uint32_t b) {
       std::vector<std::pair<uint32_t, uint32_t>> sides;
-      for (uint32_t c : at)
+      for (uint32_t c : flips->at(a, b))
         for (int i = 0; i < 3; ++i) {
           const uint32_t x = cap[c][i], y = cap[c][(i + 1) % 3];
           if (edgeKey(x, y) != edgeKey(a, b)) sides.emplace_back(x, y);
         }
       for (const auto& [x, y] : sides) {
-        const std::vector<uint32_t> sideAt = capAt(x, y);
-        if (sideAt.size() != 2) continue;
-        const Tri before[2] = {cap[sideAt[0]], cap[sideAt[1]]};
-        if (!flip(x, y, sideAt)) continue;
-        if (flip(a, b, capAt(a, b))) return true;
-        cap[sideAt[0]] = before[0], cap[sideAt[1]] = before[1];
+        const size_t mark = flips->log().size();
+        if (!flips->flip(x, y)) continue;
+        if (flips->flip(a, b)) return true;
+        flips->undoTo(mark);
       }
       return false;
     };
+    std::unordered_map<uint64_t, uint32_t> chordMidpoint;
     for (const uint64_t key : chords) {
       const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
-      const std::vector<uint32_t> at = capAt(a, b);
-      if (at.empty() || flip(a, b, at) || flipWithASideFirst(a, b, at)) {
-        report.chordsFlipped += !at.empty();
+      const bool taken = !flips->at(a, b).empty();
+      if (!taken || flips->flip(a, b) || flipWithASideFirst(a, b)) {
+        report.chordsFlipped += taken;
         out.chords.push_back(key);  // in key order, as bandEdges
         continue;
       }
@@ -1429,6 +1426,12 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       positions.push_back(0.5 * (positions[a] + positions[b]));
       newFrom.emplace_back(a, b);
     }
+    // The capper forgets what the flips replaced, and the next attempt tests their triangles again.
+    if (flips)
+      for (const auto& [c, before] : flips->log()) {
+        capper.forget(positions, before);
+        if (capIsNew.size() == cap.size()) capIsNew[c] = 1;
+      }
     report.chordsKeptWhole = out.chords.size();
     report.splitEdges += chordMidpoint.size();
     if (!chordMidpoint.empty()) {
@@ -1538,9 +1541,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     if (!crossing.empty()) {
       std::vector<Tri> replaced;
       std::vector<uint8_t> flippedHere;
-      crossing = flipCapOffSurface(
-          positions, n, tilted, nearBorder, [&](uint32_t a, uint32_t b) { return isBandEdge(edgeKey(a, b)); }, cap,
-          crossing, replaced, flippedHere, report.capFlips);
+      crossing = flipCapOffSurface(positions, n, tilted, nearBorder, isBandEdge, cap, crossing, replaced, flippedHere,
+                                   report.capFlips);
       for (const Tri& t : replaced) capper.forget(positions, t);
       if (capIsNew.size() == cap.size())
         for (size_t c = 0; c < cap.size(); ++c) capIsNew[c] |= flippedHere[c];
