@@ -678,8 +678,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     const Vec3 p = positions[v];
     const uint8_t wasTilted = tilted[v];
     positions[v] = q, tilted[v] = 1;
-    const bool crosses =
-        !detail::crossingCapTriangles(positions, tilted, surfaceNearNew, newTriangles, nullptr, nullptr, false).empty();
+    const bool crosses = detail::anyCapTriangleCrosses(positions, tilted, surfaceNearNew, newTriangles);
     positions[v] = p, tilted[v] = wasTilted;
     return crosses;
   };
@@ -951,15 +950,15 @@ class CapFlips {
       : cap_(cap), positions_(positions), n_(n), isSurfaceEdge_(std::move(isSurfaceEdge)) {
     trianglesAtVertices(cap, positions.size(), begin_, at_);
   }
-  // The cap triangles with the edge a b: those at a first, and those flipped since (which may have it now).
+  // The cap triangles with the edge a b: those at a as the cap was made, and those a flip rewrote (which
+  // may have it now).
   std::vector<uint32_t> at(uint32_t a, uint32_t b) const {
     std::vector<uint32_t> found;
     auto add = [&](uint32_t c) {
       if (has(c, a, b) && std::find(found.begin(), found.end(), c) == found.end()) found.push_back(c);
     };
     for (uint32_t k = begin_[a]; k < begin_[a + 1]; ++k) add(at_[k]);
-    for (const auto& [c, before] : log_) add(c);
-    for (uint32_t c : undone_) add(c);
+    for (uint32_t c : touched_) add(c);
     return found;
   }
   // Flips the edge a b where it may; false where it may not (then nothing changes).
@@ -973,6 +972,8 @@ class CapFlips {
         !at(c, d).empty())
       return false;
     log_.emplace_back(first, cap_[first]), log_.emplace_back(second, cap_[second]);
+    for (uint32_t k : {first, second})
+      if (std::find(touched_.begin(), touched_.end(), k) == touched_.end()) touched_.push_back(k);
     cap_[first] = {a, d, c};
     cap_[second] = {d, b, c};
     return true;
@@ -981,10 +982,7 @@ class CapFlips {
   const std::vector<std::pair<uint32_t, Tri>>& log() const { return log_; }
   // Undoes the flips after the first mark entries of the log.
   void undoTo(size_t mark) {
-    for (; log_.size() > mark; log_.pop_back()) {
-      cap_[log_.back().first] = log_.back().second;
-      undone_.push_back(log_.back().first);
-    }
+    for (; log_.size() > mark; log_.pop_back()) cap_[log_.back().first] = log_.back().second;
   }
 
  private:
@@ -1007,7 +1005,7 @@ class CapFlips {
   std::function<bool(uint32_t, uint32_t)> isSurfaceEdge_;
   std::vector<uint32_t> begin_, at_;           // the cap triangles at each vertex, as the cap was made
   std::vector<std::pair<uint32_t, Tri>> log_;  // the flips kept so far
-  std::vector<uint32_t> undone_;               // triangles of flips undone (they may hold other edges)
+  std::vector<uint32_t> touched_;              // the triangles a flip rewrote, kept or undone
 };
 
 // A cap triangle that crosses the surface next to it (at a vertex up to rho off the plane) may hold once an
