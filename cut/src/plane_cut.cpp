@@ -364,10 +364,12 @@ bool diagonalFromFirstIsDelaunay(const Vec3& p, const Vec3& a, const Vec3& b, co
 // Triangulates the simple polygon with corners at (counter-clockwise seen along n) so that its smallest
 // angle is largest: dynamic programming over its diagonals, O(m^3) for m corners (a point's cap fan: m
 // is small). Only triangles at the first corner may meet the inside of the segments in keepAtFirst.
-// fan: m - 2 triangles of corner indices, counter-clockwise. False where there is none that the float
-// turns trust (a corner turned over, a diagonal through a corner).
+// fan: m - 2 triangles of corner indices, counter-clockwise. allowed, if given, says which triangles
+// (corner indices) may be used. False where there is none that the float turns trust (a corner turned
+// over, a diagonal through a corner) or that allowed leaves.
 bool triangulatePolygon(const std::vector<Vec3>& at, const Vec3& n,
-                        const std::vector<std::pair<Vec3, Vec3>>& keepAtFirst, std::vector<Tri>& fan) {
+                        const std::vector<std::pair<Vec3, Vec3>>& keepAtFirst, std::vector<Tri>& fan,
+                        const std::function<bool(const Tri&)>& allowed = {}) {
   const uint32_t m = uint32_t(at.size());
   auto turn = [&](uint32_t a, uint32_t b, uint32_t c) {
     const double value = glm::dot(glm::cross(at[b] - at[a], at[c] - at[a]), n);
@@ -420,6 +422,7 @@ bool triangulatePolygon(const std::vector<Vec3>& at, const Vec3& n,
         if (a != 0 && std::any_of(keepAtFirst.begin(), keepAtFirst.end(),
                                   [&](const auto& s) { return meetsInside(s.first, s.second, a, c, b); }))
           continue;
+        if (allowed && !allowed({a, c, b})) continue;
         const double score = std::min({left, right, triangleMinAngleTan(at[a], at[c], at[b])});
         if (score > best[size_t(a) * m + b]) best[size_t(a) * m + b] = score, apex[size_t(a) * m + b] = c;
       }
@@ -449,6 +452,38 @@ void trianglesAtVertices(const std::vector<Tri>& tris, size_t nVertices, std::ve
   std::vector<uint32_t> next(begin.begin(), begin.end() - 1);
   for (uint32_t t = 0; t < tris.size(); ++t)
     for (uint32_t v : tris[t]) at[next[v]++] = t;
+}
+
+// The polygon that the cap triangles region (indices into cap, counter-clockwise) make: its sides (the
+// triangles' edges whose other direction none of them has) and its corners in order from start (a corner
+// of it; kAnyCorner: the first side's). False unless the region is one simple polygon with every corner of
+// its triangles on its boundary once (no vertex inside).
+constexpr uint32_t kAnyCorner = 0xffffffffu;
+bool regionPolygon(const std::vector<Tri>& cap, const std::vector<uint32_t>& region, uint32_t start,
+                   std::vector<std::pair<uint32_t, uint32_t>>& sides, std::vector<uint32_t>& corners) {
+  auto has = [](const Tri& t, uint32_t a, uint32_t b) {
+    return (t[0] == a && t[1] == b) || (t[1] == a && t[2] == b) || (t[2] == a && t[0] == b);
+  };
+  sides.clear();
+  for (const uint32_t c : region)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = cap[c][k], b = cap[c][(k + 1) % 3];
+      bool inner = false;
+      for (const uint32_t d : region) inner |= has(cap[d], b, a);
+      if (!inner) sides.emplace_back(a, b);
+    }
+  if (sides.empty() || sides.size() != region.size() + 2) return false;  // a vertex inside, or not one polygon
+  corners.assign(1, start == kAnyCorner ? sides[0].first : start);
+  while (corners.size() <= sides.size()) {
+    uint32_t next = 0, count = 0;
+    for (const auto& [x, y] : sides)
+      if (x == corners.back()) next = y, ++count;
+    if (count != 1) return false;  // two sides from one corner (or none): not a simple polygon
+    if (next == corners[0]) break;
+    if (std::count(corners.begin(), corners.end(), next)) return false;
+    corners.push_back(next);
+  }
+  return corners.size() == sides.size();
 }
 
 // The parameter t in [0, 1] of the point A + t (B - A) nearest t = now that lies within rho of the plane
@@ -667,10 +702,10 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   std::vector<uint32_t> surfaceAtBegin, surfaceAtVertex;  // per vertex, its triangles in nearBorder
   std::vector<Tri> newTriangles, surfaceNearNew;
   std::vector<uint32_t> picked;
-  auto newTrianglesCross = [&](uint32_t v, const Vec3& q) {
+  auto newTrianglesCross = [&](uint32_t v, const Vec3& q, const std::vector<Tri>& tris) {
     if (surfaceAtBegin.empty()) trianglesAtVertices(nearBorder, positions.size(), surfaceAtBegin, surfaceAtVertex);
     newTriangles.clear(), surfaceNearNew.clear(), picked.clear();
-    for (const Tri& t : fan) newTriangles.push_back({corners[t[0]], corners[t[1]], corners[t[2]]});
+    for (const Tri& t : tris) newTriangles.push_back({corners[t[0]], corners[t[1]], corners[t[2]]});
     for (uint32_t c : corners)
       for (uint32_t k = surfaceAtBegin[c]; k < surfaceAtBegin[c + 1]; ++k)
         if (std::count(picked.begin(), picked.end(), surfaceAtVertex[k]) == 0) picked.push_back(surfaceAtVertex[k]);
@@ -682,14 +717,23 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     positions[v] = p, tilted[v] = wasTilted;
     return crosses;
   };
-  // Whether the new triangles (fan, of corners) have an edge that is a chord kept whole: it would have
-  // four triangles.
-  auto takesChord = [&] {
-    for (const Tri& t : fan)
-      for (int k = 0; k < 3; ++k)
-        if (std::binary_search(chords.begin(), chords.end(), edgeKey(corners[t[k]], corners[t[(k + 1) % 3]])))
-          return true;
+  // Whether triangle t (of corners) has an edge that is a chord kept whole: it would have four triangles.
+  auto takesChord = [&](const Tri& t) {
+    for (int k = 0; k < 3; ++k)
+      if (std::binary_search(chords.begin(), chords.end(), edgeKey(corners[t[k]], corners[t[(k + 1) % 3]])))
+        return true;
     return false;
+  };
+  // Triangulates the polygon cornerAt (of corners, v at q) into fan: the triangulation with the largest
+  // smallest angle, or where that crosses the surface at its corners, the one with the largest smallest
+  // angle of those whose triangles each hold off it. No triangle takes a chord kept whole.
+  std::vector<Tri> one(1);
+  auto triangulateAnew = [&](uint32_t v, const Vec3& q, const std::vector<std::pair<Vec3, Vec3>>& keepAtQ) {
+    auto noChord = [&](const Tri& t) { return !takesChord(t); };
+    if (!triangulatePolygon(cornerAt, n, keepAtQ, fan, noChord)) return false;
+    if (!newTrianglesCross(v, q, fan)) return true;
+    return triangulatePolygon(cornerAt, n, keepAtQ, fan,
+                              [&](const Tri& t) { return noChord(t) && (one[0] = t, !newTrianglesCross(v, q, one)); });
   };
   // Where q lies beyond v's fan, in the cap (its border edges cross the fan's far edges, or it is out of
   // the fan without crossing v's border edges): the fan grown by up to six rings of cap triangles
@@ -723,28 +767,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       if (layer == 6) return false;  // six rings: 228 near vertices in the property test, 231 with three, as with 12
       grow();
     }
-    // The region's sides: its edges whose other direction it does not have; one cycle from v.
-    sides.clear();
-    for (const uint32_t c : region)
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t a = settledCap[c][k], b = settledCap[c][(k + 1) % 3];
-        bool inner = false;
-        for (const uint32_t d : region) inner |= has(settledCap[d], b, a);
-        if (!inner) sides.emplace_back(a, b);
-      }
-    if (sides.size() != region.size() + 2) return false;  // a vertex inside, or not one polygon
-    corners.assign(1, v);
-    while (corners.size() <= sides.size()) {
-      const uint32_t a = corners.back();
-      uint32_t next = kNone;
-      for (const auto& [x, y] : sides)
-        if (x == a) next = next == kNone ? y : kNone - 1;  // two sides from a: not a simple polygon
-      if (next >= kNone - 1) return false;
-      if (next == v) break;
-      if (std::count(corners.begin(), corners.end(), next)) return false;
-      corners.push_back(next);
-    }
-    if (corners.size() != sides.size()) return false;
+    if (!regionPolygon(settledCap, region, v, sides, corners)) return false;
     // q's sides cross none of the others.
     const uint32_t first = corners[1], last = corners.back();
     for (const auto& [x, y] : sides)
@@ -752,8 +775,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
         if (x != v && y != v && x != e && y != e && meet(q, positions[e], positions[x], positions[y])) return false;
     cornerAt.clear();
     for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
-    if (!triangulatePolygon(cornerAt, n, {}, fan) || takesChord()) return false;
-    if (nearInputAt(i) || newTrianglesCross(v, q)) return false;  // an input vertex near it, or a crossing
+    if (nearInputAt(i) || !triangulateAnew(v, q, {})) return false;  // an input vertex near it, or none
     rewrite(v, region);
     return true;
   };
@@ -786,8 +808,10 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       if (!mine.empty()) {
         if (starts != 1 || ends != 1) continue;  // not one fan: the border passes v twice
         const Vec3 &A0 = positions[a0], &AK = positions[ak];
-        // The new border edges q a0 and q ak meet neither the fan's far edges nor the other old border edge.
-        bool clear = !meet(q, A0, p, AK) && !meet(q, AK, p, A0);
+        // The new border edges q a0 and q ak meet neither the fan's far edges nor, where q is in the fan,
+        // the other old border edge (bow: q is past one, and the quad a0 v ak q folds over).
+        const bool bow = meet(q, A0, p, AK) || meet(q, AK, p, A0);
+        bool clear = !(bow && inside);
         for (uint32_t k = 0; k < mine.size() && clear; ++k) {
           const Tri& t = settledCap[mine[k]];
           const int r = at(t, v);
@@ -804,14 +828,14 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           const bool convex = turn(p, A0, AK) > 0.0;
           const bool overA0 = turn(p, A0, q) < 0.0;
           const bool overAK = turn(p, AK, q) > 0.0;
-          if (!(convex ? overA0 || overAK : overA0 && overAK)) {
+          if (!bow && !(convex ? overA0 || overAK : overA0 && overAK)) {
             if (!(rewritten = regrow(v, i, q))) continue;
           } else {
             if (inPlane.empty()) {
               inPlane.resize(positions.size());
               for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
             }
-            const bool splitAtVQ = turn(p, q, A0) * turn(p, q, AK) < 0.0;
+            const bool splitAtVQ = bow || turn(p, q, A0) * turn(p, q, AK) < 0.0;
             const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
             InPlane lo = quad[0], hi = quad[0];
             for (const InPlane& c : quad)
@@ -857,9 +881,8 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           // the cap: only triangles at q may cover them (they meet those surface triangles in an edge).
           mustBeAtQ.clear();
           if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
-          if (!triangulatePolygon(cornerAt, n, mustBeAtQ, fan) || takesChord()) continue;
-          if (nearInputAt(i) || newTrianglesCross(v, q)) continue;  // an input vertex near it, or a crossing
-          rewrite(v, std::vector<uint32_t>(mine));                  // a copy: rewrite changes mine
+          if (nearInputAt(i) || !triangulateAnew(v, q, mustBeAtQ)) continue;  // an input vertex near it, or none
+          rewrite(v, std::vector<uint32_t>(mine));                            // a copy: rewrite changes mine
           rewritten = true;
         }
       }
@@ -978,7 +1001,15 @@ class CapFlips {
     cap_[second] = {d, b, c};
     return true;
   }
-  // The flips so far, as (cap triangle, what it was): two entries per flip.
+  // Puts tris into the cap triangles' places (logged as flips are).
+  void rewrite(const std::vector<uint32_t>& places, const std::vector<Tri>& tris) {
+    for (size_t k = 0; k < places.size(); ++k) {
+      log_.emplace_back(places[k], cap_[places[k]]);
+      if (std::find(touched_.begin(), touched_.end(), places[k]) == touched_.end()) touched_.push_back(places[k]);
+      cap_[places[k]] = tris[k];
+    }
+  }
+  // The flips and rewrites so far, as (cap triangle, what it was): two entries per flip.
   const std::vector<std::pair<uint32_t, Tri>>& log() const { return log_; }
   // Undoes the flips after the first mark entries of the log.
   void undoTo(size_t mark) {
@@ -1411,11 +1442,50 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       }
       return false;
     };
+    // Else the polygon of the cap triangles at the chord and up to four rings around them, triangulated
+    // anew (largest smallest angle) without an edge of the surface inside it. (Four rings left 23 new
+    // vertices near input ones over the property test, two 24, one 30, six 26.)
+    std::vector<uint32_t> region, corners;
+    std::vector<std::pair<uint32_t, uint32_t>> sides;
+    std::vector<Vec3> cornerAt;
+    std::vector<Tri> fan;
+    auto triangulateAroundChord = [&](uint32_t a, uint32_t b) {
+      region = flips->at(a, b);
+      if (region.size() != 2) return false;
+      auto inRegion = [&](uint32_t c) { return std::find(region.begin(), region.end(), c) != region.end(); };
+      for (int ring = 0; ring < 4; ++ring) {
+        for (size_t k = 0, before = region.size(); k < before; ++k)
+          for (int e = 0; e < 3; ++e)
+            for (uint32_t c : flips->at(cap[region[k]][e], cap[region[k]][(e + 1) % 3]))
+              if (!inRegion(c)) region.push_back(c);
+        if (!regionPolygon(cap, region, kAnyCorner, sides, corners)) continue;
+        const uint32_t m = uint32_t(corners.size());
+        cornerAt.clear();
+        for (uint32_t c : corners) cornerAt.push_back(positions[c]);
+        // No diagonal may be an edge of the surface (the chord among them) or of the cap outside the region.
+        auto allowed = [&](const Tri& t) {
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t i = t[k], j = t[(k + 1) % 3];
+            if ((i + 1) % m == j || (j + 1) % m == i) continue;
+            const uint32_t x = corners[i], y = corners[j];
+            if (isBandEdge(x, y)) return false;
+            for (uint32_t c : flips->at(x, y))
+              if (!inRegion(c)) return false;
+          }
+          return true;
+        };
+        if (!triangulatePolygon(cornerAt, n, {}, fan, allowed)) continue;
+        for (Tri& t : fan) t = {corners[t[0]], corners[t[1]], corners[t[2]]};
+        flips->rewrite(region, fan);
+        return true;
+      }
+      return false;
+    };
     std::unordered_map<uint64_t, uint32_t> chordMidpoint;
     for (const uint64_t key : chords) {
       const uint32_t a = uint32_t(key >> 32), b = uint32_t(key & 0xffffffffu);
       const bool taken = !flips->at(a, b).empty();
-      if (!taken || flips->flip(a, b) || flipWithASideFirst(a, b)) {
+      if (!taken || flips->flip(a, b) || flipWithASideFirst(a, b) || triangulateAroundChord(a, b)) {
         report.chordsFlipped += taken;
         out.chords.push_back(key);  // in key order, as bandEdges
         continue;

@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 #include <random>
+#include <set>
 
 #include "cgal_support.h"
 #include "cut/plane_cut.h"
@@ -39,21 +40,25 @@ std::vector<Case> sample(double rhoMm, double rhoRelative) {
 }
 
 // Each piece of r closed, free of self-intersections, outward and of the volume it reports, for CGAL.
-// Returns how many pieces it checked.
-size_t expectPiecesCleanForCgal(const cut::PlaneCutResult& r, int plane) {
+// Returns how many pieces it checked. inputPairs: the input's own self-intersections (pairs of input
+// triangles, smaller first), which pieces of surface triangles from them may keep.
+size_t expectPiecesCleanForCgal(const cut::PlaneCutResult& r, int plane,
+                                const std::set<std::pair<uint32_t, uint32_t>>& inputPairs = {}) {
   for (const cut::PlaneCutPiece& piece : r.pieces) {
     const test::CgalMesh sm = test::toCgal(piece.mesh());
     EXPECT_TRUE(CGAL::is_closed(sm));
     std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
     PMP::self_intersections(sm, std::back_inserter(pairs));
     size_t capCap = 0, capSurface = 0, surfaceSurface = 0;
+    size_t fromInput = 0;
     for (const auto& [f, g2] : pairs) {
-      const bool a = piece.parentTriangle()[f.idx()] == cut::kCapTriangle,
-                 b = piece.parentTriangle()[g2.idx()] == cut::kCapTriangle;
+      const uint32_t pf = piece.parentTriangle()[f.idx()], pg = piece.parentTriangle()[g2.idx()];
+      const bool a = pf == cut::kCapTriangle, b = pg == cut::kCapTriangle;
       (a && b ? capCap : (a || b ? capSurface : surfaceSurface))++;
+      fromInput += !a && !b && inputPairs.count({std::min(pf, pg), std::max(pf, pg)});
     }
-    EXPECT_TRUE(pairs.empty()) << capCap << " cap-cap, " << capSurface << " cap-surface, " << surfaceSurface
-                               << " surface-surface pairs; plane " << plane;
+    EXPECT_EQ(pairs.size(), fromInput) << capCap << " cap-cap, " << capSurface << " cap-surface, " << surfaceSurface
+                                       << " surface-surface pairs; plane " << plane;
     EXPECT_TRUE(PMP::is_outward_oriented(sm));
     EXPECT_NEAR(PMP::volume(sm), piece.volume, 1e-9 * std::abs(piece.volume));
   }
@@ -179,6 +184,25 @@ TEST(PlaneCutCgal, CutsWithChordsKeptWholeGiveCleanSolids) {
   std::printf("%zu cuts with %zu chords kept whole (%zu flipped), %zu pieces checked\n", cuts, chords, flipped, pieces);
   EXPECT_GT(cuts, 5u);     // why: 27 of these cuts keep 44 chords whole
   EXPECT_GT(flipped, 0u);  // why: 16 of them by the other diagonal
+}
+
+// camel.off and the property test's plane 18 (plane_cut_test.cpp's
+// ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation): the fans triangulated anew off the surface
+// leave clean solids.
+TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/camel.off");
+  const cut::Plane plane{Vec3(-0.092425798088151934, -0.13750440280574694, 0.30662420948828739),
+                         Vec3(0.84992120384467551, -0.25576461908786441, 0.72408322889106513)};
+  const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.001432112272514973});
+  EXPECT_EQ(r.report.settledWithNewFan, 2u);
+  // camel.off intersects itself: its pieces may keep those pairs of its triangles, and no others.
+  const test::CgalMesh input = test::toCgal(m);
+  std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
+  PMP::self_intersections(input, std::back_inserter(pairs));
+  std::set<std::pair<uint32_t, uint32_t>> inputPairs;
+  for (const auto& [f, g] : pairs) inputPairs.insert({std::min(f.idx(), g.idx()), std::max(f.idx(), g.idx())});
+  EXPECT_FALSE(inputPairs.empty());
+  EXPECT_GE(expectPiecesCleanForCgal(r, 18, inputPairs), 2u);
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

@@ -212,11 +212,13 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   // why: the clean vertices are cut as they are, and most crossings of the cap with the surface are undone
-  // by flipping cap edges: 51 of 1598 cuts release (107 with one flip per crossing, 284 without flips)
+  // by flipping cap edges: 46 of 1598 cuts release (51 before the cap around chords was triangulated anew,
+  // 107 with one flip per crossing, 284 without flips)
   EXPECT_LT(released, cuts / 20);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 22
-  // near vertices are left for 95 released (52 for 251 with one flip per crossing, 193 for 1520 without
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 14
+  // near vertices are left for 81 released (22 for 95 before the three changes named below, 52 for 251
+  // with one flip per crossing, 193 for 1520 without
   // the cap flips, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
   // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
   // plane)
@@ -225,14 +227,17 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // else releases one vertex, one whose release makes few new vertices near input ones (the vertices
   // chosen before it in the attempt counted as released); the cap takes the other diagonal at a chord
   // rather than split it (flipping a side of the chord's quad first where that makes it convex); split
-  // points near another part of the surface move as those near a corner do: 38 in all (228 before these
-  // flips and moves, 2026-12-23; with one thing at a time turned off, before the sides flipped first
+  // points near another part of the surface move as those near a corner do; a point may move out of the
+  // cap past its old border edge, a new fan takes the best triangulation that holds off the surface, and
+  // the cap around a chord no flip frees is triangulated anew without it: 23 in all (38 before those
+  // three, 2026-12-23: 29 without the first, 25 without the second, 30 without the third; 228 before these
+  // flips and moves; with one thing at a time turned off, before the sides flipped first
   // (then 50): 186 without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near
   // another part of the surface left, 54 with the releases blind to each other, 61 without new fans; 49
   // without the sides flipped first. Earlier: 231 with
   // regions of three rings of cap triangles rather than six, 291 with every chord the cap took split, 374
   // with the corner furthest from the plane released, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 32);
+  EXPECT_LT(nearAll, cuts / 60);
   EXPECT_GT(capFlips, 0u);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
@@ -443,6 +448,55 @@ TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
   EXPECT_EQ(r.report.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
+}
+
+// Regression: a split point whose move takes it out of the cap so far that its new border edge to one
+// neighbour crosses its old border edge to the other (the quad the cap gains folds over) stayed on the plane
+// within rho of an input vertex: the phantom and the property test's plane 3, written out, left 1 new vertex
+// near an input one. The cap may gain such a folded quad where no border vertex lies in its two triangles
+// and no border edge crosses the new ones, as it gains a plain one.
+TEST(PlaneCut, ASplitPointMovesOutOfTheCapPastItsOldBorderEdge) {
+  const TriMesh m = skullPhantom({2.0});
+  const Plane plane{Vec3(-29.938161194856207, 68.23595541186593, -63.906715273916475),
+                    Vec3(-0.76797649599898377, 0.2220789106111713, 0.60344130573378318)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+  EXPECT_LE(r.report.maxBorderDistance, rho);
+}
+
+// Regression: where the new fan of a moved split point (the triangulation of its polygon with the largest
+// smallest angle) crossed the surface next to it, the point stayed within rho of an input vertex:
+// camel.off and the property test's plane 18, written out, left 1. The polygon now takes, in that case,
+// the best triangulation whose triangles each hold off the surface: 4 points settled, 2 with new fans.
+TEST(PlaneCut, ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/camel.off");
+  const Plane plane{Vec3(-0.092425798088151934, -0.13750440280574694, 0.30662420948828739),
+                    Vec3(0.84992120384467551, -0.25576461908786441, 0.72408322889106513)};
+  const double rho = 0.001432112272514973;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.settledVertices, 4u);
+  EXPECT_EQ(r.report.settledWithNewFan, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a chord the cap took as an edge where neither its flip nor a flip of a side first held was
+// split at its midpoint, within rho of an input vertex for a chord shorter than 2 rho: bunny00.off and the
+// property test's plane 21, written out, released 5 vertices over 3 attempts and left 2 new vertices near
+// input ones. The cap triangles at such a chord and up to four rings around them are now triangulated anew
+// without it (nor any other edge of the surface inside them): one attempt, 8 chords kept whole, none near.
+TEST(PlaneCut, AChordNoFlipFreesIsLeftOutOfTheCapAroundIt) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/bunny00.off");
+  const Plane plane{Vec3(-0.19637867372491813, -0.3434645473281509, -0.059637091886079463),
+                    Vec3(-1.0546044803341832, 0.81787351421163446, -1.4585169351666638)};
+  const double rho = 0.0016024358976938829;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.attempts, 1u);
+  EXPECT_EQ(r.report.chordsKeptWhole, 8u);
+  EXPECT_GT(r.report.chordsFlipped, 0u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
 // Regression: a split point within rho of an input vertex that is no corner of its triangles (another

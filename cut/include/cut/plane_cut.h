@@ -103,8 +103,9 @@ struct PlaneCutReport {
   // triangulated anew (largest smallest angle).
   size_t settledWithNewFan = 0;
   // Chords: edges inside one side whose two ends are on the border. Those the cap does not take as an
-  // edge stay whole, and so do those where the cap can take the other diagonal of its two triangles at
-  // them instead (chordsFlipped); the others are split at their midpoint.
+  // edge stay whole, and so do those where the cap can do without them (chordsFlipped): by the other
+  // diagonal of its two triangles at them, or with its triangles around them triangulated anew; the
+  // others are split at their midpoint.
   size_t chordsKeptWhole = 0;
   size_t chordsFlipped = 0;
   // Cap edges flipped to the other diagonal of their quad where a cap triangle crossed the surface next to
