@@ -1131,6 +1131,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   const engine::Components& inputComponents = target.components();
   SectionCut out;
   report.releasedVertices = nReleased;
+  // Counted anew by each attempt, and by a restart of one.
+  report.straddlingTriangles = report.collapsedEdges = report.capFlips = report.chordsFlipped = 0;
   const uint32_t nv = s.nInput;
   std::vector<Vec3>& positions = s.positions;
   const std::vector<double>& dist = s.dist;
@@ -1147,19 +1149,43 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   const double t1 = nowMs();
 
   // === Split: each edge from above to below once, each straddling triangle into two or three.
+  constexpr uint32_t kNoVertex = 0xffffffffu;
   positions.resize(nv);                             // an earlier attempt may have appended to them
   detail::FlatMap<uint64_t, uint32_t> splitVertex;  // at most two split edges per section triangle
   splitVertex.reset(2 * s.triangles.size());
   std::vector<std::pair<uint32_t, uint32_t>> newFrom;  // per new vertex, the edge it splits
+  // Per local input vertex: a released vertex that an edge of it is split at, rather than at a new vertex
+  // (collapsed on it): the edge has no point within rho of the plane that is rho from both its ends, the
+  // split point came within rho of this end, and it may be a border vertex (within rho of the plane, and
+  // no crossing of the cap at it made it go back: released 2).
+  std::vector<uint8_t> collapsed(nv, 0);
+  auto collapsesOn = [&](uint32_t a, uint32_t b, const Vec3& point) {
+    auto may = [&](uint32_t v) {
+      return !releaseAll && released[v] == 1 && std::abs(dist[v]) <= rho && glm::length(positions[v] - point) < rho;
+    };
+    if (!may(a) && !may(b)) return kNoVertex;
+    const double now = glm::dot(point - positions[a], positions[b] - positions[a]) /
+                       glm::dot(positions[b] - positions[a], positions[b] - positions[a]);
+    if (nearestPlaceOnEdge(positions[a], positions[b], dist[a], dist[b], rho, now,
+                           [&](auto&& f) { f(positions[a]), f(positions[b]); }) >= 0.0)
+      return kNoVertex;
+    if (!may(b) || (may(a) && std::abs(dist[a]) <= std::abs(dist[b]))) return a;
+    return b;
+  };
   auto splitPoint = [&](uint32_t a, uint32_t b) {
     const auto [vertex, inserted] = splitVertex.emplace(edgeKey(a, b), uint32_t(positions.size()));
     if (inserted) {
-      newFrom.emplace_back(a, b);
       // The same point from both triangles: interpolate from the vertex of smaller input index.
       const bool aFirst = s.globalOf[a] < s.globalOf[b];
       const uint32_t lo = aFirst ? a : b, hi = aFirst ? b : a;
       const double t = std::clamp(dist[lo] / (dist[lo] - dist[hi]), 0.0, 1.0);
-      positions.push_back(positions[lo] + t * (positions[hi] - positions[lo]));
+      const Vec3 point = positions[lo] + t * (positions[hi] - positions[lo]);
+      if (const uint32_t end = collapsesOn(a, b, point); end != kNoVertex) {
+        collapsed[end] = 1, ++report.collapsedEdges;
+        return *vertex = end;
+      }
+      newFrom.emplace_back(a, b);
+      positions.push_back(point);
     }
     return *vertex;
   };
@@ -1174,6 +1200,22 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     side.push_back(sd);
     parent.push_back(from);
     isNew.push_back(created);
+  };
+  // Emits the polygon of corners (split points collapsed on a corner repeat it) as triangles on side sd:
+  // none where fewer than three corners are left, the input triangle itself where it is all that is.
+  auto emitPart = [&](std::initializer_list<uint32_t> corners, int8_t sd, uint32_t from) {
+    uint32_t c[4];
+    int m = 0;
+    for (uint32_t x : corners)
+      if (m == 0 || c[m - 1] != x) c[m++] = x;
+    if (m > 1 && c[m - 1] == c[0]) --m;
+    if (m == 3) emit({c[0], c[1], c[2]}, sd, from, c[0] >= nv || c[1] >= nv || c[2] >= nv);
+    if (m != 4) return;
+    // p v1 v2 q with p or q collapsed on the lone corner v0: the other split point lies on the side
+    // between its neighbours, and the diagonal starts at it.
+    const int k = c[0] < nv ? 3 : 0;
+    emit({c[k], c[(k + 1) % 4], c[(k + 2) % 4]}, sd, from, true);
+    emit({c[k], c[(k + 2) % 4], c[(k + 3) % 4]}, sd, from, true);
   };
   std::vector<std::pair<uint32_t, uint32_t>> flatElements;  // (element, section triangle) wholly within rho
   for (size_t k = 0; k < s.triangles.size(); ++k) {
@@ -1205,10 +1247,18 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     const uint32_t v0 = tri[r], v1 = tri[(r + 1) % 3], v2 = tri[(r + 2) % 3];
     if (zeros == 1) {
       const uint32_t p = splitPoint(v1, v2);
+      if (p < nv) {
+        emitPart({v0, v1, p}, label[v1], t), emitPart({v0, p, v2}, label[v2], t);
+        continue;
+      }
       emit({v0, v1, p}, label[v1], t, true);
       emit({v0, p, v2}, label[v2], t, true);
     } else {
       const uint32_t p = splitPoint(v0, v1), q = splitPoint(v0, v2);
+      if (p < nv || q < nv) {
+        emitPart({v0, p, q}, label[v0], t), emitPart({p, v1, v2, q}, label[v1], t);
+        continue;
+      }
       emit({v0, p, q}, label[v0], t, true);
       // The quad p v1 v2 q: its Delaunay diagonal (the one with the larger smallest angle).
       if (diagonalFromFirstIsDelaunay(positions[p], positions[v1], positions[v2], positions[q])) {
@@ -1225,7 +1275,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   const double t2 = nowMs();
 
   // === The border edges between the sides, chained into loops.
-  auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0; };
+  auto onPlane = [&](uint32_t v) { return v >= nv || label[v] == 0 || collapsed[v]; };
   // An input vertex a later attempt can release: on the plane here, and off it.
   auto releasable = [&](uint32_t v) { return v < nv && dist[v] != 0.0 && std::abs(dist[v]) <= rho && !released[v]; };
   // How many new vertices within rho of v releasing it would make: its edges to vertices on the other
@@ -1242,7 +1292,6 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     }
     return count;
   };
-  constexpr uint32_t kNoVertex = 0xffffffffu;
   // Of the given vertices, the releasable one to release, or kNoVertex: the one with the fewest
   // nearSplitsOf, then one of the first nFirst, then the one furthest from the plane (its tilt moves the
   // cap or the surface most).
@@ -1263,6 +1312,16 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   auto release = [&](uint32_t v) {
     retry.push_back(v);
     label[v] = dist[v] > 0 ? 1 : -1;
+  };
+  // Where a vertex an edge collapsed on is one of the given ones, names it for the next attempt to split
+  // its edges at new vertices again (the caller marks it released 2), rather than release another.
+  auto uncollapse = [&](std::initializer_list<uint32_t> vertices) {
+    for (uint32_t v : vertices)
+      if (v < nv && collapsed[v]) {
+        if (std::find(retry.begin(), retry.end(), v) == retry.end()) retry.push_back(v);
+        return true;
+      }
+    return false;
   };
   // Every use of an edge between two vertices on the plane, then per edge its uses by each side.
   struct BandUse {
@@ -1390,6 +1449,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
           // one such vertex of each pair and cut again, rather than every vertex off the plane at the
           // last attempt.
           for (const auto& [x, y] : crossingBorderEdges(positions, edges, n)) {
+            if (uncollapse({edges[x].first, edges[x].second, edges[y].first, edges[y].second})) continue;
             const uint32_t v = toRelease({edges[x].first, edges[x].second, edges[y].first, edges[y].second}, 4);
             if (v != kNoVertex) release(v);
           }
@@ -1588,7 +1648,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     for (const Tri& t : tris)
       if (onBorder(t[0]) || onBorder(t[1]) || onBorder(t[2])) nearBorder.push_back(t);
     std::vector<uint8_t> tilted(positions.size(), 0);
-    for (uint32_t v = 0; v < nv; ++v) tilted[v] = label[v] == 0 && dist[v] != 0.0;
+    for (uint32_t v = 0; v < nv; ++v) tilted[v] = (label[v] == 0 && dist[v] != 0.0) || collapsed[v];
     // A triangle that has no changed vertex is the same as in the last attempt (its corners kept their
     // labels, so its split did not change), and so is a new vertex on an edge between unchanged ones.
     std::vector<uint8_t> surfaceIsNew;
@@ -1632,6 +1692,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // 50, and went.
     for (const auto& [c, t] : crossing) {
       const Tri &surface = nearBorder[t], &capTriangle = cap[c];
+      if (uncollapse({surface[0], surface[1], surface[2], capTriangle[0], capTriangle[1], capTriangle[2]})) continue;
       const uint32_t v =
           toRelease({surface[0], surface[1], surface[2], capTriangle[0], capTriangle[1], capTriangle[2]}, 3);
       if (v != kNoVertex)
@@ -2389,9 +2450,15 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
         // Release the vertices the attempt named (one per crossing pair), not their neighbours in the
         // band as well: those that release cleanly already are, and the others would leave more new
         // vertices near input ones.
+        // A vertex named that was released already had an edge collapsed on it: that edge is split at a
+        // new vertex again (released 2). A vertex may be named twice.
         std::vector<uint32_t> fresh;
         for (uint32_t v : retry)
-          if (!released[v]) released[v] = 1, ++nReleased, fresh.push_back(v);
+          if (released[v] == 1) released[v] = 2;
+        for (uint32_t v : retry)
+          if (!released[v]) released[v] = 1, ++nReleased;
+        for (uint32_t v : retry)
+          if (std::find(fresh.begin(), fresh.end(), v) == fresh.end()) fresh.push_back(v);
         // What the next attempt changes: the triangles at the vertices released now, and their corners.
         changed.assign(s.nInput, 0);
         for (uint32_t v : fresh) changed[v] = 2;

@@ -65,11 +65,6 @@ TriMesh subdividedMesh(const std::string& name, int levels) {
   return engine::subdivideMidpoint(m, levels);
 }
 
-TriMesh ctSkull() {
-  const engine::Volume v = engine::resampleTrilinear(engine::readVolume(test::skullCtPath()), 330, 330, 330);
-  return engine::extractIsosurface(v, {2.9, 2});
-}
-
 SurfaceMesh toSurfaceMesh(const TriMesh& m) {
   SurfaceMesh s;
   s.reserve(SurfaceMesh::size_type(m.nVertices()), SurfaceMesh::size_type(3 * m.nTriangles() / 2),
@@ -109,15 +104,7 @@ struct MeshCase {
 enum class PlaneKind { Middle, SmallPiece };
 
 cut::Plane planeFor(const TriMesh& m, PlaneKind kind) {
-  const engine::Aabb box = m.bounds();
-  const Vec3 size = box.size();
-  const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
-  Vec3 normal(0.0);
-  normal[axis] = 1.0;
-  normal[(axis + 1) % 3] = 0.1;
-  normal[(axis + 2) % 3] = 0.05;
-  Vec3 point = box.center();
-  if (kind == PlaneKind::SmallPiece) point[axis] = box.hi[axis] - 0.05 * size[axis];
+  const auto [point, normal] = test::benchCutPlane(m, kind == PlaneKind::SmallPiece);
   return {point, normal};
 }
 
@@ -253,7 +240,7 @@ int main(int argc, char** argv) {
   static std::vector<std::unique_ptr<MeshCase>> meshes;
   meshes.push_back(std::make_unique<MeshCase>("femur-x16", [] { return subdividedMesh("femur", 2); }));
   meshes.push_back(std::make_unique<MeshCase>("armadillo-x16", [] { return subdividedMesh("armadillo", 2); }));
-  meshes.push_back(std::make_unique<MeshCase>("ct-skull-330", ctSkull));
+  meshes.push_back(std::make_unique<MeshCase>("ct-skull-330", test::benchSkullMesh));
 
   static std::vector<std::unique_ptr<Case>> cases;
   for (auto& m : meshes)

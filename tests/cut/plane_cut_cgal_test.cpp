@@ -123,6 +123,17 @@ std::pair<size_t, size_t> checkPropertyCuts(const Keep& keep, const std::vector<
   return {cuts, pieces};
 }
 
+// The sample, and four more meshes whose property-test cuts make new fans (with rho as in that test).
+std::vector<Case> sampleAndMore() {
+  std::vector<Case> cases = sample(0.05, 1e-3);
+  for (const char* name : {"armadillo", "bear", "dino", "refined_elephant"}) {
+    TriMesh m = readMesh(test::cgalDataDir() + "/meshes/" + name + ".off");
+    const double rho = 1e-3 * glm::length(m.bounds().size());
+    cases.push_back({name, std::move(m), rho});
+  }
+  return cases;
+}
+
 }  // namespace
 
 // The cuts whose split points moved off the plane away from input vertices (report.settledVertices):
@@ -152,13 +163,7 @@ TEST(PlaneCutCgal, CutsWithCapFlipsGiveCleanSolids) {
 // fan or the cap around it was triangulated anew (report.settledWithNewFan): the new triangles cross
 // neither the rest of the cap nor the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
-  // The sample, and four more meshes whose property-test cuts make new fans (with rho as in that test).
-  std::vector<Case> cases = sample(0.05, 1e-3);
-  for (const char* name : {"armadillo", "bear", "dino", "refined_elephant"}) {
-    TriMesh m = readMesh(test::cgalDataDir() + "/meshes/" + name + ".off");
-    const double rho = 1e-3 * glm::length(m.bounds().size());
-    cases.push_back({name, std::move(m), rho});
-  }
+  const std::vector<Case> cases = sampleAndMore();
   size_t fans = 0;
   const auto [cuts, pieces] = checkPropertyCuts(
       [&](const Case&, const cut::PlaneCutResult& r) {
@@ -203,6 +208,32 @@ TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
   for (const auto& [f, g] : pairs) inputPairs.insert({std::min(f.idx(), g.idx()), std::max(f.idx(), g.idx())});
   EXPECT_FALSE(inputPairs.empty());
   EXPECT_GE(expectPiecesCleanForCgal(r, 18, inputPairs), 2u);
+}
+
+// The cuts in which an edge too short for a split point rho from both its ends was split at its released
+// end (report.collapsedEdges): the border runs through that vertex, up to rho off the plane, and the
+// pieces stay clean solids.
+TEST(PlaneCutCgal, CutsWithEdgesSplitAtTheirEndGiveCleanSolids) {
+  size_t edges = 0;
+  const auto [cuts, pieces] = checkPropertyCuts(
+      [&](const Case&, const cut::PlaneCutResult& r) {
+        edges += r.report.collapsedEdges;
+        return r.report.collapsedEdges > 0;
+      },
+      sampleAndMore());
+  std::printf("%zu cuts with %zu edges split at their end, %zu pieces checked\n", cuts, edges, pieces);
+  EXPECT_GT(cuts, 0u);  // why: 1 of these cuts splits 1 edge at its end
+}
+
+// The bench's small piece off the CT skull meshed at 330^3 (plane_cut_test.cpp's
+// AnEdgeTooShortForASplitPointIsSplitAtItsReleasedEnd): both sides, the 1M-triangle one included, are
+// clean solids with the edge split at its released end.
+TEST(PlaneCutCgal, TheBenchsSmallPieceWithAnEdgeSplitAtItsEndIsClean) {
+  const TriMesh m = test::benchSkullMesh();
+  const auto [point, normal] = test::benchCutPlane(m, true);
+  const cut::PlaneCutResult r = cut::cutByPlane(m, {point, normal}, {1e-4 * glm::length(m.bounds().size())});
+  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_GE(expectPiecesCleanForCgal(r, -1), 2u);
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

@@ -216,8 +216,8 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // 107 with one flip per crossing, 284 without flips)
   EXPECT_LT(released, cuts / 20);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 14
-  // near vertices are left for 81 released (22 for 95 before the three changes named below, 52 for 251
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 10
+  // near vertices are left for 79 released (22 for 95 before the four changes named below, 52 for 251
   // with one flip per crossing, 193 for 1520 without
   // the cap flips, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
   // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
@@ -229,8 +229,9 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // rather than split it (flipping a side of the chord's quad first where that makes it convex); split
   // points near another part of the surface move as those near a corner do; a point may move out of the
   // cap past its old border edge, a new fan takes the best triangulation that holds off the surface, and
-  // the cap around a chord no flip frees is triangulated anew without it: 23 in all (38 before those
-  // three, 2026-12-23: 29 without the first, 25 without the second, 30 without the third; 228 before these
+  // the cap around a chord no flip frees is triangulated anew without it; an edge too short for a point
+  // rho from both ends is split at its released end: 19 in all (23 without the last, 38 without any of
+  // those four, 2026-12-23: 29 without the first, 25 without the second, 30 without the third; 228 before these
   // flips and moves; with one thing at a time turned off, before the sides flipped first
   // (then 50): 186 without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near
   // another part of the surface left, 54 with the releases blind to each other, 61 without new fans; 49
@@ -497,6 +498,24 @@ TEST(PlaneCut, AChordNoFlipFreesIsLeftOutOfTheCapAroundIt) {
   EXPECT_EQ(r.report.chordsKeptWhole, 8u);
   EXPECT_GT(r.report.chordsFlipped, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// The bench's small piece: the CT skull meshed at 330^3 (1M triangles), the plane 5% of the skull's
+// length from its end. An edge 1.996 rho long from a vertex released (its tilt made the cap cross the
+// surface) to one beyond rho on the other side has no point within rho of the plane that is rho from both
+// ends: its split point came within rho of the released vertex (1 new vertex near an input one). The edge
+// is now split at that vertex itself, whose place in the cap holds: none near, in the same two attempts.
+TEST(PlaneCut, AnEdgeTooShortForASplitPointIsSplitAtItsReleasedEnd) {
+  const TriMesh m = test::benchSkullMesh();
+  const auto [point, normal] = test::benchCutPlane(m, true);
+  const Plane plane{point, normal};
+  const double rho = 1e-4 * glm::length(m.bounds().size());  // as in the bench
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.attempts, 2u);
+  EXPECT_GT(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+  EXPECT_LE(r.report.maxBorderDistance, rho);
 }
 
 // Regression: a split point within rho of an input vertex that is no corner of its triangles (another

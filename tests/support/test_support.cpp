@@ -6,6 +6,9 @@
 #include <map>
 #include <random>
 
+#include "engine/default_data.h"
+#include "engine/isosurface.h"
+
 namespace test {
 
 std::string testDataDir() { return SKULLCUT_TEST_DATA_DIR; }
@@ -116,6 +119,21 @@ std::vector<std::pair<engine::Vec3, engine::Vec3>> propertyTestPlanes(const engi
     planes.emplace_back(point, engine::Vec3(g(rng), g(rng), g(rng)));
   }
   return planes;
+}
+
+engine::TriMesh benchSkullMesh() {
+  return engine::extractIsosurface(engine::resampleTrilinear(engine::loadVolumeInput("skull-ct"), 330, 330, 330),
+                                   {engine::kDefaultSkullIso, 2});
+}
+
+std::pair<engine::Vec3, engine::Vec3> benchCutPlane(const engine::TriMesh& mesh, bool smallPiece) {
+  const engine::Aabb box = mesh.bounds();
+  const engine::Vec3 size = box.size();
+  const int axis = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
+  engine::Vec3 normal(0.0), point = box.center();
+  normal[axis] = 1.0, normal[(axis + 1) % 3] = 0.1, normal[(axis + 2) % 3] = 0.05;
+  if (smallPiece) point[axis] = box.hi[axis] - 0.05 * size[axis];
+  return {point, normal};
 }
 
 }  // namespace test

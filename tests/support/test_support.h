@@ -35,4 +35,10 @@ Section sectionOf(const engine::TriMesh& mesh, double height);
 // components; the same planes every time, from the seed 42.
 std::vector<std::pair<engine::Vec3, engine::Vec3>> propertyTestPlanes(const engine::Aabb& box, int count);
 
+// The plane cut bench's 1M-triangle case (app/src/verb_bench.cpp): the CT skull meshed at 330^3, and its
+// plane (point, normal) across the longest axis, tilted a little, through the middle or 5% of the length
+// from the end (smallPiece). The bench cuts with rho = 1e-4 of the bounding box's diagonal.
+engine::TriMesh benchSkullMesh();
+std::pair<engine::Vec3, engine::Vec3> benchCutPlane(const engine::TriMesh& mesh, bool smallPiece);
+
 }  // namespace test

@@ -108,6 +108,10 @@ struct PlaneCutReport {
   // others are split at their midpoint.
   size_t chordsKeptWhole = 0;
   size_t chordsFlipped = 0;
+  // Edges from a released vertex to the other side that are split at that vertex, not at a new one: no
+  // point of them within rho of the plane is rho from both ends (an edge shorter than 2 rho), so the
+  // border runs through the vertex there (up to rho off the plane) where the cap allows it.
+  size_t collapsedEdges = 0;
   // Cap edges flipped to the other diagonal of their quad where a cap triangle crossed the surface next to
   // it and the flip held: crossings that released no vertex (in the attempt that made the cut).
   size_t capFlips = 0;
