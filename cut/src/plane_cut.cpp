@@ -739,10 +739,13 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   // the fan without crossing v's border edges): the fan grown by up to six rings of cap triangles
   // across its sides, until one holds q strictly inside, is triangulated anew with v at q, if it is a
   // polygon whose corners are all its vertices (no vertex inside) and stays simple so. The cap shrinks
-  // at v, so the surface triangles at q cross the plane outside it.
+  // at v, so the surface triangles at q cross the plane outside it. Where q lies out of the cap and no
+  // new fan holds (keepAtQ: the old border edges at v, which only triangles at q may cover), the fan
+  // grown by one ring, then two, up to six, until one such region is triangulated anew so. (The
+  // property test: 16 new vertices near input ones with this, 19 without.)
   std::vector<uint32_t> region;
   std::vector<std::pair<uint32_t, uint32_t>> sides;
-  auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q) {
+  auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q, const std::vector<std::pair<Vec3, Vec3>>& keepAtQ = {}) {
     if (banned[i] == kKeepFan) return false;
     // One ring more: the cap triangles across the region's edges (for the fan, across its far edges).
     auto grow = [&] {
@@ -754,8 +757,6 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           if (across != kNone && std::count(region.begin(), region.end(), across) == 0) region.push_back(across);
         }
     };
-    region = capOf[i];
-    grow();
     auto holdsQ = [&] {
       for (const uint32_t c : region) {
         const Tri& t = settledCap[c];
@@ -763,19 +764,32 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       }
       return false;
     };
-    for (int layer = 1; !holdsQ(); ++layer) {
-      if (layer == 6) return false;  // six rings: 228 near vertices in the property test, 231 with three, as with 12
-      grow();
+    // The region's polygon with v at q, triangulated anew where q's sides cross none of the others.
+    auto triangulateRegion = [&] {
+      if (!regionPolygon(settledCap, region, v, sides, corners)) return false;
+      const uint32_t first = corners[1], last = corners.back();
+      for (const auto& [x, y] : sides)
+        for (const uint32_t e : {first, last})
+          if (x != v && y != v && x != e && y != e && meet(q, positions[e], positions[x], positions[y])) return false;
+      cornerAt.clear();
+      for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
+      return !nearInputAt(i) && triangulateAnew(v, q, keepAtQ);  // no input vertex near it, and one holds
+    };
+    region = capOf[i];
+    grow();
+    if (!keepAtQ.empty()) {
+      // q out of the cap (the cap gains what keepAtQ bounds): each ring in turn, up to six.
+      for (int layer = 1; !triangulateRegion(); ++layer) {
+        if (layer == 6) return false;
+        grow();
+      }
+    } else {
+      for (int layer = 1; !holdsQ(); ++layer) {
+        if (layer == 6) return false;  // six rings: 228 near vertices in the property test, 231 with three, as with 12
+        grow();
+      }
+      if (!triangulateRegion()) return false;
     }
-    if (!regionPolygon(settledCap, region, v, sides, corners)) return false;
-    // q's sides cross none of the others.
-    const uint32_t first = corners[1], last = corners.back();
-    for (const auto& [x, y] : sides)
-      for (const uint32_t e : {first, last})
-        if (x != v && y != v && x != e && y != e && meet(q, positions[e], positions[x], positions[y])) return false;
-    cornerAt.clear();
-    for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
-    if (nearInputAt(i) || !triangulateAnew(v, q, {})) return false;  // an input vertex near it, or none
     rewrite(v, region);
     return true;
   };
@@ -881,8 +895,11 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           // the cap: only triangles at q may cover them (they meet those surface triangles in an edge).
           mustBeAtQ.clear();
           if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
-          if (nearInputAt(i) || !triangulateAnew(v, q, mustBeAtQ)) continue;  // an input vertex near it, or none
-          rewrite(v, std::vector<uint32_t>(mine));                            // a copy: rewrite changes mine
+          if (nearInputAt(i)) continue;  // an input vertex near it
+          if (triangulateAnew(v, q, mustBeAtQ))
+            rewrite(v, std::vector<uint32_t>(mine));  // a copy: rewrite changes mine
+          else if (!regrow(v, i, q, mustBeAtQ))
+            continue;
           rewritten = true;
         }
       }

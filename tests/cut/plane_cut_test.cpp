@@ -216,8 +216,8 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // 107 with one flip per crossing, 284 without flips)
   EXPECT_LT(released, cuts / 20);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 10
-  // near vertices are left for 79 released (22 for 95 before the four changes named below, 52 for 251
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 9
+  // near vertices are left for 79 released (22 for 95 before the five changes named below, 52 for 251
   // with one flip per crossing, 193 for 1520 without
   // the cap flips, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
   // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
@@ -230,8 +230,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // points near another part of the surface move as those near a corner do; a point may move out of the
   // cap past its old border edge, a new fan takes the best triangulation that holds off the surface, and
   // the cap around a chord no flip frees is triangulated anew without it; an edge too short for a point
-  // rho from both ends is split at its released end: 19 in all (23 without the last, 38 without any of
-  // those four, 2026-12-23: 29 without the first, 25 without the second, 30 without the third; 228 before these
+  // rho from both ends is split at its released end; a point moving out of the cap whose fan alone
+  // crosses the surface takes the cap around the fan anew: 16 in all (19 without the last, 23 without the
+  // last two, 38 without any of those five, 2026-12-23: 29 without the first, 25 without the second, 30
+  // without the third; 228 before these
   // flips and moves; with one thing at a time turned off, before the sides flipped first
   // (then 50): 186 without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near
   // another part of the surface left, 54 with the releases blind to each other, 61 without new fans; 49
@@ -480,6 +482,23 @@ TEST(PlaneCut, ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation) {
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.settledVertices, 4u);
   EXPECT_EQ(r.report.settledWithNewFan, 2u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a split point moving out of the cap whose new fan crossed the surface with any triangulation
+// of the fan's polygon stayed within rho of an input vertex: the phantom and the property test's plane 42,
+// written out, left 1. The fan and up to six rings of cap triangles around it are now triangulated anew
+// (ring by ring), the triangles at the point alone covering what the cap gains: 1 point settled with a new
+// region, none near.
+TEST(PlaneCut, APointMovingOutOfTheCapTakesTheCapAroundItsFanAnew) {
+  const TriMesh m = skullPhantom({2.0});
+  const Plane plane{Vec3(8.8353919309371634, -68.03830103570732, 44.292474901390946),
+                    Vec3(-0.91341254626826229, -0.67580467177404957, 1.8895476468029049)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
