@@ -31,6 +31,7 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["chords_kept_whole"] = p.chordsKeptWhole;
   j["chords_flipped"] = p.chordsFlipped;
   j["cap_flips"] = p.capFlips;
+  j["cap_regions"] = p.capRegions;
   j["collapsed_edges"] = p.collapsedEdges;
   j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;

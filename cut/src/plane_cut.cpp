@@ -994,12 +994,18 @@ class CapFlips {
   // may have it now).
   std::vector<uint32_t> at(uint32_t a, uint32_t b) const {
     std::vector<uint32_t> found;
-    auto add = [&](uint32_t c) {
-      if (has(c, a, b) && std::find(found.begin(), found.end(), c) == found.end()) found.push_back(c);
-    };
-    for (uint32_t k = begin_[a]; k < begin_[a + 1]; ++k) add(at_[k]);
-    for (uint32_t c : touched_) add(c);
+    forEachAt(a, b, [&](uint32_t c) {
+      if (std::find(found.begin(), found.end(), c) == found.end()) found.push_back(c);
+    });
     return found;
+  }
+  // f(c) for each of them, once or twice (a triangle a flip rewrote may come twice).
+  template <class F>
+  void forEachAt(uint32_t a, uint32_t b, F&& f) const {
+    for (uint32_t k = begin_[a]; k < begin_[a + 1]; ++k)
+      if (has(at_[k], a, b)) f(at_[k]);
+    for (uint32_t c : touched_)
+      if (has(c, a, b)) f(c);
   }
   // Flips the edge a b where it may; false where it may not (then nothing changes).
   bool flip(uint32_t a, uint32_t b) {
@@ -1062,14 +1068,24 @@ class CapFlips {
 // crossing pair's cap triangle tries its edges in turn, and where the new triangles still cross, their
 // edges in turn (up to kFlipDepth flips in a row); the first chain of flips after which no triangle it
 // made crosses a surface triangle it touches is kept. Triangles flipped for one pair are not flipped
-// for another. Returns the pairs left, whose cap triangles did not change; appends to replaced the
-// triangles the flips replaced, sets flipped per cap triangle, and adds the flips kept to flips.
+// for another. Then for each pair no flip held, the cap triangles around its cap triangle (it and one ring,
+// then two, up to kRegionRings, while the region has at most kRegionCorners corners) are triangulated
+// anew: the largest smallest angle among the triangulations whose triangles each cross no surface
+// triangle at their corners and whose diagonals are no surface edge nor a cap edge outside the region.
+// Returns the pairs left, whose cap triangles did not change; appends to replaced the triangles the flips
+// and regions replaced, sets flipped per cap triangle they changed, and adds the flips kept to flips and
+// the regions to regions.
 constexpr int kFlipDepth = 2;
+// Over the property test's cuts: with 3 rings and 12 corners 21 cuts release (38 vertices), against 46
+// without the regions; 17 with 5 rings, but the 1M skull's small piece took 5.5 ms rather than 2.1; 24
+// with 10 corners, 30 with 8.
+constexpr int kRegionRings = 3;
+constexpr uint32_t kRegionCorners = 12;
 std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     const std::vector<Vec3>& positions, const Vec3& n, const std::vector<uint8_t>& tilted,
     const std::vector<Tri>& surface, const std::function<bool(uint32_t, uint32_t)>& isSurfaceEdge,
     std::vector<Tri>& cap, const std::vector<std::pair<uint32_t, uint32_t>>& crossing, std::vector<Tri>& replaced,
-    std::vector<uint8_t>& flipped, size_t& flips) {
+    std::vector<uint8_t>& flipped, size_t& flips, size_t& regions) {
   CapFlips flipper(cap, positions, n, isSurfaceEdge);
   std::vector<uint32_t> surfaceBegin, surfaceAt;
   trianglesAtVertices(surface, positions.size(), surfaceBegin, surfaceAt);
@@ -1124,10 +1140,65 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     flips += (log.size() - chain) / 2;
     for (size_t k = chain; k < log.size(); ++k) flipped[log[k].first] = 1, replaced.push_back(log[k].second);
   }
+  // The cap around cap triangle c triangulated anew where that holds (see above).
+  std::vector<uint32_t> region, corners, picked;
+  std::vector<std::pair<uint32_t, uint32_t>> sides;
+  std::vector<Vec3> cornerAt;
+  std::vector<Tri> fan, one(1);
+  std::unordered_map<uint64_t, bool> holdsOff;  // per cap triangle tested (sorted corners, 21 bits each)
+  auto inRegion = [&](uint32_t d) { return std::find(region.begin(), region.end(), d) != region.end(); };
+  auto triangulateAround = [&](uint32_t c) {
+    region.assign(1, c);
+    for (int ring = 0; ring < kRegionRings; ++ring) {
+      for (size_t k = 0, before = region.size(); k < before; ++k)
+        for (int e = 0; e < 3; ++e)
+          flipper.forEachAt(cap[region[k]][e], cap[region[k]][(e + 1) % 3], [&](uint32_t d) {
+            if (!inRegion(d)) region.push_back(d);
+          });
+      if (region.size() + 2 > kRegionCorners) return false;  // a polygon of m corners has m - 2 triangles
+      if (!regionPolygon(cap, region, kAnyCorner, sides, corners)) continue;
+      const uint32_t m = uint32_t(corners.size());
+      cornerAt.clear(), picked.clear(), surfacePart.clear();
+      for (uint32_t x : corners) {
+        cornerAt.push_back(positions[x]);
+        for (uint32_t k = surfaceBegin[x]; k < surfaceBegin[x + 1]; ++k)
+          if (std::find(picked.begin(), picked.end(), surfaceAt[k]) == picked.end()) picked.push_back(surfaceAt[k]);
+      }
+      for (uint32_t k : picked) surfacePart.push_back(surface[k]);
+      auto allowed = [&](const Tri& local) {
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t i = local[k], j = local[(k + 1) % 3];
+          if ((i + 1) % m == j || (j + 1) % m == i) continue;
+          const uint32_t x = corners[i], y = corners[j];
+          if (isSurfaceEdge(x, y)) return false;
+          bool outside = false;
+          flipper.forEachAt(x, y, [&](uint32_t d) { outside |= !inRegion(d); });
+          if (outside) return false;
+        }
+        one[0] = {corners[local[0]], corners[local[1]], corners[local[2]]};
+        // The same triangle comes again in the next ring's region: its test is kept (by its sorted corners).
+        uint64_t key[3] = {one[0][0], one[0][1], one[0][2]};
+        std::sort(key, key + 3);
+        const auto [at, fresh] = holdsOff.emplace(key[0] << 42 | key[1] << 21 | key[2], false);
+        if (fresh) at->second = !detail::anyCapTriangleCrosses(positions, tilted, surfacePart, one);
+        return at->second;
+      };
+      if (!triangulatePolygon(cornerAt, n, {}, fan, allowed)) continue;
+      for (Tri& f : fan) f = {corners[f[0]], corners[f[1]], corners[f[2]]};
+      for (uint32_t d : region) replaced.push_back(cap[d]), flipped[d] = 1;
+      flipper.rewrite(region, fan);
+      ++regions;
+      return true;
+    }
+    return false;
+  };
   std::vector<std::pair<uint32_t, uint32_t>> kept;
-  for (const auto& pair : left)
-    if (!flipped[pair.first]) kept.push_back(pair);
-  return kept;
+  for (const auto& [c, t] : left)
+    if (!flipped[c] && !triangulateAround(c)) kept.emplace_back(c, t);
+  left.clear();
+  for (const auto& pair : kept)
+    if (!flipped[pair.first]) left.push_back(pair);
+  return left;
 }
 
 // One attempt at the cut of the section. Vertices in released (local ids) are not snapped to the
@@ -1149,7 +1220,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
   SectionCut out;
   report.releasedVertices = nReleased;
   // Counted anew by each attempt, and by a restart of one.
-  report.straddlingTriangles = report.collapsedEdges = report.capFlips = report.chordsFlipped = 0;
+  report.straddlingTriangles = report.collapsedEdges = report.capFlips = report.capRegions = report.chordsFlipped = 0;
   const uint32_t nv = s.nInput;
   std::vector<Vec3>& positions = s.positions;
   const std::vector<double>& dist = s.dist;
@@ -1687,7 +1758,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       std::vector<Tri> replaced;
       std::vector<uint8_t> flippedHere;
       crossing = flipCapOffSurface(positions, n, tilted, nearBorder, isBandEdge, cap, crossing, replaced, flippedHere,
-                                   report.capFlips);
+                                   report.capFlips, report.capRegions);
       for (const Tri& t : replaced) capper.forget(positions, t);
       if (capIsNew.size() == cap.size())
         for (size_t c = 0; c < cap.size(); ++c) capIsNew[c] |= flippedHere[c];

@@ -143,7 +143,7 @@ TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
   const auto [cuts, pieces] =
       checkPropertyCuts([](const Case&, const cut::PlaneCutResult& r) { return r.report.settledVertices > 0; });
   std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
-  EXPECT_GT(cuts, 10u);  // why: 18 of these cuts move split points
+  EXPECT_GT(cuts, 8u);  // why: 12 of these cuts move split points (21 before the cap regions)
 }
 
 // The cuts in which cap triangles that crossed the surface next to them flipped an edge to the other
@@ -172,9 +172,9 @@ TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
       },
       cases);
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
-  // why: 6 of these cuts triangulate 6 fans or regions anew (in the sample alone, 51 cuts and 202 fans
-  // before the cap flips made most releases needless)
-  EXPECT_GT(cuts, 3u);
+  // why: 3 of these cuts triangulate 3 fans or regions anew (6 before the cap regions made more releases
+  // needless; in the sample alone, 51 cuts and 202 fans before the cap flips)
+  EXPECT_GT(cuts, 1u);
 }
 
 // The cuts with chords (edges inside one side between two border vertices) left whole, where the cap
@@ -191,23 +191,37 @@ TEST(PlaneCutCgal, CutsWithChordsKeptWholeGiveCleanSolids) {
   EXPECT_GT(flipped, 0u);  // why: 16 of them by the other diagonal
 }
 
-// camel.off and the property test's plane 18 (plane_cut_test.cpp's
-// ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation): the fans triangulated anew off the surface
-// leave clean solids.
+// man.off and the property test's plane 23 (plane_cut_test.cpp's
+// ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation): the fan triangulated anew off the surface
+// leaves clean solids.
 TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
-  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/camel.off");
-  const cut::Plane plane{Vec3(-0.092425798088151934, -0.13750440280574694, 0.30662420948828739),
-                         Vec3(0.84992120384467551, -0.25576461908786441, 0.72408322889106513)};
-  const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.001432112272514973});
-  EXPECT_EQ(r.report.settledWithNewFan, 2u);
-  // camel.off intersects itself: its pieces may keep those pairs of its triangles, and no others.
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
+  const cut::Plane plane{Vec3(-0.01762247228311864, 0.0073343177275981275, 0.14456436582646559),
+                         Vec3(1.2317783680085328, 2.1587285288067357, -1.4264788954012206)};
+  const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.001125075905288172});
+  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  // man.off intersects itself: its pieces may keep those pairs of its triangles, and no others.
   const test::CgalMesh input = test::toCgal(m);
   std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
   PMP::self_intersections(input, std::back_inserter(pairs));
   std::set<std::pair<uint32_t, uint32_t>> inputPairs;
   for (const auto& [f, g] : pairs) inputPairs.insert({std::min(f.idx(), g.idx()), std::max(f.idx(), g.idx())});
   EXPECT_FALSE(inputPairs.empty());
-  EXPECT_GE(expectPiecesCleanForCgal(r, 18, inputPairs), 2u);
+  EXPECT_GE(expectPiecesCleanForCgal(r, 23, inputPairs), 2u);
+}
+
+// The cuts in which a crossing no flip held took the cap triangles around it anew (report.capRegions):
+// the new triangles cross neither the rest of the cap nor the surface, and the pieces stay clean solids.
+TEST(PlaneCutCgal, CutsWithCapRegionsGiveCleanSolids) {
+  size_t regions = 0;
+  const auto [cuts, pieces] = checkPropertyCuts(
+      [&](const Case&, const cut::PlaneCutResult& r) {
+        regions += r.report.capRegions;
+        return r.report.capRegions > 0;
+      },
+      sampleAndMore());
+  std::printf("%zu cuts with %zu cap regions, %zu pieces checked\n", cuts, regions, pieces);
+  EXPECT_GT(cuts, 10u);  // why: 18 of these cuts take 21 regions anew
 }
 
 // The cuts in which an edge too short for a split point rho from both its ends was split at its released

@@ -154,7 +154,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
   size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0, chordsWhole = 0, flipped = 0;
-  size_t capFlips = 0;
+  size_t capFlips = 0, capRegions = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -182,7 +182,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         attempts += r.report.attempts;
         settled += r.report.settledVertices, newFans += r.report.settledWithNewFan;
         chordsWhole += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
-        capFlips += r.report.capFlips;
+        capFlips += r.report.capFlips, capRegions += r.report.capRegions;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
@@ -212,36 +212,32 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   // why: the clean vertices are cut as they are, and most crossings of the cap with the surface are undone
-  // by flipping cap edges: 46 of 1598 cuts release (51 before the cap around chords was triangulated anew,
-  // 107 with one flip per crossing, 284 without flips)
-  EXPECT_LT(released, cuts / 20);
+  // by flipping cap edges, or else by triangulating the cap around them anew: 21 of 1598 cuts release (46
+  // without the regions, 107 with one flip per crossing, 284 without flips)
+  EXPECT_LT(released, cuts / 40);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 9
-  // near vertices are left for 79 released (22 for 95 before the five changes named below, 52 for 251
-  // with one flip per crossing, 193 for 1520 without
-  // the cap flips, 273 for 1551 with every chord the cap took split; with every corner of a crossing pair
-  // released: 746 for 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the
-  // plane)
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 7 near
+  // vertices are left for 38 released (9 for 79 without the cap regions, 22 for 95 before the changes of
+  // 2026-12-23 named below, 52 for 251 with one flip per crossing, 193 for 1520 without the cap flips, 273
+  // for 1551 with every chord the cap took split; with every corner of a crossing pair released: 746 for
+  // 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the plane)
   EXPECT_LT(nearAfterRelease, releasedVertices / 2);
   // why: a crossing of the cap with the surface flips cap edges (two in a row at most) where that holds,
-  // else releases one vertex, one whose release makes few new vertices near input ones (the vertices
-  // chosen before it in the attempt counted as released); the cap takes the other diagonal at a chord
-  // rather than split it (flipping a side of the chord's quad first where that makes it convex); split
-  // points near another part of the surface move as those near a corner do; a point may move out of the
-  // cap past its old border edge, a new fan takes the best triangulation that holds off the surface, and
-  // the cap around a chord no flip frees is triangulated anew without it; an edge too short for a point
-  // rho from both ends is split at its released end; a point moving out of the cap whose fan alone
-  // crosses the surface takes the cap around the fan anew: 16 in all (19 without the last, 23 without the
-  // last two, 38 without any of those five, 2026-12-23: 29 without the first, 25 without the second, 30
-  // without the third; 228 before these
-  // flips and moves; with one thing at a time turned off, before the sides flipped first
-  // (then 50): 186 without cap flips, 54 with chords 2 rho long or longer split, 57 with the points near
-  // another part of the surface left, 54 with the releases blind to each other, 61 without new fans; 49
-  // without the sides flipped first. Earlier: 231 with
-  // regions of three rings of cap triangles rather than six, 291 with every chord the cap took split, 374
-  // with the corner furthest from the plane released, 764 when every corner went)
-  EXPECT_LT(nearAll, cuts / 60);
+  // else takes the cap around it anew, else releases one vertex, one whose release makes few new vertices
+  // near input ones (the vertices chosen before it in the attempt counted as released); the cap does
+  // without a chord by its other diagonal (a side of the chord's quad flipped first where that makes it
+  // convex) or by triangulating the cap around it anew; split points move along their edges away from
+  // input vertices (corners or another part of the surface close by), out of the cap past their old
+  // border edge, with the best triangulation of their fan (or the cap around it) that holds off the
+  // surface; an edge too short for a point rho from both ends is split at its released end. 14 in all.
+  // With one thing at a time turned off (2026-12-23): 16 without the cap regions, 18 without the filtered
+  // triangulations, 28 with the releases blind to each other. Before the changes of that day: 38 (the moves
+  // past the old border edge, the filtered triangulations, the chords' regions, the splits at released
+  // ends and the cap around a fan out of the cap took it to 32, 30, 23, 19 and 16 in turn); 228 before the
+  // cap flips; 764 when every corner of a crossing went.
+  EXPECT_LT(nearAll, cuts / 80);
   EXPECT_GT(capFlips, 0u);
+  EXPECT_GT(capRegions, 0u);
   EXPECT_GT(newFans, 0u);
   EXPECT_LE(newFans, settled);
   EXPECT_GT(flipped, 0u);
@@ -254,8 +250,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
               cleanVertices, nearAll, attempts);
   std::printf("%zu split points settled off input vertices, %zu of them with their cap fan triangulated anew\n",
               settled, newFans);
-  std::printf("%zu chords kept whole, %zu of them with the cap's other diagonal; %zu cap edges flipped\n", chordsWhole,
-              flipped, capFlips);
+  std::printf(
+      "%zu chords kept whole, %zu of them with the cap's other diagonal; %zu cap edges flipped, %zu cap "
+      "regions triangulated anew\n",
+      chordsWhole, flipped, capFlips, capRegions);
 }
 
 namespace {
@@ -361,16 +359,17 @@ TEST(PlaneCut, CapFlipsKeepTheSkullsCapOffTheSurface) {
 // Regression: two crossings of one attempt each released a vertex, and neither choice saw the other's,
 // so that the two ends of an edge shorter than 2 rho could go to opposite sides of the plane, where no
 // move can take the edge's split point rho from both. A vertex chosen for one crossing now counts as
-// released for the choices after it in the same attempt: man.off and the property test's plane 6,
-// written out, release 2 vertices and leave none near (blind to each other: 2 and 1).
+// released for the choices after it in the same attempt: man.off and the property test's plane 44,
+// written out, release 6 vertices over 6 attempts and leave 4 near (blind to each other: 42 released over
+// 7 attempts, 18 near).
 TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
   const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
-  const Plane plane{Vec3(-0.11023498932701664, 0.0789975818104246, 0.087997325346253485),
-                    Vec3(-0.44674146010739058, -0.40905189358504185, -1.1931582311980713)};
+  const Plane plane{Vec3(-0.077101157255079961, 0.077734854605879283, -0.13867900890725471),
+                    Vec3(-0.3914018170769793, 0.51869447500870247, -0.047643711942891361)};
   const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 2u);
-  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+  EXPECT_EQ(r.report.releasedVertices, 6u);
+  EXPECT_LE(r.report.newVerticesNearInput, 4u);
 }
 
 // Regression: every chord (an edge inside one side between two border vertices) was split at its
@@ -471,17 +470,34 @@ TEST(PlaneCut, ASplitPointMovesOutOfTheCapPastItsOldBorderEdge) {
 }
 
 // Regression: where the new fan of a moved split point (the triangulation of its polygon with the largest
-// smallest angle) crossed the surface next to it, the point stayed within rho of an input vertex:
-// camel.off and the property test's plane 18, written out, left 1. The polygon now takes, in that case,
-// the best triangulation whose triangles each hold off the surface: 4 points settled, 2 with new fans.
+// smallest angle) crossed the surface next to it, the point stayed within rho of an input vertex: man.off
+// and the property test's plane 23, written out, left 1 (3 points settled, none with a new fan). The
+// polygon now takes, in that case, the best triangulation whose triangles each hold off the surface: 4
+// points settled, 1 with a new fan.
 TEST(PlaneCut, ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation) {
-  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/camel.off");
-  const Plane plane{Vec3(-0.092425798088151934, -0.13750440280574694, 0.30662420948828739),
-                    Vec3(0.84992120384467551, -0.25576461908786441, 0.72408322889106513)};
-  const double rho = 0.001432112272514973;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
+  const Plane plane{Vec3(-0.01762247228311864, 0.0073343177275981275, 0.14456436582646559),
+                    Vec3(1.2317783680085328, 2.1587285288067357, -1.4264788954012206)};
+  const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.settledVertices, 4u);
-  EXPECT_EQ(r.report.settledWithNewFan, 2u);
+  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a crossing of the cap with the surface that no flip of cap edges held released a vertex
+// (the CT skull and the property test's plane 45, written out: 1 released, 2 attempts, 1 new vertex near
+// an input one). The cap triangles around the crossing one are now triangulated anew with triangles that
+// each hold off the surface: no release, one attempt, none near.
+TEST(PlaneCut, ACrossingNoFlipHoldsTakesTheCapAroundItAnew) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(76.590222570748182, 167.73517559363154, 103.38558368097192),
+                    Vec3(-1.990599557754708, -1.3079143312274613, 0.43802260872294274)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.capRegions, 1u);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.attempts, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 

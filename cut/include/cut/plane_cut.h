@@ -115,6 +115,9 @@ struct PlaneCutReport {
   // Cap edges flipped to the other diagonal of their quad where a cap triangle crossed the surface next to
   // it and the flip held: crossings that released no vertex (in the attempt that made the cut).
   size_t capFlips = 0;
+  // Crossings no flip held where the cap triangles around the crossing cap triangle (up to three rings) were
+  // triangulated anew with triangles that each hold off the surface: regions, in the attempt that made the cut.
+  size_t capRegions = 0;
   double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
   double smallestNewAngleDeg = 0;                            // over the new triangles (split and cap)
