@@ -1032,6 +1032,44 @@ class CapFlips {
       cap_[places[k]] = tris[k];
     }
   }
+  // Triangulates anew the cap triangles region, grown by a ring of the cap triangles across its edges, then
+  // another, up to rings (stopping where it would have more than maxCorners corners), at the first ring
+  // where it makes one simple polygon that allows it: the largest smallest angle among the triangulations
+  // whose diagonals are no surface edge nor a cap edge outside the region, and whose triangles holds (if
+  // given) accepts. True where one was made (logged as flips are; region: the places rewritten).
+  bool triangulateRegion(std::vector<uint32_t>& region, int rings, uint32_t maxCorners,
+                         const std::function<bool(const Tri&)>& holds) {
+    auto inRegion = [&](uint32_t d) { return std::find(region.begin(), region.end(), d) != region.end(); };
+    for (int ring = 0; ring < rings; ++ring) {
+      for (size_t k = 0, before = region.size(); k < before; ++k)
+        for (int e = 0; e < 3; ++e)
+          forEachAt(cap_[region[k]][e], cap_[region[k]][(e + 1) % 3], [&](uint32_t d) {
+            if (!inRegion(d)) region.push_back(d);
+          });
+      if (region.size() + 2 > maxCorners) return false;  // a polygon of m corners has m - 2 triangles
+      if (!regionPolygon(cap_, region, kAnyCorner, sides_, corners_)) continue;
+      const uint32_t m = uint32_t(corners_.size());
+      cornerAt_.clear();
+      for (uint32_t x : corners_) cornerAt_.push_back(positions_[x]);
+      auto allowed = [&](const Tri& local) {
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t i = local[k], j = local[(k + 1) % 3];
+          if ((i + 1) % m == j || (j + 1) % m == i) continue;
+          const uint32_t x = corners_[i], y = corners_[j];
+          if (isSurfaceEdge_(x, y)) return false;
+          bool outside = false;
+          forEachAt(x, y, [&](uint32_t d) { outside |= !inRegion(d); });
+          if (outside) return false;
+        }
+        return !holds || holds({corners_[local[0]], corners_[local[1]], corners_[local[2]]});
+      };
+      if (!triangulatePolygon(cornerAt_, n_, {}, fan_, allowed)) continue;
+      for (Tri& f : fan_) f = {corners_[f[0]], corners_[f[1]], corners_[f[2]]};
+      rewrite(region, fan_);
+      return true;
+    }
+    return false;
+  }
   // The flips and rewrites so far, as (cap triangle, what it was): two entries per flip.
   const std::vector<std::pair<uint32_t, Tri>>& log() const { return log_; }
   // Undoes the flips after the first mark entries of the log.
@@ -1060,6 +1098,10 @@ class CapFlips {
   std::vector<uint32_t> begin_, at_;           // the cap triangles at each vertex, as the cap was made
   std::vector<std::pair<uint32_t, Tri>> log_;  // the flips kept so far
   std::vector<uint32_t> touched_;              // the triangles a flip rewrote, kept or undone
+  std::vector<uint32_t> corners_;              // triangulateRegion's, kept for the next call
+  std::vector<std::pair<uint32_t, uint32_t>> sides_;
+  std::vector<Vec3> cornerAt_;
+  std::vector<Tri> fan_;
 };
 
 // A cap triangle that crosses the surface next to it (at a vertex up to rho off the plane) may hold once an
@@ -1140,57 +1182,31 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     flips += (log.size() - chain) / 2;
     for (size_t k = chain; k < log.size(); ++k) flipped[log[k].first] = 1, replaced.push_back(log[k].second);
   }
-  // The cap around cap triangle c triangulated anew where that holds (see above).
-  std::vector<uint32_t> region, corners, picked;
-  std::vector<std::pair<uint32_t, uint32_t>> sides;
-  std::vector<Vec3> cornerAt;
-  std::vector<Tri> fan, one(1);
-  std::unordered_map<uint64_t, bool> holdsOff;  // per cap triangle tested (sorted corners, 21 bits each)
-  auto inRegion = [&](uint32_t d) { return std::find(region.begin(), region.end(), d) != region.end(); };
+  // The cap around cap triangle c triangulated anew where that holds (see above): a triangle holds where it
+  // crosses no surface triangle at its corners, tested once per triangle (by its sorted corners, 21 bits each).
+  std::unordered_map<uint64_t, bool> holdsOff;
+  std::vector<Tri> one(1);
+  auto holds = [&](const Tri& t) {
+    uint64_t key[3] = {t[0], t[1], t[2]};
+    std::sort(key, key + 3);
+    const auto [at, fresh] = holdsOff.emplace(key[0] << 42 | key[1] << 21 | key[2], false);
+    if (fresh) {
+      surfacePart.clear();
+      for (uint32_t v : t)
+        for (uint32_t k = surfaceBegin[v]; k < surfaceBegin[v + 1]; ++k) surfacePart.push_back(surface[surfaceAt[k]]);
+      one[0] = t;
+      at->second = !detail::anyCapTriangleCrosses(positions, tilted, surfacePart, one);
+    }
+    return at->second;
+  };
+  std::vector<uint32_t> region;
   auto triangulateAround = [&](uint32_t c) {
     region.assign(1, c);
-    for (int ring = 0; ring < kRegionRings; ++ring) {
-      for (size_t k = 0, before = region.size(); k < before; ++k)
-        for (int e = 0; e < 3; ++e)
-          flipper.forEachAt(cap[region[k]][e], cap[region[k]][(e + 1) % 3], [&](uint32_t d) {
-            if (!inRegion(d)) region.push_back(d);
-          });
-      if (region.size() + 2 > kRegionCorners) return false;  // a polygon of m corners has m - 2 triangles
-      if (!regionPolygon(cap, region, kAnyCorner, sides, corners)) continue;
-      const uint32_t m = uint32_t(corners.size());
-      cornerAt.clear(), picked.clear(), surfacePart.clear();
-      for (uint32_t x : corners) {
-        cornerAt.push_back(positions[x]);
-        for (uint32_t k = surfaceBegin[x]; k < surfaceBegin[x + 1]; ++k)
-          if (std::find(picked.begin(), picked.end(), surfaceAt[k]) == picked.end()) picked.push_back(surfaceAt[k]);
-      }
-      for (uint32_t k : picked) surfacePart.push_back(surface[k]);
-      auto allowed = [&](const Tri& local) {
-        for (int k = 0; k < 3; ++k) {
-          const uint32_t i = local[k], j = local[(k + 1) % 3];
-          if ((i + 1) % m == j || (j + 1) % m == i) continue;
-          const uint32_t x = corners[i], y = corners[j];
-          if (isSurfaceEdge(x, y)) return false;
-          bool outside = false;
-          flipper.forEachAt(x, y, [&](uint32_t d) { outside |= !inRegion(d); });
-          if (outside) return false;
-        }
-        one[0] = {corners[local[0]], corners[local[1]], corners[local[2]]};
-        // The same triangle comes again in the next ring's region: its test is kept (by its sorted corners).
-        uint64_t key[3] = {one[0][0], one[0][1], one[0][2]};
-        std::sort(key, key + 3);
-        const auto [at, fresh] = holdsOff.emplace(key[0] << 42 | key[1] << 21 | key[2], false);
-        if (fresh) at->second = !detail::anyCapTriangleCrosses(positions, tilted, surfacePart, one);
-        return at->second;
-      };
-      if (!triangulatePolygon(cornerAt, n, {}, fan, allowed)) continue;
-      for (Tri& f : fan) f = {corners[f[0]], corners[f[1]], corners[f[2]]};
-      for (uint32_t d : region) replaced.push_back(cap[d]), flipped[d] = 1;
-      flipper.rewrite(region, fan);
-      ++regions;
-      return true;
-    }
-    return false;
+    if (!flipper.triangulateRegion(region, kRegionRings, kRegionCorners, holds)) return false;
+    for (size_t k = log.size() - region.size(); k < log.size(); ++k)
+      replaced.push_back(log[k].second), flipped[log[k].first] = 1;
+    ++regions;
+    return true;
   };
   std::vector<std::pair<uint32_t, uint32_t>> kept;
   for (const auto& [c, t] : left)
@@ -1593,41 +1609,10 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     // Else the polygon of the cap triangles at the chord and up to four rings around them, triangulated
     // anew (largest smallest angle) without an edge of the surface inside it. (Four rings left 23 new
     // vertices near input ones over the property test, two 24, one 30, six 26.)
-    std::vector<uint32_t> region, corners;
-    std::vector<std::pair<uint32_t, uint32_t>> sides;
-    std::vector<Vec3> cornerAt;
-    std::vector<Tri> fan;
+    std::vector<uint32_t> region;
     auto triangulateAroundChord = [&](uint32_t a, uint32_t b) {
       region = flips->at(a, b);
-      if (region.size() != 2) return false;
-      auto inRegion = [&](uint32_t c) { return std::find(region.begin(), region.end(), c) != region.end(); };
-      for (int ring = 0; ring < 4; ++ring) {
-        for (size_t k = 0, before = region.size(); k < before; ++k)
-          for (int e = 0; e < 3; ++e)
-            for (uint32_t c : flips->at(cap[region[k]][e], cap[region[k]][(e + 1) % 3]))
-              if (!inRegion(c)) region.push_back(c);
-        if (!regionPolygon(cap, region, kAnyCorner, sides, corners)) continue;
-        const uint32_t m = uint32_t(corners.size());
-        cornerAt.clear();
-        for (uint32_t c : corners) cornerAt.push_back(positions[c]);
-        // No diagonal may be an edge of the surface (the chord among them) or of the cap outside the region.
-        auto allowed = [&](const Tri& t) {
-          for (int k = 0; k < 3; ++k) {
-            const uint32_t i = t[k], j = t[(k + 1) % 3];
-            if ((i + 1) % m == j || (j + 1) % m == i) continue;
-            const uint32_t x = corners[i], y = corners[j];
-            if (isBandEdge(x, y)) return false;
-            for (uint32_t c : flips->at(x, y))
-              if (!inRegion(c)) return false;
-          }
-          return true;
-        };
-        if (!triangulatePolygon(cornerAt, n, {}, fan, allowed)) continue;
-        for (Tri& t : fan) t = {corners[t[0]], corners[t[1]], corners[t[2]]};
-        flips->rewrite(region, fan);
-        return true;
-      }
-      return false;
+      return region.size() == 2 && flips->triangulateRegion(region, 4, std::numeric_limits<uint32_t>::max(), {});
     };
     std::unordered_map<uint64_t, uint32_t> chordMidpoint;
     for (const uint64_t key : chords) {
