@@ -1183,13 +1183,13 @@ std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(
     for (size_t k = chain; k < log.size(); ++k) flipped[log[k].first] = 1, replaced.push_back(log[k].second);
   }
   // The cap around cap triangle c triangulated anew where that holds (see above): a triangle holds where it
-  // crosses no surface triangle at its corners, tested once per triangle (by its sorted corners, 21 bits each).
-  std::unordered_map<uint64_t, bool> holdsOff;
+  // crosses no surface triangle at its corners, tested once per triangle (by its sorted corners).
+  std::map<Tri, bool> holdsOff;
   std::vector<Tri> one(1);
   auto holds = [&](const Tri& t) {
-    uint64_t key[3] = {t[0], t[1], t[2]};
-    std::sort(key, key + 3);
-    const auto [at, fresh] = holdsOff.emplace(key[0] << 42 | key[1] << 21 | key[2], false);
+    Tri key = t;
+    std::sort(key.begin(), key.end());
+    const auto [at, fresh] = holdsOff.emplace(key, false);
     if (fresh) {
       surfacePart.clear();
       for (uint32_t v : t)
