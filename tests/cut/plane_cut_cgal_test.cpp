@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 #include <random>
 #include <set>
+#include <tuple>
 
 #include "cgal_support.h"
 #include "cut/plane_cut.h"
@@ -134,47 +135,51 @@ std::vector<Case> sampleAndMore() {
   return cases;
 }
 
+// The cuts of cases (checkPropertyCuts) whose report counts something in field: how many cuts, how much
+// they count in all, and how many pieces were checked.
+struct Counted {
+  size_t cuts = 0, count = 0, pieces = 0;
+};
+Counted checkCutsCounting(size_t cut::PlaneCutReport::*field, const std::vector<Case>& cases = sample(0.05, 1e-3)) {
+  Counted c;
+  std::tie(c.cuts, c.pieces) = checkPropertyCuts(
+      [&](const Case&, const cut::PlaneCutResult& r) {
+        c.count += r.report.*field;
+        return r.report.*field > 0;
+      },
+      cases);
+  return c;
+}
+
 }  // namespace
 
 // The cuts whose split points moved off the plane away from input vertices (report.settledVertices):
 // their pieces stay clean solids, the caps tilted by up to rho at those points crossing neither
 // themselves nor the surface.
 TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
-  const auto [cuts, pieces] =
-      checkPropertyCuts([](const Case&, const cut::PlaneCutResult& r) { return r.report.settledVertices > 0; });
-  std::printf("%zu cuts with settled split points, %zu pieces checked\n", cuts, pieces);
-  EXPECT_GT(cuts, 8u);  // why: 12 of these cuts move split points (21 before the cap regions)
+  const Counted c = checkCutsCounting(&cut::PlaneCutReport::settledVertices);
+  std::printf("%zu cuts with %zu settled split points, %zu pieces checked\n", c.cuts, c.count, c.pieces);
+  EXPECT_GT(c.cuts, 8u);  // why: 12 of these cuts move split points (21 before the cap regions)
 }
 
 // The cuts in which cap triangles that crossed the surface next to them flipped an edge to the other
 // diagonal of their quad (report.capFlips): the flipped triangles cross neither the rest of the cap nor
 // the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithCapFlipsGiveCleanSolids) {
-  size_t flips = 0;
-  const auto [cuts, pieces] = checkPropertyCuts([&](const Case&, const cut::PlaneCutResult& r) {
-    flips += r.report.capFlips;
-    return r.report.capFlips > 0;
-  });
-  std::printf("%zu cuts with %zu cap flips, %zu pieces checked\n", cuts, flips, pieces);
-  EXPECT_GT(cuts, 20u);  // why: 81 of these cuts flip 635 cap edges
+  const Counted c = checkCutsCounting(&cut::PlaneCutReport::capFlips);
+  std::printf("%zu cuts with %zu cap flips, %zu pieces checked\n", c.cuts, c.count, c.pieces);
+  EXPECT_GT(c.cuts, 20u);  // why: 81 of these cuts flip 632 cap edges
 }
 
 // The cuts in which a split point's move would have turned its cap fan over or left it, so that the
 // fan or the cap around it was triangulated anew (report.settledWithNewFan): the new triangles cross
 // neither the rest of the cap nor the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
-  const std::vector<Case> cases = sampleAndMore();
-  size_t fans = 0;
-  const auto [cuts, pieces] = checkPropertyCuts(
-      [&](const Case&, const cut::PlaneCutResult& r) {
-        fans += r.report.settledWithNewFan;
-        return r.report.settledWithNewFan > 0;
-      },
-      cases);
-  std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", cuts, fans, pieces);
+  const Counted c = checkCutsCounting(&cut::PlaneCutReport::settledWithNewFan, sampleAndMore());
+  std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   // why: 3 of these cuts triangulate 3 fans or regions anew (6 before the cap regions made more releases
   // needless; in the sample alone, 51 cuts and 202 fans before the cap flips)
-  EXPECT_GT(cuts, 1u);
+  EXPECT_GT(c.cuts, 1u);
 }
 
 // The cuts with chords (edges inside one side between two border vertices) left whole, where the cap
@@ -213,30 +218,18 @@ TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
 // The cuts in which a crossing no flip held took the cap triangles around it anew (report.capRegions):
 // the new triangles cross neither the rest of the cap nor the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithCapRegionsGiveCleanSolids) {
-  size_t regions = 0;
-  const auto [cuts, pieces] = checkPropertyCuts(
-      [&](const Case&, const cut::PlaneCutResult& r) {
-        regions += r.report.capRegions;
-        return r.report.capRegions > 0;
-      },
-      sampleAndMore());
-  std::printf("%zu cuts with %zu cap regions, %zu pieces checked\n", cuts, regions, pieces);
-  EXPECT_GT(cuts, 10u);  // why: 18 of these cuts take 21 regions anew
+  const Counted c = checkCutsCounting(&cut::PlaneCutReport::capRegions, sampleAndMore());
+  std::printf("%zu cuts with %zu cap regions, %zu pieces checked\n", c.cuts, c.count, c.pieces);
+  EXPECT_GT(c.cuts, 10u);  // why: 18 of these cuts take 21 regions anew
 }
 
 // The cuts in which an edge too short for a split point rho from both its ends was split at its released
 // end (report.collapsedEdges): the border runs through that vertex, up to rho off the plane, and the
 // pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithEdgesSplitAtTheirEndGiveCleanSolids) {
-  size_t edges = 0;
-  const auto [cuts, pieces] = checkPropertyCuts(
-      [&](const Case&, const cut::PlaneCutResult& r) {
-        edges += r.report.collapsedEdges;
-        return r.report.collapsedEdges > 0;
-      },
-      sampleAndMore());
-  std::printf("%zu cuts with %zu edges split at their end, %zu pieces checked\n", cuts, edges, pieces);
-  EXPECT_GT(cuts, 0u);  // why: 1 of these cuts splits 1 edge at its end
+  const Counted c = checkCutsCounting(&cut::PlaneCutReport::collapsedEdges, sampleAndMore());
+  std::printf("%zu cuts with %zu edges split at their end, %zu pieces checked\n", c.cuts, c.count, c.pieces);
+  EXPECT_GT(c.cuts, 0u);  // why: 1 of these cuts splits 1 edge at its end
 }
 
 // The bench's small piece off the CT skull meshed at 330^3 (plane_cut_test.cpp's
