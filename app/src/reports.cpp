@@ -24,12 +24,14 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["shortest_new_edge"] = p.shortestNewEdge;
   j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
   j["new_vertices_near_input"] = p.newVerticesNearInput;
+  j["unavoidably_near_input"] = p.unavoidablyNearInput;
   j["clean_vertices"] = p.cleanVertices;
   j["released_vertices"] = p.releasedVertices;
   j["settled_vertices"] = p.settledVertices;
   j["settled_with_new_fan"] = p.settledWithNewFan;
   j["chords_kept_whole"] = p.chordsKeptWhole;
   j["chords_flipped"] = p.chordsFlipped;
+  j["flat_ears_moved"] = p.flatEarsMoved;
   j["cap_flips"] = p.capFlips;
   j["cap_regions"] = p.capRegions;
   j["collapsed_edges"] = p.collapsedEdges;

@@ -1,6 +1,7 @@
 #include "cut/plane_cut.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -205,6 +206,9 @@ struct SectionCut {
   std::vector<Tri> nearBorder;
   std::vector<uint8_t> tilted;
   std::vector<uint64_t> chords;  // edges inside one side between border vertices, kept whole (edgeKey)
+  // Per border edge, the solid it was capped with, where the solids overlap and are capped each on its
+  // own (else empty: one cap).
+  std::vector<uint32_t> borderSolid;
 };
 
 // The grid cell of coordinate x (in cells), held in range where a tiny rho makes x huge or infinite.
@@ -249,6 +253,36 @@ class InputVerticesNear {
             if (glm::length(positions[it->second] - p) < rho_) return true;
         }
     return false;
+  }
+  // Calls f(position) for every input vertex within rho of the segment p q (of points within rho of the
+  // plane), and maybe some others: through the tree, or the kept vertices in the cells around points of
+  // the segment rho apart (a vertex within rho of the segment lies within 1.5 rho of one).
+  template <class F>
+  void forEachNearSegment(const Vec3& p, const Vec3& q, F&& f) const {
+    const std::vector<Vec3>& positions = target_.mesh().positions;
+    if (const engine::AabbTree* tree = target_.tree()) {
+      const Vec3 lo = glm::min(p, q) - Vec3(rho_), hi = glm::max(p, q) + Vec3(rho_);
+      tree->visit(
+          [&](const Vec3& a, const Vec3& b) {
+            return glm::all(glm::lessThanEqual(a, hi)) && glm::all(glm::lessThanEqual(lo, b));
+          },
+          [&](uint32_t t) {
+            for (uint32_t v : target_.mesh().triangles[t]) f(positions[v]);
+          });
+      return;
+    }
+    const int steps = int(std::min(1e6, std::ceil(glm::length(q - p) / rho_)));
+    for (int s = 0; s <= steps; ++s) {
+      const Vec3 c = glm::floor(cellOf(p + (q - p) * (double(s) / std::max(steps, 1))));
+      for (int i = -1; i <= 1; ++i)
+        for (int j = -1; j <= 1; ++j)
+          for (int k = -1; k <= 1; ++k) {
+            const uint64_t key = keyOf(c + Vec3(i, j, k));
+            for (auto it = std::lower_bound(kept_.begin(), kept_.end(), std::make_pair(key, uint32_t(0)));
+                 it != kept_.end() && it->first == key; ++it)
+              f(positions[it->second]);
+          }
+    }
   }
 
  private:
@@ -486,17 +520,18 @@ bool regionPolygon(const std::vector<Tri>& cap, const std::vector<uint32_t>& reg
   return corners.size() == sides.size();
 }
 
-// The parameter t in [0, 1] of the point A + t (B - A) nearest t = now that lies within rho of the plane
-// (the ends' signed distances da and db, on either side of it) and at least rho from every point
-// forEachCorner(f) gives f, or -1 where there is none. The candidates are now itself, the ends of the
-// band and the points a hair over rho from a corner.
+// The parameters t in [0, 1] of the points A + t (B - A) nearest t = now on either side of it (at or
+// below now, and above) that lie within rho of the plane (the ends' signed distances da and db, on
+// either side of it) and at least rho from every point forEachCorner(f) gives f: the nearer first, -1
+// where there is none. The candidates are now itself, the ends of the band and the points a hair over rho
+// from a corner.
 template <class ForEachCorner>
-double nearestPlaceOnEdge(const Vec3& A, const Vec3& B, double da, double db, double rho, double now,
-                          ForEachCorner&& forEachCorner) {
+std::array<double, 2> placesOnEdge(const Vec3& A, const Vec3& B, double da, double db, double rho, double now,
+                                   ForEachCorner&& forEachCorner) {
   const double keep = rho * (1.0 + 1e-6);
   const Vec3 E = B - A;
   const double lengthSquared = glm::dot(E, E);
-  if (!(lengthSquared > 0.0)) return -1.0;
+  if (!(lengthSquared > 0.0)) return {-1.0, -1.0};
   // The plane's band: |da + t (db - da)| <= rho.
   const double slope = db - da;
   double lo = (-rho - da) / slope, hi = (rho - da) / slope;
@@ -512,27 +547,29 @@ double nearestPlaceOnEdge(const Vec3& A, const Vec3& B, double da, double db, do
     stops.push_back((-half - root) / lengthSquared);
     stops.push_back((-half + root) / lengthSquared);
   });
-  double best = -1.0, bestGap = std::numeric_limits<double>::infinity();
+  double below = -1.0, above = -1.0;  // the nearest clear stops at or below now, and above it
   for (const double t : stops) {
-    if (t < lo || t > hi || std::abs(t - now) >= bestGap) continue;
+    if (t < lo || t > hi || (t <= now ? below >= 0.0 && t <= below : above >= 0.0 && t >= above)) continue;
     const Vec3 q = A + t * E;
     bool clear = std::abs(da + t * slope) <= rho;
     forEachCorner([&](const Vec3& c) { clear &= glm::length(c - q) >= rho; });
-    if (clear) best = t, bestGap = std::abs(t - now);
+    if (clear) (t <= now ? below : above) = t;
   }
-  return best;
+  if (below < 0.0 || (above >= 0.0 && above - now < now - below)) std::swap(below, above);
+  return {below, above};
 }
 
 // Moves the split points that came within rho of an input corner of their triangles (most often the end
 // of their edge: an input vertex within rho of the plane that an attempt released, its edge split where
 // it meets the plane), or of another input vertex within rho of the plane (another part of the surface
 // close by: band), along their edge to the nearest point further than rho from every such vertex and
-// within rho of the plane, so that they are no new vertices near input ones: the promise of section 3.2,
+// within rho of the plane (on either side of them: the nearer first, then the other), so that they are
+// no new vertices near input ones: the promise of section 3.2,
 // which drops such points. The surface does not change (a point stays on its edge, its triangles in their
 // input triangle's plane), nor do the parts' volumes; the border moves along the surface by less than
 // rho. A point moves only where the cap at it holds, seen along n: its new border edges cross no other
-// border edge and no far edge of its fan, and where it moves out of its fan, no border vertex lies in
-// what the cap gains. Where its fan would turn over, or it goes beyond its fan into the cap, the fan's
+// border edge and no far edge of its fan, and where it moves out of its fan, no border vertex of its
+// solid lies in what the cap gains. Where its fan would turn over, or it goes beyond its fan into the cap, the fan's
 // polygon (or that of the fan and up to six rings of cap triangles around it) is triangulated anew
 // (triangulatePolygon), if the new triangles cross no surface triangle at their corners. Then no cap
 // triangle at a moved point may cross the surface next to it (the exact test of the attempts); a
@@ -540,22 +577,25 @@ double nearestPlaceOnEdge(const Vec3& A, const Vec3& B, double da, double db, do
 // another, each checked against the points moved before. [nv, nSplit): the split points, splitting
 // newFrom's edges; later new vertices (chord midpoints) pin the ends of their chords. surface: the
 // section's elements; nearBorder, tilted: as the attempt's cap check took them (tilted is set for the
-// points moved); cap, border: the attempt's; chords: the chords it kept whole (edgeKey, sorted), which
+// points moved); cap, border, borderSolid: the attempt's; chords: the chords it kept whole (edgeKey, sorted), which
 // no new fan or region may take as an edge; inputNear: the input vertices (a point moves only where
 // none is within rho of it). Appends the points moved to settled and sets settledCap to the cap with
 // its new fans (same size, left empty where no fan changed).
 struct Settling {
   double largestDistance = 0.0;  // of a moved point from the plane (mm)
   size_t newFans = 0;            // moved points whose fan was triangulated anew
+  // The input corners within rho of the plane and of a point that had a place to go but that no place
+  // held: where such a corner is on the plane, releasing it may free the point (a second cut tries that).
+  std::vector<uint32_t> stuckAt;
 };
 Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t nSplit,
                            const std::vector<std::pair<uint32_t, uint32_t>>& newFrom, const std::vector<double>& dist,
                            double rho, const Vec3& n, const std::vector<Tri>& surface,
                            const std::vector<Tri>& nearBorder, const std::vector<Tri>& cap,
                            const std::vector<std::pair<uint32_t, uint32_t>>& border,
-                           const std::vector<uint64_t>& chords, const InputVerticesNear& inputNear,
-                           const BandVertices& band, std::vector<uint8_t>& tilted, std::vector<uint32_t>& settled,
-                           std::vector<Tri>& settledCap) {
+                           const std::vector<uint32_t>& borderSolid, const std::vector<uint64_t>& chords,
+                           const InputVerticesNear& inputNear, const BandVertices& band, std::vector<uint8_t>& tilted,
+                           std::vector<uint32_t>& settled, std::vector<Tri>& settledCap) {
   constexpr uint32_t kNone = 0xffffffffu;
   // The split points near an input corner of a triangle of theirs (one within rho of the plane: the
   // points are on it), but not at a chord.
@@ -595,26 +635,30 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       for (uint32_t c : surface[surfaceAt[k]])
         if (c < nv) f(c);
   };
-  // Where each point goes: the point of its edge nearest it that is at least rho from every input corner
-  // of its surface triangles and from the band's input vertices within 2 rho of it, and within rho of
-  // the plane, if there is one.
+  // Where each point may go: the points of its edge nearest it on either side (nearer first) that are at
+  // least rho from every input corner of its surface triangles and from the band's input vertices within
+  // 2 rho of it, and within rho of the plane, where there are such. The second is tried where the cap
+  // does not hold the first. (The property test: 14 new vertices near input ones with the nearest only.)
   std::vector<uint32_t> candidates;
-  std::vector<Vec3> to(nPoints);
-  std::vector<double> toDist(nPoints, 0.0);
+  std::vector<std::array<Vec3, 2>> to(nPoints);
+  std::vector<std::array<double, 2>> toDist(nPoints);
+  std::vector<uint8_t> nPlaces(nPoints, 0), placeTaken(nPoints, 0);
   for (const uint32_t v : points) {
     const uint32_t i = slot[v];
     if (i == kNone) continue;  // at a chord
     const auto [a, b] = newFrom[v - nv];
     const Vec3 A = positions[a], E = positions[b] - A;
     const double now = glm::dot(positions[v] - A, E) / glm::dot(E, E);
-    const double best = nearestPlaceOnEdge(A, positions[b], dist[a], dist[b], rho, now, [&](auto&& f) {
+    const std::array<double, 2> best = placesOnEdge(A, positions[b], dist[a], dist[b], rho, now, [&](auto&& f) {
       forEachInputCorner(i, [&](uint32_t c) { f(positions[c]); });
       band.forEachWithin(positions[v], 2.0 * rho, [&](const Vec3& p) { return f(p), true; });
     });
-    if (best < 0.0) continue;
-    candidates.push_back(v);
-    to[i] = A + best * E;
-    toDist[i] = dist[a] + best * (dist[b] - dist[a]);
+    for (const double t : best)
+      if (t >= 0.0) {
+        to[i][nPlaces[i]] = A + t * E;
+        toDist[i][nPlaces[i]++] = dist[a] + t * (dist[b] - dist[a]);
+      }
+    if (nPlaces[i] > 0) candidates.push_back(v);
   }
   if (candidates.empty()) return {};
   auto turn = [&](const Vec3& a, const Vec3& b, const Vec3& c) { return turnSeenFrom(n, a, b, c); };
@@ -634,6 +678,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     double u, w;
   };
   std::vector<InPlane> inPlane;
+  std::vector<uint32_t> solidAt;  // per border vertex, where the solids are capped each on its own: its solid
   auto project = [&](const Vec3& p) { return InPlane{glm::dot(p, axisU), glm::dot(p, axisW)}; };
   // The cap as the moves leave it (settledCap) and, per point, its triangles there. A fan that a move
   // would turn over is triangulated anew in its own triangles' places: its far corners stay.
@@ -690,11 +735,11 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
       newPlaces.push_back(places[k]);
     }
   };
-  // Whether an input vertex lies within rho of point i's target: asked once, through the tree.
-  std::vector<int8_t> inputNearTo(nPoints, -1);
-  auto nearInputAt = [&](uint32_t i) {
-    if (inputNearTo[i] < 0) inputNearTo[i] = inputNear.any(to[i]);
-    return inputNearTo[i] == 1;
+  // Whether an input vertex lies within rho of point i's place k: asked once, through the tree.
+  std::vector<std::array<int8_t, 2>> inputNearTo(nPoints, {-1, -1});
+  auto nearInputAt = [&](uint32_t i, int k) {
+    if (inputNearTo[i][k] < 0) inputNearTo[i][k] = inputNear.any(to[i][k]);
+    return inputNearTo[i][k] == 1;
   };
   // Whether the new triangles (fan, of corners) with v at q cross a surface triangle at one of their
   // corners: the exact test of the rounds below, on them alone, so that a crossing costs this rewrite
@@ -745,6 +790,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   // property test: 16 new vertices near input ones with this, 19 without.)
   std::vector<uint32_t> region;
   std::vector<std::pair<uint32_t, uint32_t>> sides;
+  int place = 0;  // which of its places the point being moved tries
   auto regrow = [&](uint32_t v, uint32_t i, const Vec3& q, const std::vector<std::pair<Vec3, Vec3>>& keepAtQ = {}) {
     if (banned[i] == kKeepFan) return false;
     // One ring more: the cap triangles across the region's edges (for the fan, across its far edges).
@@ -773,7 +819,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
           if (x != v && y != v && x != e && y != e && meet(q, positions[e], positions[x], positions[y])) return false;
       cornerAt.clear();
       for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
-      return !nearInputAt(i) && triangulateAnew(v, q, keepAtQ);  // no input vertex near it, and one holds
+      return !nearInputAt(i, place) && triangulateAnew(v, q, keepAtQ);  // no input vertex near it, and one holds
     };
     region = capOf[i];
     grow();
@@ -793,123 +839,136 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
     rewrite(v, region);
     return true;
   };
+  // Moves point v (of slot i) to its place (to[i][place]) where the cap holds it there: true if it moved.
+  // A move that fails changes nothing.
+  auto moveTo = [&](uint32_t v, uint32_t i) {
+    const Vec3 p = positions[v], q = to[i][place];
+    const std::vector<uint32_t>& mine = capOf[i];
+    // The cap at v: one fan (v x y) counter-clockwise, from the border neighbour a0 to the other, ak.
+    uint32_t a0 = kNone, ak = kNone;
+    int starts = 0, ends = 0;
+    bool inside = false, fits = true, rewritten = false;  // rewritten: a new fan or region at q
+    for (const uint32_t c : mine) {
+      const Tri& t = settledCap[c];
+      const int r = at(t, v);
+      const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
+      fits &= turn(q, positions[x], positions[y]) > 0.0;
+      inside |= strictlyIn(q, p, positions[x], positions[y]);
+      bool xStarts = true, yEnds = true;
+      for (const uint32_t m : mine) {
+        const Tri& u = settledCap[m];
+        const int ru = at(u, v);
+        xStarts &= u[(ru + 2) % 3] != x;
+        yEnds &= u[(ru + 1) % 3] != y;
+      }
+      if (xStarts) a0 = x, ++starts;
+      if (yEnds) ak = y, ++ends;
+    }
+    if (!mine.empty()) {
+      if (starts != 1 || ends != 1) return false;  // not one fan: the border passes v twice
+      const Vec3 &A0 = positions[a0], &AK = positions[ak];
+      // The new border edges q a0 and q ak meet neither the fan's far edges nor, where q is in the fan,
+      // the other old border edge (bow: q is past one, and the quad a0 v ak q folds over).
+      const bool bow = meet(q, A0, p, AK) || meet(q, AK, p, A0);
+      bool clear = !(bow && inside);
+      for (uint32_t k = 0; k < mine.size() && clear; ++k) {
+        const Tri& t = settledCap[mine[k]];
+        const int r = at(t, v);
+        const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
+        for (uint32_t e : {a0, ak})
+          if (x != e && y != e) clear &= !meet(q, positions[e], positions[x], positions[y]);
+      }
+      if (!clear) {
+        if (!(rewritten = regrow(v, i, q))) return false;
+      } else if (!inside) {
+        // Out of the fan, over a border edge at v (the cap lies left of v a0 and right of v ak): the cap
+        // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0
+        // or q ak.
+        const bool convex = turn(p, A0, AK) > 0.0;
+        const bool overA0 = turn(p, A0, q) < 0.0;
+        const bool overAK = turn(p, AK, q) > 0.0;
+        if (!bow && !(convex ? overA0 || overAK : overA0 && overAK)) {
+          if (!(rewritten = regrow(v, i, q))) return false;
+        } else {
+          if (inPlane.empty()) {
+            inPlane.resize(positions.size());
+            for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
+            if (!borderSolid.empty()) {
+              solidAt.resize(positions.size());
+              for (size_t e = 0; e < border.size(); ++e) solidAt[border[e].first] = borderSolid[e];
+            }
+          }
+          const bool splitAtVQ = bow || turn(p, q, A0) * turn(p, q, AK) < 0.0;
+          const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
+          InPlane lo = quad[0], hi = quad[0];
+          for (const InPlane& c : quad)
+            lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
+          bool empty = true;
+          for (size_t e = 0; e < border.size() && empty; ++e) {
+            if (!borderSolid.empty() && borderSolid[e] != solidAt[v]) continue;  // another solid's cap
+            const auto [x, y] = border[e];
+            const InPlane &X = inPlane[x], &Y = inPlane[y];
+            if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
+                std::min(X.w, Y.w) > hi.w)
+              continue;
+            for (uint32_t z : {x, y})
+              if (z != v && z != a0 && z != ak)
+                empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
+                                     : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
+            for (uint32_t end : {a0, ak})
+              if (x != v && y != v && x != end && y != end)
+                empty &= !meet(q, positions[end], positions[x], positions[y]);
+          }
+          if (!empty) return false;
+        }
+      }
+      if (!rewritten && !fits) {
+        if (banned[i] == kKeepFan) return false;
+        // The fan would turn over at q: triangulate the polygon q a0 ... ak anew (it is simple: q's
+        // border edges cross none of its edges).
+        chain.assign(1, a0);
+        while (chain.back() != ak && chain.size() <= mine.size()) {
+          const uint32_t x = chain.back();
+          for (const uint32_t c : mine) {
+            const Tri& t = settledCap[c];
+            const int r = at(t, v);
+            if (t[(r + 1) % 3] == x) chain.push_back(t[(r + 2) % 3]);
+          }
+          if (chain.back() == x) break;
+        }
+        if (chain.back() != ak || chain.size() != mine.size() + 1) return false;
+        corners.assign(1, v);
+        corners.insert(corners.end(), chain.begin(), chain.end());
+        cornerAt.clear();
+        for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
+        // Where the cap grows, the surface triangles at q cross the plane along a0 p and ak p, now inside
+        // the cap: only triangles at q may cover them (they meet those surface triangles in an edge).
+        mustBeAtQ.clear();
+        if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
+        if (nearInputAt(i, place)) return false;  // an input vertex near it
+        if (triangulateAnew(v, q, mustBeAtQ))
+          rewrite(v, std::vector<uint32_t>(mine));  // a copy: rewrite changes mine
+        else if (!regrow(v, i, q, mustBeAtQ))
+          return false;
+        rewritten = true;
+      }
+    }
+    if (!rewritten && nearInputAt(i, place)) return false;  // another input vertex near it
+    moved.push_back(v);
+    from[i] = p;
+    positions[v] = q;
+    if (!inPlane.empty()) inPlane[v] = project(q);
+    tilted[v] = 1;
+    isMoved[v] = 1;
+    placeTaken[i] = uint8_t(place);
+    return true;
+  };
   auto moveAll = [&] {
     for (const uint32_t v : candidates) {
       const uint32_t i = slot[v];
       if (banned[i] == kStay) continue;
-      const Vec3 p = positions[v], q = to[i];
-      const std::vector<uint32_t>& mine = capOf[i];
-      // The cap at v: one fan (v x y) counter-clockwise, from the border neighbour a0 to the other, ak.
-      uint32_t a0 = kNone, ak = kNone;
-      int starts = 0, ends = 0;
-      bool inside = false, fits = true, rewritten = false;  // rewritten: a new fan or region at q
-      for (const uint32_t c : mine) {
-        const Tri& t = settledCap[c];
-        const int r = at(t, v);
-        const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
-        fits &= turn(q, positions[x], positions[y]) > 0.0;
-        inside |= strictlyIn(q, p, positions[x], positions[y]);
-        bool xStarts = true, yEnds = true;
-        for (const uint32_t m : mine) {
-          const Tri& u = settledCap[m];
-          const int ru = at(u, v);
-          xStarts &= u[(ru + 2) % 3] != x;
-          yEnds &= u[(ru + 1) % 3] != y;
-        }
-        if (xStarts) a0 = x, ++starts;
-        if (yEnds) ak = y, ++ends;
+      for (place = 0; place < nPlaces[i] && !moveTo(v, i); ++place) {
       }
-      if (!mine.empty()) {
-        if (starts != 1 || ends != 1) continue;  // not one fan: the border passes v twice
-        const Vec3 &A0 = positions[a0], &AK = positions[ak];
-        // The new border edges q a0 and q ak meet neither the fan's far edges nor, where q is in the fan,
-        // the other old border edge (bow: q is past one, and the quad a0 v ak q folds over).
-        const bool bow = meet(q, A0, p, AK) || meet(q, AK, p, A0);
-        bool clear = !(bow && inside);
-        for (uint32_t k = 0; k < mine.size() && clear; ++k) {
-          const Tri& t = settledCap[mine[k]];
-          const int r = at(t, v);
-          const uint32_t x = t[(r + 1) % 3], y = t[(r + 2) % 3];
-          for (uint32_t e : {a0, ak})
-            if (x != e && y != e) clear &= !meet(q, positions[e], positions[x], positions[y]);
-        }
-        if (!clear) {
-          if (!(rewritten = regrow(v, i, q))) continue;
-        } else if (!inside) {
-          // Out of the fan, over a border edge at v (the cap lies left of v a0 and right of v ak): the cap
-          // gains the quad a0 v ak q, which must hold no border vertex, nor may a border edge cross q a0
-          // or q ak.
-          const bool convex = turn(p, A0, AK) > 0.0;
-          const bool overA0 = turn(p, A0, q) < 0.0;
-          const bool overAK = turn(p, AK, q) > 0.0;
-          if (!bow && !(convex ? overA0 || overAK : overA0 && overAK)) {
-            if (!(rewritten = regrow(v, i, q))) continue;
-          } else {
-            if (inPlane.empty()) {
-              inPlane.resize(positions.size());
-              for (const auto& [x, y] : border) inPlane[x] = project(positions[x]), inPlane[y] = project(positions[y]);
-            }
-            const bool splitAtVQ = bow || turn(p, q, A0) * turn(p, q, AK) < 0.0;
-            const InPlane quad[4] = {project(p), project(q), inPlane[a0], inPlane[ak]};
-            InPlane lo = quad[0], hi = quad[0];
-            for (const InPlane& c : quad)
-              lo = {std::min(lo.u, c.u), std::min(lo.w, c.w)}, hi = {std::max(hi.u, c.u), std::max(hi.w, c.w)};
-            bool empty = true;
-            for (size_t e = 0; e < border.size() && empty; ++e) {
-              const auto [x, y] = border[e];
-              const InPlane &X = inPlane[x], &Y = inPlane[y];
-              if (std::max(X.u, Y.u) < lo.u || std::min(X.u, Y.u) > hi.u || std::max(X.w, Y.w) < lo.w ||
-                  std::min(X.w, Y.w) > hi.w)
-                continue;
-              for (uint32_t z : {x, y})
-                if (z != v && z != a0 && z != ak)
-                  empty &= !(splitAtVQ ? strictlyIn(positions[z], A0, p, q) || strictlyIn(positions[z], p, AK, q)
-                                       : strictlyIn(positions[z], A0, p, AK) || strictlyIn(positions[z], A0, AK, q));
-              for (uint32_t end : {a0, ak})
-                if (x != v && y != v && x != end && y != end)
-                  empty &= !meet(q, positions[end], positions[x], positions[y]);
-            }
-            if (!empty) continue;
-          }
-        }
-        if (!rewritten && !fits) {
-          if (banned[i] == kKeepFan) continue;
-          // The fan would turn over at q: triangulate the polygon q a0 ... ak anew (it is simple: q's
-          // border edges cross none of its edges).
-          chain.assign(1, a0);
-          while (chain.back() != ak && chain.size() <= mine.size()) {
-            const uint32_t x = chain.back();
-            for (const uint32_t c : mine) {
-              const Tri& t = settledCap[c];
-              const int r = at(t, v);
-              if (t[(r + 1) % 3] == x) chain.push_back(t[(r + 2) % 3]);
-            }
-            if (chain.back() == x) break;
-          }
-          if (chain.back() != ak || chain.size() != mine.size() + 1) continue;
-          corners.assign(1, v);
-          corners.insert(corners.end(), chain.begin(), chain.end());
-          cornerAt.clear();
-          for (uint32_t c : corners) cornerAt.push_back(c == v ? q : positions[c]);
-          // Where the cap grows, the surface triangles at q cross the plane along a0 p and ak p, now inside
-          // the cap: only triangles at q may cover them (they meet those surface triangles in an edge).
-          mustBeAtQ.clear();
-          if (!inside) mustBeAtQ = {{A0, p}, {AK, p}};
-          if (nearInputAt(i)) continue;  // an input vertex near it
-          if (triangulateAnew(v, q, mustBeAtQ))
-            rewrite(v, std::vector<uint32_t>(mine));  // a copy: rewrite changes mine
-          else if (!regrow(v, i, q, mustBeAtQ))
-            continue;
-          rewritten = true;
-        }
-      }
-      if (!rewritten && nearInputAt(i)) continue;  // another input vertex near it
-      moved.push_back(v);
-      from[i] = p;
-      positions[v] = q;
-      if (!inPlane.empty()) inPlane[v] = project(q);
-      tilted[v] = 1;
-      isMoved[v] = 1;
     }
   };
   auto undoAll = [&] {
@@ -970,13 +1029,20 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   }
   Settling result;
   for (uint32_t v : moved) {
-    result.largestDistance = std::max(result.largestDistance, std::abs(toDist[slot[v]]));
+    result.largestDistance = std::max(result.largestDistance, std::abs(toDist[slot[v]][placeTaken[slot[v]]]));
     settled.push_back(v);
   }
   std::vector<uint8_t> newFan(nPoints, 0);
   for (uint32_t c : newPlaces)
     if (!newFan[slot[rewrittenBy[c]]]) newFan[slot[rewrittenBy[c]]] = 1, ++result.newFans;
   if (result.newFans == 0) settledCap.clear();
+  for (const uint32_t v : candidates)
+    if (!isMoved[v])
+      forEachInputCorner(slot[v], [&](uint32_t c) {
+        if (std::abs(dist[c]) <= rho && glm::length(positions[c] - positions[v]) < rho &&
+            std::find(result.stuckAt.begin(), result.stuckAt.end(), c) == result.stuckAt.end())
+          result.stuckAt.push_back(c);
+      });
   return result;
 }
 
@@ -1270,8 +1336,8 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     if (!may(a) && !may(b)) return kNoVertex;
     const double now = glm::dot(point - positions[a], positions[b] - positions[a]) /
                        glm::dot(positions[b] - positions[a], positions[b] - positions[a]);
-    if (nearestPlaceOnEdge(positions[a], positions[b], dist[a], dist[b], rho, now,
-                           [&](auto&& f) { f(positions[a]), f(positions[b]); }) >= 0.0)
+    if (placesOnEdge(positions[a], positions[b], dist[a], dist[b], rho, now,
+                     [&](auto&& f) { f(positions[a]), f(positions[b]); })[0] >= 0.0)
       return kNoVertex;
     if (!may(b) || (may(a) && std::abs(dist[a]) <= std::abs(dist[b]))) return a;
     return b;
@@ -1543,6 +1609,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
         auto [it, fresh] = solidOf.emplace(borderComponent[i], 0);
         if (fresh) it->second = solidOfComponent(target, borderComponent[i]);
         bySolid[it->second].push_back(border[i]);
+        out.borderSolid.push_back(it->second);
       }
       for (const auto& [id, edges] : bySolid) {
         try {
@@ -1565,11 +1632,29 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
     }
   }
   const double tCapped = nowMs();
-  auto isBandEdge = [&](uint32_t a, uint32_t b) {  // bandEdges are in key order
+  auto bandEdgeAt = [&](uint32_t a, uint32_t b) -> const EdgeUse* {  // bandEdges are in key order
     const uint64_t key = edgeKey(a, b);
     const auto it = std::lower_bound(bandEdges.begin(), bandEdges.end(), key,
                                      [](const EdgeUse& e, uint64_t k) { return e.key < k; });
-    return it != bandEdges.end() && it->key == key;
+    return it != bandEdges.end() && it->key == key ? &*it : nullptr;
+  };
+  auto isBandEdge = [&](uint32_t a, uint32_t b) { return bandEdgeAt(a, b) != nullptr; };
+  auto isBorderEdge = [&](uint32_t a, uint32_t b) {
+    const EdgeUse* e = bandEdgeAt(a, b);
+    return e && e->above == 1 && e->below == 1;
+  };
+  // The section triangles wholly within rho of the plane at the chord a b whose two other edges are
+  // border edges (ears of the border), in flatEars: they go to the other side, and the attempt begins
+  // again, so that the border runs along the chord instead of around them. True if there was one.
+  std::vector<uint32_t> flatEars;
+  auto earsAt = [&](uint32_t a, uint32_t b) {
+    const size_t before = flatEars.size();
+    for (const auto& [e, k] : flatElements)
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t x = tris[e][i], y = tris[e][(i + 1) % 3], c = tris[e][(i + 2) % 3];
+        if (edgeKey(x, y) == edgeKey(a, b) && isBorderEdge(x, c) && isBorderEdge(y, c)) flatEars.push_back(k);
+      }
+    return flatEars.size() > before;
   };
 
   // Chords: an edge inside one side whose two ends are both on the border. Where the cap takes the
@@ -1623,6 +1708,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
         out.chords.push_back(key);  // in key order, as bandEdges
         continue;
       }
+      if (restarts < 2 && earsAt(a, b)) continue;
       chordMidpoint.emplace(key, uint32_t(positions.size()));
       positions.push_back(0.5 * (positions[a] + positions[b]));
       newFrom.emplace_back(a, b);
@@ -1702,13 +1788,15 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       }
     return cap.empty();  // no cap (an open cut): the group would be a piece of its own
   };
-  if (!loneGroups.empty() && restarts == 0) {
+  if ((!loneGroups.empty() && restarts == 0) || !flatEars.empty()) {
     bool flipped = false;
     for (const auto& group : loneGroups) {
-      if (!coveredByCap(group)) continue;
+      if (restarts > 0 || !coveredByCap(group)) continue;
       for (const auto& [e, k] : group) s.sideByArea[k] = int8_t(-s.sideByArea[k]);
       flipped = true;
     }
+    for (const uint32_t k : flatEars) s.sideByArea[k] = int8_t(-s.sideByArea[k]), flipped = true;
+    report.flatEarsMoved += flatEars.size();
     if (flipped)
       return attempt(s, target, inputNear, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry,
                      leftAsItWas, report, timings, restarts + 1);
@@ -2321,7 +2409,13 @@ PlaneCutResult cutByPlane(const TriMesh& mesh, const Plane& plane, const PlaneCu
   return result;
 }
 
-PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params) {
+namespace {
+
+// One cut of target, with the input vertices alsoReleased (within rho of the plane) cut as above or below
+// from the first attempt. Names in toRelease the input vertices on the plane whose release may free a
+// split point near them that no place held (Settling::stuckAt).
+PlaneCutResult cutOnce(const CutTarget& target, const Plane& plane, const PlaneCutParams& params,
+                       const std::vector<uint32_t>& alsoReleased, std::vector<uint32_t>& toRelease) {
   const double t0 = nowMs();
   const TriMesh& mesh = target.mesh();
   const engine::MeshAdjacency& adjacency = target.adjacency();
@@ -2492,6 +2586,10 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   std::vector<uint8_t> released = cleanVertices(s, rho);
   const size_t nClean = size_t(std::count(released.begin(), released.end(), uint8_t(1)));
   size_t nReleased = 0;
+  for (uint32_t v = 0; v < s.nInput && !alsoReleased.empty(); ++v)
+    if (!released[v] && s.dist[v] != 0.0 && std::abs(s.dist[v]) <= rho &&
+        std::binary_search(alsoReleased.begin(), alsoReleased.end(), s.globalOf[v]))
+      released[v] = 1, ++nReleased;
   size_t attempts = 0;
   double tLast = tFound;
   SectionCapper capper(n);
@@ -2592,24 +2690,42 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
       const double tSettle = nowMs();
       band.emplace(s.positions, s.dist, s.nInput, n, rho);
       if (sc.tilted.empty()) sc.tilted.assign(positions.size(), 0);
-      const Settling settling =
-          settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris, sc.nearBorder,
-                            sc.cap, sc.border, sc.chords, inputNear, *band, sc.tilted, sc.offPlane, settledCap);
+      const Settling settling = settleSplitPoints(s.positions, s.nInput, sc.nSplit, sc.newFrom, s.dist, rho, n, sc.tris,
+                                                  sc.nearBorder, sc.cap, sc.border, sc.borderSolid, sc.chords,
+                                                  inputNear, *band, sc.tilted, sc.offPlane, settledCap);
       report.maxBorderDistance = std::max(report.maxBorderDistance, settling.largestDistance);
       report.settledVertices = sc.offPlane.size();
       report.settledWithNewFan = settling.newFans;
+      for (uint32_t c : settling.stuckAt)
+        if (!released[c] && s.dist[c] != 0.0) toRelease.push_back(s.globalOf[c]);
       for (uint32_t v = sc.nSplit; v < positions.size(); ++v) sc.offPlane.push_back(v);  // chord midpoints
       settleMs = nowMs() - tSettle;
     }
     const double tMeasure = nowMs();
     // A new vertex on the plane within rho of an input vertex can only be near one within rho of the
     // plane (band); those off the plane (up to rho) may be near input vertices further off it: ask inputNear.
+    // Of those, the ones no cut could keep off input vertices: split points of an edge whose ends lie
+    // further than rho from the plane on either side of it, so that it must be split within rho of the
+    // plane, where every such point of it lies within rho of an input vertex.
+    auto unavoidable = [&](uint32_t v) {
+      if (v >= sc.nSplit) return false;  // a chord's midpoint
+      const auto [a, b] = sc.newFrom[v - s.nInput];
+      const double da = s.dist[a], db = s.dist[b];
+      if (!(std::abs(da) > rho && std::abs(db) > rho && (da > 0) != (db > 0))) return false;
+      const Vec3 &A = positions[a], &B = positions[b];
+      const double lo = std::clamp((rho - da) / (db - da), 0.0, 1.0),
+                   hi = std::clamp((-rho - da) / (db - da), 0.0, 1.0);
+      const auto corners = [&](auto&& f) { inputNear.forEachNearSegment(A + lo * (B - A), A + hi * (B - A), f); };
+      return placesOnEdge(A, B, da, db, rho, 0.5 * (lo + hi), corners)[0] < 0.0;
+    };
     {
       std::vector<uint8_t> offPlane(positions.size() - s.nInput, 0);
-      for (uint32_t v : sc.offPlane)
-        offPlane[v - s.nInput] = 1, report.newVerticesNearInput += inputNear.any(positions[v]);
+      for (uint32_t v : sc.offPlane) offPlane[v - s.nInput] = 1;
       for (uint32_t v = s.nInput; v < positions.size(); ++v)
-        if (!offPlane[v - s.nInput]) report.newVerticesNearInput += band->any(positions[v]);
+        if (offPlane[v - s.nInput] ? inputNear.any(positions[v]) : band->any(positions[v])) {
+          ++report.newVerticesNearInput;
+          report.unavoidablyNearInput += unavoidable(v);
+        }
     }
     report.newTriangles = size_t(std::count(sc.isNew.begin(), sc.isNew.end(), char(1)));
     double shortest = 1e300, smallestTan = std::numeric_limits<double>::infinity();
@@ -3037,6 +3153,29 @@ PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const Pla
   timings["settle"] = settleMs;  // beside separate, before measure
   timings["cut"] = tEnd - t0;
   return result;
+}
+
+}  // namespace
+
+PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params) {
+  std::vector<uint32_t> toRelease, none;
+  PlaneCutResult first = cutOnce(target, plane, params, {}, toRelease);
+  if (toRelease.empty() || first.report.newVerticesNearInput == 0) return first;
+  // A split point near an input vertex on the plane, a corner of its triangles, that no place on its edge
+  // held: where the second cut, with such corners released, leaves fewer new vertices near input ones,
+  // it is the cut. (The property test's cuts: one such, on bull.off.)
+  std::sort(toRelease.begin(), toRelease.end());
+  toRelease.erase(std::unique(toRelease.begin(), toRelease.end()), toRelease.end());
+  std::optional<PlaneCutResult> second;
+  try {
+    second = cutOnce(target, plane, params, toRelease, none);
+  } catch (const CutError&) {
+    return first;  // the first stands
+  }
+  PlaneCutResult& kept = second->report.newVerticesNearInput < first.report.newVerticesNearInput ? *second : first;
+  kept.report.attempts = first.report.attempts + second->report.attempts;
+  kept.report.timingsMs["cut"] = first.report.timingsMs["cut"] + second->report.timingsMs["cut"];
+  return std::move(kept);
 }
 
 TriMesh mergePieces(const PlaneCutResult& result, Side side) {

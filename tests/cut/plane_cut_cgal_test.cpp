@@ -66,6 +66,16 @@ size_t expectPiecesCleanForCgal(const cut::PlaneCutResult& r, int plane,
   return r.pieces.size();
 }
 
+// The pairs of m's triangles that intersect each other, for CGAL (smaller index first).
+std::set<std::pair<uint32_t, uint32_t>> selfIntersectingPairs(const TriMesh& m) {
+  const test::CgalMesh input = test::toCgal(m);
+  std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
+  PMP::self_intersections(input, std::back_inserter(pairs));
+  std::set<std::pair<uint32_t, uint32_t>> found;
+  for (const auto& [f, g] : pairs) found.insert({std::min(f.idx(), g.idx()), std::max(f.idx(), g.idx())});
+  return found;
+}
+
 void expectCleanForCgal(const std::vector<Case>& cases) {
   size_t checked = 0;
   for (const Case& c : cases) {
@@ -206,11 +216,7 @@ TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
   const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.001125075905288172});
   EXPECT_EQ(r.report.settledWithNewFan, 1u);
   // man.off intersects itself: its pieces may keep those pairs of its triangles, and no others.
-  const test::CgalMesh input = test::toCgal(m);
-  std::vector<std::pair<test::CgalMesh::Face_index, test::CgalMesh::Face_index>> pairs;
-  PMP::self_intersections(input, std::back_inserter(pairs));
-  std::set<std::pair<uint32_t, uint32_t>> inputPairs;
-  for (const auto& [f, g] : pairs) inputPairs.insert({std::min(f.idx(), g.idx()), std::max(f.idx(), g.idx())});
+  const auto inputPairs = selfIntersectingPairs(m);
   EXPECT_FALSE(inputPairs.empty());
   EXPECT_GE(expectPiecesCleanForCgal(r, 23, inputPairs), 2u);
 }
@@ -241,6 +247,28 @@ TEST(PlaneCutCgal, TheBenchsSmallPieceWithAnEdgeSplitAtItsEndIsClean) {
   const cut::PlaneCutResult r = cut::cutByPlane(m, {point, normal}, {1e-4 * glm::length(m.bounds().size())});
   EXPECT_EQ(r.report.collapsedEdges, 1u);
   EXPECT_GE(expectPiecesCleanForCgal(r, -1), 2u);
+}
+
+// The cuts in which a triangle wholly within rho of the plane, an ear of the border, went to the other side
+// so that the border runs along its third edge (report.flatEarsMoved): the pieces stay clean solids.
+TEST(PlaneCutCgal, CutsWithFlatEarsMovedGiveCleanSolids) {
+  const Counted c = checkCutsCounting(&cut::PlaneCutReport::flatEarsMoved, sampleAndMore());
+  std::printf("%zu cuts with %zu flat ears moved, %zu pieces checked\n", c.cuts, c.count, c.pieces);
+  EXPECT_GT(c.cuts, 5u);  // why: 9 of these cuts move 13 ears
+}
+
+// bull.off and the property test's plane 4 (plane_cut_test.cpp's
+// ASplitPointNoPlaceHeldIsFreedByReleasingTheCornerNearIt): the second cut, with the corner released, leaves
+// clean solids. bull.off intersects itself (three pairs of triangles, which a piece keeps), and nowhere else.
+TEST(PlaneCutCgal, ASecondCutWithACornerReleasedGivesCleanSolids) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/bull.off");
+  const cut::Plane plane{Vec3(-0.02658968109778781, 0.26326805250527502, -0.075351455483764207),
+                         Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
+  const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.0014511856008119705});
+  EXPECT_EQ(r.report.attempts, 2u);
+  const auto inputPairs = selfIntersectingPairs(m);
+  EXPECT_EQ(inputPairs.size(), 3u);
+  EXPECT_GE(expectPiecesCleanForCgal(r, 4, inputPairs), 2u);
 }
 
 // why: the random-plane property test lets these four meshes refuse some planes because "the surface

@@ -133,6 +133,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   }
   // why: both sides are counted, so each new vertex is seen twice (or more, at a split saddle vertex).
   EXPECT_EQ(closeNew > 0, r.report.newVerticesNearInput > 0);
+  EXPECT_LE(r.report.unavoidablyNearInput, r.report.newVerticesNearInput);
   EXPECT_LE(closeNew, 4 * r.report.newVerticesNearInput);
   EXPECT_GE(closeNew, r.report.newVerticesNearInput);
   const double v0 = signedVolume(input);
@@ -154,7 +155,7 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
   size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0, chordsWhole = 0, flipped = 0;
-  size_t capFlips = 0, capRegions = 0;
+  size_t capFlips = 0, capRegions = 0, flatEars = 0, unavoidable = 0;
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -173,16 +174,17 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         above |= s > rho, below |= s < -rho;
       }
       try {
+        if (std::getenv("NEARDIAG")) std::fprintf(stderr, "CUT %s %d\n", m.name.c_str(), i);
         const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {rho});
         EXPECT_TRUE(above && below);
         expectPromises(m.mesh, plane, rho, r);
         ++cuts, ++here;
         cleanVertices += r.report.cleanVertices;
-        nearAll += r.report.newVerticesNearInput;
+        nearAll += r.report.newVerticesNearInput, unavoidable += r.report.unavoidablyNearInput;
         attempts += r.report.attempts;
         settled += r.report.settledVertices, newFans += r.report.settledWithNewFan;
         chordsWhole += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
-        capFlips += r.report.capFlips, capRegions += r.report.capRegions;
+        capFlips += r.report.capFlips, capRegions += r.report.capRegions, flatEars += r.report.flatEarsMoved;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
         nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
@@ -212,30 +214,39 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   // why: the clean vertices are cut as they are, and most crossings of the cap with the surface are undone
-  // by flipping cap edges, or else by triangulating the cap around them anew: 21 of 1598 cuts release (46
-  // without the regions, 107 with one flip per crossing, 284 without flips)
-  EXPECT_LT(released, cuts / 40);
+  // by flipping cap edges, or else by triangulating the cap around them anew: 15 of 1598 cuts release (22
+  // with the flat ears left where they were, 46 without the regions, 107 with one flip per crossing, 284
+  // without flips)
+  EXPECT_LT(released, cuts / 80);
   // why: the split points next to released vertices move away from them where the cap allows, their fans
-  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 7 near
-  // vertices are left for 38 released (9 for 79 without the cap regions, 22 for 95 before the changes of
-  // 2026-12-23 named below, 52 for 251 with one flip per crossing, 193 for 1520 without the cap flips, 273
-  // for 1551 with every chord the cap took split; with every corner of a crossing pair released: 746 for
-  // 2734, 1304 without new fans, 4653 when the points stayed where the edges meet the plane)
-  EXPECT_LT(nearAfterRelease, releasedVertices / 2);
+  // (or the cap around them) triangulated anew where the move would turn them over or leave them: 1 near
+  // vertex is left for 19 released, and it is unavoidable (7 for 39 with the flat ears left, 22 for 95
+  // two stops before, 52 for 251 with one flip per crossing, 193 for 1520 without the cap
+  // flips; with every corner of a crossing pair released: 746 for 2734, 4653 when the points stayed where
+  // the edges meet the plane)
+  EXPECT_LT(nearAfterRelease, releasedVertices / 8);
   // why: a crossing of the cap with the surface flips cap edges (two in a row at most) where that holds,
   // else takes the cap around it anew, else releases one vertex, one whose release makes few new vertices
-  // near input ones (the vertices chosen before it in the attempt counted as released); the cap does
-  // without a chord by its other diagonal (a side of the chord's quad flipped first where that makes it
-  // convex) or by triangulating the cap around it anew; split points move along their edges away from
-  // input vertices (corners or another part of the surface close by), out of the cap past their old
-  // border edge, with the best triangulation of their fan (or the cap around it) that holds off the
-  // surface; an edge too short for a point rho from both ends is split at its released end. 14 in all.
-  // With one thing at a time turned off (2026-12-23): 16 without the cap regions, 18 without the filtered
-  // triangulations, 28 with the releases blind to each other. Before the changes of that day: 38 (the moves
-  // past the old border edge, the filtered triangulations, the chords' regions, the splits at released
-  // ends and the cap around a fan out of the cap took it to 32, 30, 23, 19 and 16 in turn); 228 before the
-  // cap flips; 764 when every corner of a crossing went.
-  EXPECT_LT(nearAll, cuts / 80);
+  // near input ones (the vertices chosen before it in the attempt counted as released); a triangle on the
+  // plane that makes an ear of the border goes to the other side, and the cap does without a chord by its
+  // other diagonal (a side of the chord's quad flipped first where that makes it convex) or by triangulating
+  // the cap around it anew; split points move along their edges away from input vertices (corners or
+  // another part of the surface close by) to the nearest place on either side of them that the cap holds
+  // (its own solid's: overlapping solids are capped each on its own), out of the cap past their old border
+  // edge, with the best triangulation of their fan (or the cap around it) that holds off the surface; an
+  // edge too short for a point rho from both ends is split at its released end; where a point near a
+  // corner on the plane still stays, a second cut releases that corner. The new vertices near input ones
+  // left are 3, and none of them could be avoided: each splits an edge that must be split within rho of
+  // the plane (its ends further than rho off it, on either side), every point of which there lies within
+  // rho of an input vertex (femur.off's planes 37 and 38, man.off's plane 35). With one thing at a time
+  // turned off: 11 with the flat ears left where they were, 4 with other solids' borders in the way, 4
+  // without the second cut (3 with the nearest place only: the second cut then frees that point). Before
+  // the ears, the two places, the solids' borders and the second cut: 14 (13, 5, 4 and 3 as they came),
+  // and 38 before the work of the stop before; 228 before the cap flips; 764 when every corner of a
+  // crossing went.
+  EXPECT_EQ(nearAll, unavoidable);
+  EXPECT_LT(unavoidable, cuts / 200);  // why: inputs finer than rho are the exception
+  EXPECT_GT(flatEars, 0u);
   EXPECT_GT(capFlips, 0u);
   EXPECT_GT(capRegions, 0u);
   EXPECT_GT(newFans, 0u);
@@ -246,14 +257,16 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
       "%zu cuts, %zu planes refused (%zu of them cutting), %zu cuts with a new vertex near an input one, "
       "%zu with vertices released from the band (%zu vertices, leaving %zu new vertices near input ones)\n",
       cuts, refused, refusedCutting, nearInput, released, releasedVertices, nearAfterRelease);
-  std::printf("%zu vertices within rho cut cleanly; %zu new vertices near input ones in all; %zu attempts\n",
-              cleanVertices, nearAll, attempts);
+  std::printf(
+      "%zu vertices within rho cut cleanly; %zu new vertices near input ones in all (%zu of them unavoidably); "
+      "%zu attempts\n",
+      cleanVertices, nearAll, unavoidable, attempts);
   std::printf("%zu split points settled off input vertices, %zu of them with their cap fan triangulated anew\n",
               settled, newFans);
   std::printf(
       "%zu chords kept whole, %zu of them with the cap's other diagonal; %zu cap edges flipped, %zu cap "
-      "regions triangulated anew\n",
-      chordsWhole, flipped, capFlips, capRegions);
+      "regions triangulated anew; %zu flat ears moved to the other side\n",
+      chordsWhole, flipped, capFlips, capRegions, flatEars);
 }
 
 namespace {
@@ -359,17 +372,19 @@ TEST(PlaneCut, CapFlipsKeepTheSkullsCapOffTheSurface) {
 // Regression: two crossings of one attempt each released a vertex, and neither choice saw the other's,
 // so that the two ends of an edge shorter than 2 rho could go to opposite sides of the plane, where no
 // move can take the edge's split point rho from both. A vertex chosen for one crossing now counts as
-// released for the choices after it in the same attempt: man.off and the property test's plane 44,
-// written out, release 6 vertices over 6 attempts and leave 4 near (blind to each other: 42 released over
-// 7 attempts, 18 near).
+// released for the choices after it in the same attempt: refined_elephant.off and the property test's
+// plane 29, written out, release 3 vertices over 2 attempts, one edge split at its released end (blind to
+// each other: 4 released, 3 such edges). (Man's plane 44 showed it until its flat ears moved: 6 released
+// against 42 blind.)
 TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
-  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/man.off");
-  const Plane plane{Vec3(-0.077101157255079961, 0.077734854605879283, -0.13867900890725471),
-                    Vec3(-0.3914018170769793, 0.51869447500870247, -0.047643711942891361)};
-  const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/refined_elephant.off");
+  const Plane plane{Vec3(0.033256073575519629, 0.37020615148033137, 0.23781434014432862),
+                    Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
+  const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 6u);
-  EXPECT_LE(r.report.newVerticesNearInput, 4u);
+  EXPECT_EQ(r.report.releasedVertices, 3u);
+  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
 // Regression: every chord (an edge inside one side between two border vertices) was split at its
@@ -423,12 +438,13 @@ TEST(PlaneCut, AChordWhoseQuadIsNotConvexFlipsASideOfItFirst) {
 // where they meet the plane, within rho of it (the phantom and the property test's plane 37: 3 vertices
 // released and 6 new vertices near input ones; the cap flips now keep that cap off the surface). The split
 // points now move along their edges to just over rho from it, the border up to rho off the plane, where the
-// cap allows: here the CT skull and the property test's plane 33, written out, 1 released and 1 moved.
+// cap allows: here armadillo.off and the property test's plane 29, written out, 1 released and 2 moved (the
+// CT skull's plane 33 showed it until its flat ear moved and it released none).
 TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
-  const TriMesh m = defaultSkullMesh();
-  const Plane plane{Vec3(125.40019193863411, 105.03337252365849, 156.84893435217435),
-                    Vec3(0.14697470129877119, 2.2733451340715694, -0.73454766728706533)};
-  const double rho = 0.05;  // as in the property test
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/armadillo.off");
+  const Plane plane{Vec3(5.9320537463818823, 77.790758244289037, 45.83047257087442),
+                    Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
+  const double rho = 0.2288024820262228;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_GT(r.report.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
   EXPECT_GT(r.report.settledVertices, 0u);
@@ -1058,4 +1074,85 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
       EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
     }
   }
+}
+
+// Regression: a triangle wholly within rho of the plane that the border ran around (two of its edges border
+// edges) left its third edge a chord between two border vertices that the cap could not do without, and
+// the chord, shorter than 2 rho, was split at its midpoint: the CT skull and the property test's plane 16,
+// written out, left 1 new vertex near an input one. The triangle, on the plane either way, now goes to the
+// other side and the border runs along the chord: none near.
+TEST(PlaneCut, AFlatEarOfTheBorderGoesToTheOtherSide) {
+  const TriMesh m = defaultSkullMesh();
+  const Plane plane{Vec3(173.74235741236612, 88.214779287918972, 125.57442604593651),
+                    Vec3(0.29305924100694486, 0.82373305632571259, 1.6229204963417745)};
+  const double rho = 0.05;  // as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.flatEarsMoved, 1u);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: a split point within rho of another input vertex moved only to the nearest place on its edge
+// rho from every input vertex, and stayed where the cap did not hold it there: handle.off and the property
+// test's plane 33, written out, left 1 new vertex near an input one. It now tries the nearest such place on
+// the other side of it too, which the cap holds: 1 moved, none near.
+TEST(PlaneCut, ASplitPointTakesThePlaceOnItsOtherSideWhereTheNearerFails) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/handle.off");
+  const Plane plane{Vec3(0.034032186785397878, -0.059299079958367418, 0.14025054020287264),
+                    Vec3(0.14697470129877119, 2.2733451340715694, -0.73454766728706533)};
+  const double rho = 0.0013337020986712138;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// The promise no cut can keep: femur.off and the property test's plane 37, written out. An edge from 3.5 rho
+// below the plane to 1.7 rho above it must be split within rho of the plane, and every point of it there
+// lies within rho of another input vertex (the input is finer than rho there): 1 new vertex near an input
+// one, counted as unavoidable, with the target's tree and without it.
+TEST(PlaneCut, AnEdgeWhosePlacesNearThePlaneAreAllNearInputVerticesIsUnavoidablyNear) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/femur.off");
+  const Plane plane{Vec3(-0.053982256894481634, 0.12241348721513526, 0.19817502412389199),
+                    Vec3(1.5465366890524506, 2.118886285789003, -0.34890118609181336)};
+  const double rho = 0.0011282796750664262;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.newVerticesNearInput, 1u);
+  EXPECT_EQ(r.report.unavoidablyNearInput, 1u);
+  const AabbTree tree(m);
+  const cut::CutTarget target(m, &tree);
+  const PlaneCutResult prepared = cut::cutByPlane(target, plane, {rho});
+  EXPECT_EQ(prepared.report.newVerticesNearInput, 1u);
+  EXPECT_EQ(prepared.report.unavoidablyNearInput, 1u);
+}
+
+// Regression: a split point within rho of a corner of its triangles on the plane had a place on its edge rho
+// from every input vertex, but there the border folded over that corner: bull.off and the property test's
+// plane 4, written out, left 1 new vertex near an input one. A second cut now releases that corner (cut as
+// above or below), which frees the point: 1 released, 2 attempts in all (one per cut), none near.
+TEST(PlaneCut, ASplitPointNoPlaceHeldIsFreedByReleasingTheCornerNearIt) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/bull.off");
+  const Plane plane{Vec3(-0.02658968109778781, 0.26326805250527502, -0.075351455483764207),
+                    Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
+  const double rho = 0.0014511856008119705;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 1u);
+  EXPECT_EQ(r.report.attempts, 2u);
+  EXPECT_GT(r.report.settledVertices, 0u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
+}
+
+// Regression: where the section's solids overlap (bones.off holds bones that touch), each is capped on its
+// own, but a split point's move out of its cap was refused when another solid's border vertex lay in what
+// its cap gained: the property test's plane 40, written out, left 1 new vertex near an input one. Only its
+// own solid's border counts now: 1 moved, none near.
+TEST(PlaneCut, AnotherSolidsBorderDoesNotHoldASplitPointInPlace) {
+  const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/bones.off");
+  const Plane plane{Vec3(-1.5993933492355552, -0.60935933715267421, -0.83566428409755322),
+                    Vec3(-0.66694335752937073, 1.7789243360910374, 0.44977402538745631)};
+  const double rho = 0.012603420529879974;  // 1e-3 of the bounding box's diagonal, as in the property test
+  const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
+  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }

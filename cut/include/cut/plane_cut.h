@@ -86,8 +86,13 @@ struct PlaneCutReport {
   size_t piecesAbove = 0, piecesBelow = 0;
   // New vertices within rho of an input vertex. Zero unless the input has features finer than rho
   // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane),
-  // or a released vertex's split point could not move away from it (see settledVertices).
+  // or a split point could not move away from it (see settledVertices); where a split point near a
+  // corner on the plane stays, a second cut releases that corner and is kept if it leaves fewer.
   size_t newVerticesNearInput = 0;
+  // Of those, the ones that no cut keeping the surface as it is could avoid: split points of an edge whose
+  // ends lie further than rho from the plane, on either side of it, every point of which within rho of
+  // the plane lies within rho of an input vertex (the input is finer than rho there).
+  size_t unavoidablyNearInput = 0;
   // Vertices within rho (and off the plane) cut as above or below rather than as on the plane, because
   // splitting their edges at the plane puts no new vertex within rho of a triangle's corner: the border
   // runs through points exactly on the plane there.
@@ -108,6 +113,10 @@ struct PlaneCutReport {
   // others are split at their midpoint.
   size_t chordsKeptWhole = 0;
   size_t chordsFlipped = 0;
+  // Triangles wholly within rho of the plane that made an ear of the border (two of their edges border
+  // edges, the third a chord the cap could not do without) and went to the other side instead of the one
+  // with more of their area: the border runs along the chord there, which stays whole.
+  size_t flatEarsMoved = 0;
   // Edges from a released vertex to the other side that are split at that vertex, not at a new one: no
   // point of them within rho of the plane is rho from both ends (an edge shorter than 2 rho), so the
   // border runs through the vertex there (up to rho off the plane) where the cap allows it.
@@ -126,7 +135,7 @@ struct PlaneCutReport {
   // Far triangles the breadth-first searches took: the smaller pieces whole, and of the largest only
   // as many as the searches took in turn before the others ended (section 3.3.6).
   size_t searchedTriangles = 0;
-  size_t attempts = 1;  // cuts made: more than one when vertices were released
+  size_t attempts = 1;  // cuts made: more than one when vertices were released (both cuts' where a second was made)
   // find (the section), label, split, border, cap, cap_check (of the last attempt), retries (the
   // attempts before it), separate (the searches after the attempts), pieces (all but the largest),
   // cavities, measure; settle (the split points moved off input vertices, on a second thread while
