@@ -8,6 +8,7 @@
 #include <random>
 #include <set>
 #include <thread>
+#include <tuple>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -91,6 +92,7 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
   const VertexGrid grid(input.positions, rho);
   const bool outward = signedVolume(input) > 0;
   size_t closeNew = 0;
+  std::set<std::tuple<double, double, double>> near;  // the new vertices within rho of an input one
   double volume = 0, area = 0;
   for (const cut::PlaneCutPiece& piece : r.pieces) {
     const MeshAdjacency a(piece.mesh());
@@ -129,8 +131,30 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
         EXPECT_LE(std::abs(glm::dot(n, piece.mesh().positions[v]) - offset), rho);
     }
     for (const Vec3& p : piece.mesh().positions)
-      if (!grid.contains(p) && grid.nearest(p) < rho) ++closeNew;
+      if (!grid.contains(p) && grid.nearest(p) < rho) ++closeNew, near.insert({p.x, p.y, p.z});
   }
+  // Which of them no cut could keep off input vertices, found here on its own: those on an input edge whose
+  // ends lie further than rho from the plane on either side (it must be split within rho of the plane) of
+  // which no point there, of 2001 evenly spaced, lies rho from every input vertex.
+  size_t unavoidable = 0;
+  for (const auto& [x, y, z] : near) {
+    const Vec3 p(x, y, z);
+    bool found = false;
+    for (const Tri& t : input.triangles)
+      for (int i = 0; i < 3 && !found; ++i) {
+        const Vec3 &a = input.positions[t[i]], &b = input.positions[t[(i + 1) % 3]];
+        const double da = glm::dot(n, a) - offset, db = glm::dot(n, b) - offset;
+        if (!(da > rho && db < -rho) || glm::length(p - a) + glm::length(b - p) > glm::length(b - a) * (1 + 1e-12))
+          continue;
+        found = true;
+        bool clear = false;
+        const double lo = (da - rho) / (da - db), hi = (da + rho) / (da - db);
+        for (int k = 0; k <= 2000 && !clear; ++k)
+          clear = grid.nearest(a + (lo + (hi - lo) * k / 2000.0) * (b - a)) >= rho;
+        unavoidable += !clear;
+      }
+  }
+  EXPECT_EQ(unavoidable, r.report.unavoidablyNearInput);
   // why: both sides are counted, so each new vertex is seen twice (or more, at a split saddle vertex).
   EXPECT_EQ(closeNew > 0, r.report.newVerticesNearInput > 0);
   EXPECT_LE(r.report.unavoidablyNearInput, r.report.newVerticesNearInput);
