@@ -185,6 +185,7 @@ struct Section {
   std::vector<int8_t> sideByArea;  // per triangle, once an attempt needed it: the side with more of its area
   // Per local input vertex, the section triangles at it (trianglesAtVertices), once an attempt needed them.
   std::vector<uint32_t> trianglesBegin, trianglesAt;
+  size_t flatEarsMoved = 0;  // by the attempts so far (sideByArea keeps them moved)
 };
 
 // What an attempt made of the section: the local elements (the section's triangles, split), the cap,
@@ -638,7 +639,7 @@ Settling settleSplitPoints(std::vector<Vec3>& positions, uint32_t nv, uint32_t n
   // Where each point may go: the points of its edge nearest it on either side (nearer first) that are at
   // least rho from every input corner of its surface triangles and from the band's input vertices within
   // 2 rho of it, and within rho of the plane, where there are such. The second is tried where the cap
-  // does not hold the first. (The property test: 14 new vertices near input ones with the nearest only.)
+  // does not hold the first (handle.off's plane 33 in the property test).
   std::vector<uint32_t> candidates;
   std::vector<std::array<Vec3, 2>> to(nPoints);
   std::vector<std::array<double, 2>> toDist(nPoints);
@@ -1796,7 +1797,7 @@ std::optional<SectionCut> attempt(Section& s, const CutTarget& target, const Inp
       flipped = true;
     }
     for (const uint32_t k : flatEars) s.sideByArea[k] = int8_t(-s.sideByArea[k]), flipped = true;
-    report.flatEarsMoved += flatEars.size();
+    s.flatEarsMoved += flatEars.size();
     if (flipped)
       return attempt(s, target, inputNear, n, rho, capped, released, nReleased, releaseAll, capper, nullptr, retry,
                      leftAsItWas, report, timings, restarts + 1);
@@ -2668,6 +2669,7 @@ PlaneCutResult cutOnce(const CutTarget& target, const Plane& plane, const PlaneC
   report.capped = capped;
   report.attempts = attempts;
   report.cleanVertices = nClean;
+  report.flatEarsMoved = s.flatEarsMoved;
 
   // === Measures of what the cut created, on a second thread while this one separates (they read the
   // section's cut only and write report fields of their own).
@@ -2702,11 +2704,9 @@ PlaneCutResult cutOnce(const CutTarget& target, const Plane& plane, const PlaneC
       settleMs = nowMs() - tSettle;
     }
     const double tMeasure = nowMs();
-    // A new vertex on the plane within rho of an input vertex can only be near one within rho of the
-    // plane (band); those off the plane (up to rho) may be near input vertices further off it: ask inputNear.
-    // Of those, the ones no cut could keep off input vertices: split points of an edge whose ends lie
-    // further than rho from the plane on either side of it, so that it must be split within rho of the
-    // plane, where every such point of it lies within rho of an input vertex.
+    // Of the new vertices near input ones, those no cut could keep off input vertices: split points of an
+    // edge whose ends lie further than rho from the plane on either side of it, so that it must be split
+    // within rho of the plane, where every such point of it lies within rho of an input vertex.
     auto unavoidable = [&](uint32_t v) {
       if (v >= sc.nSplit) return false;  // a chord's midpoint
       const auto [a, b] = sc.newFrom[v - s.nInput];
@@ -2718,6 +2718,8 @@ PlaneCutResult cutOnce(const CutTarget& target, const Plane& plane, const PlaneC
       const auto corners = [&](auto&& f) { inputNear.forEachNearSegment(A + lo * (B - A), A + hi * (B - A), f); };
       return placesOnEdge(A, B, da, db, rho, 0.5 * (lo + hi), corners)[0] < 0.0;
     };
+    // A new vertex on the plane within rho of an input vertex can only be near one within rho of the
+    // plane (band); those off the plane (up to rho) may be near input vertices further off it: ask inputNear.
     {
       std::vector<uint8_t> offPlane(positions.size() - s.nInput, 0);
       for (uint32_t v : sc.offPlane) offPlane[v - s.nInput] = 1;

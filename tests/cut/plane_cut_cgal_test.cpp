@@ -254,7 +254,7 @@ TEST(PlaneCutCgal, TheBenchsSmallPieceWithAnEdgeSplitAtItsEndIsClean) {
 TEST(PlaneCutCgal, CutsWithFlatEarsMovedGiveCleanSolids) {
   const Counted c = checkCutsCounting(&cut::PlaneCutReport::flatEarsMoved, sampleAndMore());
   std::printf("%zu cuts with %zu flat ears moved, %zu pieces checked\n", c.cuts, c.count, c.pieces);
-  EXPECT_GT(c.cuts, 5u);  // why: 9 of these cuts move 13 ears
+  EXPECT_GT(c.cuts, 5u);  // why: 10 of these cuts move 16 ears
 }
 
 // bull.off and the property test's plane 4 (plane_cut_test.cpp's
