@@ -231,28 +231,13 @@ class InputVerticesNear {
     std::sort(kept_.begin(), kept_.end());
   }
   bool any(const Vec3& p) const {
-    const std::vector<Vec3>& positions = target_.mesh().positions;
-    if (const engine::AabbTree* tree = target_.tree()) {
-      const Vec3 lo = p - Vec3(rho_), hi = p + Vec3(rho_);
-      bool found = false;
-      tree->visit(
-          [&](const Vec3& a, const Vec3& b) {
-            return !found && glm::all(glm::lessThanEqual(a, hi)) && glm::all(glm::lessThanEqual(lo, b));
-          },
-          [&](uint32_t t) {
-            for (uint32_t v : target_.mesh().triangles[t]) found |= glm::length(positions[v] - p) < rho_;
-          });
-      return found;
-    }
+    auto far = [&](const Vec3& x) { return !(glm::length(x - p) < rho_); };  // goes on while true
+    if (target_.tree()) return !forEachInBox(p - Vec3(rho_), p + Vec3(rho_), far);
     const Vec3 c = cellOf(p - Vec3(rho_));
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j)
-        for (int k = 0; k < 2; ++k) {
-          const uint64_t key = keyOf(c + Vec3(i, j, k));
-          for (auto it = std::lower_bound(kept_.begin(), kept_.end(), std::make_pair(key, uint32_t(0)));
-               it != kept_.end() && it->first == key; ++it)
-            if (glm::length(positions[it->second] - p) < rho_) return true;
-        }
+        for (int k = 0; k < 2; ++k)
+          if (!forEachKeptIn(c + Vec3(i, j, k), far)) return true;
     return false;
   }
   // Calls f(position) for every input vertex within rho of the segment p q (of points within rho of the
@@ -260,16 +245,9 @@ class InputVerticesNear {
   // the segment rho apart (a vertex within rho of the segment lies within 1.5 rho of one).
   template <class F>
   void forEachNearSegment(const Vec3& p, const Vec3& q, F&& f) const {
-    const std::vector<Vec3>& positions = target_.mesh().positions;
-    if (const engine::AabbTree* tree = target_.tree()) {
-      const Vec3 lo = glm::min(p, q) - Vec3(rho_), hi = glm::max(p, q) + Vec3(rho_);
-      tree->visit(
-          [&](const Vec3& a, const Vec3& b) {
-            return glm::all(glm::lessThanEqual(a, hi)) && glm::all(glm::lessThanEqual(lo, b));
-          },
-          [&](uint32_t t) {
-            for (uint32_t v : target_.mesh().triangles[t]) f(positions[v]);
-          });
+    auto every = [&](const Vec3& x) { return f(x), true; };
+    if (target_.tree()) {
+      forEachInBox(glm::min(p, q) - Vec3(rho_), glm::max(p, q) + Vec3(rho_), every);
       return;
     }
     const int steps = int(std::min(1e6, std::ceil(glm::length(q - p) / rho_)));
@@ -277,16 +255,37 @@ class InputVerticesNear {
       const Vec3 c = glm::floor(cellOf(p + (q - p) * (double(s) / std::max(steps, 1))));
       for (int i = -1; i <= 1; ++i)
         for (int j = -1; j <= 1; ++j)
-          for (int k = -1; k <= 1; ++k) {
-            const uint64_t key = keyOf(c + Vec3(i, j, k));
-            for (auto it = std::lower_bound(kept_.begin(), kept_.end(), std::make_pair(key, uint32_t(0)));
-                 it != kept_.end() && it->first == key; ++it)
-              f(positions[it->second]);
-          }
+          for (int k = -1; k <= 1; ++k) forEachKeptIn(c + Vec3(i, j, k), every);
     }
   }
 
  private:
+  // Calls f(position) for the corners of the tree's triangles whose boxes meet [lo, hi], while f returns
+  // true: false where f stopped it.
+  template <class F>
+  bool forEachInBox(const Vec3& lo, const Vec3& hi, F&& f) const {
+    const std::vector<Vec3>& positions = target_.mesh().positions;
+    bool going = true;
+    target_.tree()->visit(
+        [&](const Vec3& a, const Vec3& b) {
+          return going && glm::all(glm::lessThanEqual(a, hi)) && glm::all(glm::lessThanEqual(lo, b));
+        },
+        [&](uint32_t t) {
+          for (uint32_t v : target_.mesh().triangles[t])
+            if (going) going = f(positions[v]);
+        });
+    return going;
+  }
+  // Calls f(position) for the kept vertices in the cell at c (in cells), while f returns true: false where
+  // f stopped it.
+  template <class F>
+  bool forEachKeptIn(const Vec3& c, F&& f) const {
+    const uint64_t key = keyOf(c);
+    for (auto it = std::lower_bound(kept_.begin(), kept_.end(), std::make_pair(key, uint32_t(0)));
+         it != kept_.end() && it->first == key; ++it)
+      if (!f(target_.mesh().positions[it->second])) return false;
+    return true;
+  }
   Vec3 cellOf(const Vec3& p) const { return p / (2.0 * rho_); }  // in cells
   // The key of the cell at c (in cells); cells whose keys collide share a list, the distance test sorts
   // them out.
