@@ -198,7 +198,6 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         above |= s > rho, below |= s < -rho;
       }
       try {
-        if (std::getenv("NEARDIAG")) std::fprintf(stderr, "CUT %s %d\n", m.name.c_str(), i);
         const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {rho});
         EXPECT_TRUE(above && below);
         expectPromises(m.mesh, plane, rho, r);
