@@ -3161,10 +3161,11 @@ PlaneCutResult cutOnce(const CutTarget& target, const Plane& plane, const PlaneC
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params) {
   std::vector<uint32_t> toRelease, none;
   PlaneCutResult first = cutOnce(target, plane, params, {}, toRelease);
-  if (toRelease.empty() || first.report.newVerticesNearInput == 0) return first;
   // A split point near an input vertex on the plane, a corner of its triangles, that no place on its edge
   // held: where the second cut, with such corners released, leaves fewer new vertices near input ones,
-  // it is the cut. (The property test's cuts: one such, on bull.off.)
+  // it is the cut (the property test's cuts: one such, on bull.off). Not where every one left is
+  // unavoidable: no labels change those.
+  if (toRelease.empty() || first.report.newVerticesNearInput == first.report.unavoidablyNearInput) return first;
   std::sort(toRelease.begin(), toRelease.end());
   toRelease.erase(std::unique(toRelease.begin(), toRelease.end()), toRelease.end());
   std::optional<PlaneCutResult> second;

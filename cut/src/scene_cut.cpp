@@ -76,7 +76,7 @@ SceneCutResult cutFragmentByPlane(engine::Scene& scene, engine::FragmentId id, c
       const size_t n = above ? nAbove : nBelow;
       const size_t i = ++(above ? iAbove : iBelow);
       std::string name = above ? "above" : "below";
-      if (n > 1) name += "." + std::to_string(i);
+      if (n > 1) name.append(".").append(std::to_string(i));  // not "." + ...: a false -Wrestrict in GCC 12
       made.push_back({std::move(name), p.mesh()});
     }
   }

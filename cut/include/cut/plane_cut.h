@@ -225,7 +225,7 @@ class CutTarget {
 // smaller side; the other pieces are copied (a large one streamed from the marks on two threads), and
 // the largest is left as marks on the input until its mesh is asked for (PlaneCutPiece). Uses two
 // threads (one per side). Cuts twice where a split point stays near a corner on the plane that releasing
-// may free (rare: 2 of the property test's 1598 cuts); the cut that leaves fewer new vertices near input
+// may free (rare: 1 of the property test's 1598 cuts); the cut that leaves fewer new vertices near input
 // ones is returned.
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params = {});
 // One-shot: prepares the target (adjacency, components, patches), cuts, and compacts every piece.
