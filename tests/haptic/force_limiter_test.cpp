@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <glm/geometric.hpp>
 #include <limits>
@@ -79,13 +80,20 @@ TEST(ForceLimiter, FaultRampsToZeroThenHoldsThenRecovers) {
   EXPECT_NEAR(z, 3.0, 1e-9);
 }
 
+// Each sample starts from a limiter that runs at full gain and has rendered one finite force, so that a
+// fault in the sample shows in its own output (a fault held across samples would keep every later output
+// at zero, and the checks would see zeros only).
 TEST(ForceLimiter, NoNaNOrInfinityEverGetsThrough) {
-  ForceLimiter limiter(touch());
-  settle(limiter);
+  ForceLimiter settled(touch());
+  settle(settled);
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-100.0, 100.0);
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  size_t atLimit = 0, nonFiniteHeld = 0;
   for (int i = 0; i < 20000; ++i) {
+    ForceLimiter limiter = settled;
+    const Vec3 before{u(rng), u(rng), u(rng)};
+    limiter.apply(before, Vec3(0.0), 0.001, false);
     Vec3 f{u(rng), u(rng), u(rng)}, t{u(rng), u(rng), u(rng)};
     const int pick = i % 7;
     if (pick == 1) f.x = nan;
@@ -95,12 +103,31 @@ TEST(ForceLimiter, NoNaNOrInfinityEverGetsThrough) {
     const auto out = limiter.apply(f, t, dt, pick == 6);
     ASSERT_TRUE(isFinite(out.force)) << i;
     ASSERT_TRUE(isFinite(out.torque)) << i;
-    ASSERT_LE(glm::length(out.force), 3.3 + 1e-12) << i;
+    const double length = glm::length(out.force);
+    ASSERT_LE(length, 3.3 + 1e-12) << i;
     ASSERT_EQ(glm::length(out.torque), 0.0) << i;
     if (pick >= 1 && pick <= 3) {
-      EXPECT_TRUE(out.nonFinite);
+      // why: a non-finite input is a fault: the last finite force, clamped, goes on one ramp step lower.
+      EXPECT_TRUE(out.nonFinite) << i;
+      EXPECT_NEAR(length, std::min(glm::length(before), 3.3) * (1.0 - 1.0 / 50.0), 1e-9) << i;
+      nonFiniteHeld += length > 0.0;
+    } else if (pick == 6) {
+      // why: a fault ramps the new force, clamped, one step (dt / rampTime = 1/50) down.
+      EXPECT_NEAR(length, std::min(glm::length(f), 3.3) * (1.0 - 1.0 / 50.0), 1e-9) << i;
+    } else {
+      // why: no fault (a bad dt counts as none), so the force goes out clamped to 3.3 N along itself.
+      EXPECT_FALSE(out.nonFinite) << i;
+      EXPECT_NEAR(length, std::min(glm::length(f), 3.3), 1e-9) << i;
+      if (glm::length(f) > 3.3) {
+        EXPECT_TRUE(out.clamped) << i;
+        EXPECT_GT(glm::dot(out.force, f), 0.0) << i;
+        atLimit += std::abs(length - 3.3) < 1e-9;
+      }
     }
   }
+  // why: the inputs reach 173 N, nearly all above 3.3 N, so most clean samples are clamped at the limit.
+  EXPECT_GT(atLimit, 20000u * 3 / 7 * 9 / 10);
+  EXPECT_GT(nonFiniteHeld, 20000u * 3 / 7 * 9 / 10);
   EXPECT_EQ(clampLength(Vec3(nan), 1.0), Vec3(0.0));
 }
 
