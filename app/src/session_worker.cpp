@@ -24,6 +24,7 @@ struct SessionWorker::Impl {
   std::deque<std::function<void()>> queue;
   bool stopping = false;
   Status status;
+  uint64_t collisionReadyVersion = 0;  // the snapshot version whose collision models are built (worker thread)
   // Builds cut targets in the background (warmCutTargets); never waited for by the worker.
   std::thread warmer;
   std::atomic<bool> warming{false};
@@ -114,6 +115,35 @@ void SessionWorker::warmCutTargets() {
   });
 }
 
+// The status file: the plan's length, the scene's fragments and whether their collision models are built.
+void SessionWorker::writeStatusFile() {
+  if (impl_->statusPath.empty()) return;
+  PlanSession& s = impl_->session;
+  nlohmann::ordered_json fragments = nlohmann::ordered_json::array();
+  for (const engine::FragmentState& f : s.scene().current().fragments) {
+    const engine::MeshAdjacency a(f.geometry->mesh());
+    fragments.push_back({{"name", f.name}, {"triangles", f.geometry->mesh().nTriangles()},
+                         {"closed", a.isClosed()}, {"volume", f.geometry->volume()}, {"visible", f.visible}});
+  }
+  const uint64_t version = impl_->channel.version();
+  const nlohmann::ordered_json status = {{"steps", s.plan()["steps"].size()},
+                                         {"snapshot", version},
+                                         {"collision_models_ready", impl_->collisionReadyVersion == version},
+                                         {"fragments", fragments}};
+  try {
+    engine::writeFileAtomically(impl_->statusPath, status.dump(2) + "\n");
+  } catch (const std::exception&) {
+  }
+}
+
+void SessionWorker::noteCollisionModelsReady(uint64_t version) {
+  enqueue([this, version] {
+    if (version != impl_->channel.version() || version == impl_->collisionReadyVersion) return;
+    impl_->collisionReadyVersion = version;
+    writeStatusFile();
+  });
+}
+
 // Called on the worker thread after a command: history and files follow the scene.
 void SessionWorker::afterChange() {
   PlanSession& s = impl_->session;
@@ -125,19 +155,7 @@ void SessionWorker::afterChange() {
       impl_->status.lastError = std::string("autosave failed: ") + e.what();
     }
   }
-  if (!impl_->statusPath.empty()) {
-    nlohmann::ordered_json fragments = nlohmann::ordered_json::array();
-    for (const engine::FragmentState& f : s.scene().current().fragments) {
-      const engine::MeshAdjacency a(f.geometry->mesh());
-      fragments.push_back({{"name", f.name}, {"triangles", f.geometry->mesh().nTriangles()},
-                           {"closed", a.isClosed()}, {"volume", f.geometry->volume()}, {"visible", f.visible}});
-    }
-    const nlohmann::ordered_json status = {{"steps", s.plan()["steps"].size()}, {"fragments", fragments}};
-    try {
-      engine::writeFileAtomically(impl_->statusPath, status.dump(2) + "\n");
-    } catch (const std::exception&) {
-    }
-  }
+  writeStatusFile();
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->status.undoLabels = s.scene().undoLabels();
   impl_->status.redoLabels = s.scene().redoLabels();

@@ -46,6 +46,9 @@ class SessionWorker {
   void select(engine::FragmentId id);
   // Runs all the steps of a plan (restoring an autosave, opening a plan).
   void replay(const nlohmann::json& plan);
+  // The collision models of every fragment of snapshot version `version` are built. The status file says
+  // so ("collision_models_ready") while that version is the scene's, so a script can wait for it.
+  void noteCollisionModelsReady(uint64_t version);
 
   Status status() const;
   bool idle() const;  // nothing running or queued
@@ -54,6 +57,7 @@ class SessionWorker {
   void enqueue(std::function<void()> job);
   void loop();
   void afterChange();
+  void writeStatusFile();
   void warmCutTargets();
 
   struct Impl;

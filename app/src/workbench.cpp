@@ -248,6 +248,11 @@ class Workbench {
       lastWorkerMessage_ = status_.lastMessage;
       message_.clear();
     }
+    // Scripts wait on the status file for the collision models, instead of sleeping a guessed time.
+    if (snapshot_->version != collisionReadyNoted_ && models_.ready(*snapshot_)) {
+      worker_.noteCollisionModelsReady(snapshot_->version);
+      collisionReadyNoted_ = snapshot_->version;
+    }
     if (!framed_ && !snapshot_->fragments.empty()) {
       camera_ = engine::Camera::framing(snapshot_->worldBounds(), engine::ViewPreset::Iso);
       planePoint_ = snapshot_->worldBounds().center();
@@ -835,6 +840,7 @@ class Workbench {
   int screenshots_ = 0;
   std::string planPath_ = "plan.json", exportPath_ = "scene.glb";
   std::string message_, localError_, lastShownError_, lastWorkerMessage_;
+  uint64_t collisionReadyNoted_ = 0;  // the last snapshot version whose built collision models were noted
   std::vector<float> forceHistory_, torqueHistory_, recentMs_;
   haptic::ModelCache models_;
   haptic::CollisionSolver solver_;

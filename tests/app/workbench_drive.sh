@@ -44,7 +44,8 @@ cp "$dir/status.json" "$dir/status-after-cut.json"
 
 # 2. Grab the upper piece and press it down into the lower one: the collision force, torque and contact
 #    points show while it moves (screenshot 2, button still held); the release is one move step.
-sleep 8  # the collision models are built in the background
+# The collision models are built in the background; the status file says when they are there.
+wait_for 120 "grep -q '\"collision_models_ready\": true' '$dir/status.json'"
 xdotool mousemove $((W / 2)) 260 mousedown 1
 for i in $(seq 1 12); do
   xdotool mousemove_relative -- 0 4

@@ -7,12 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <glm/geometric.hpp>
 #include <random>
 #include <sstream>
 
@@ -168,7 +167,7 @@ TEST(MeshIoRoundTrip, Torus) { checkRoundTrip(torus(40, 30), "torus"); }
 TEST(MeshIoRoundTrip, RealCgalMeshes) {
   for (const std::string name : {"cube", "elephant", "sphere", "femur", "bones"}) {
     const std::string path = test::cgalDataDir() + "/meshes/" + name + ".off";
-    if (!fs::exists(path)) GTEST_SKIP() << "libcgal-demo mesh missing: " << path;
+    if (!fs::exists(path)) SKULLCUT_SKIP() << "libcgal-demo mesh missing: " << path;
     std::cout << name << "\n";
     const TriMesh mesh = engine::readMesh(path);
     ASSERT_GT(mesh.nTriangles(), 0u) << name;
@@ -471,27 +470,19 @@ TEST(MeshIoMalformed, RandomBytesAndBitFlips) {
   }
 }
 
-// === Speed
+// === Size (its speed is measured by engine_bench's BM_ReadBinaryStl1M)
 
-TEST(MeshIoSpeed, MillionTriangleBinaryStl) {
-  const std::string dir = test::scratchDir("mesh_io_speed");
+TEST(MeshIoSize, MillionTriangleBinaryStlReadsBackWelded) {
+  const std::string dir = test::scratchDir("mesh_io_size");
   const TriMesh big = torus(1000, 500);  // 1,000,000 triangles, 500,000 vertices
   const std::string path = dir + "/torus-1m.stl";
   engine::writeMesh(big, path);
-  readFile(path);  // warm the page cache: we time parsing and welding, not the disk
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::clock_t c0 = std::clock();
   const TriMesh back = engine::readMesh(path);
-  const double cpuMs = 1000.0 * double(std::clock() - c0) / CLOCKS_PER_SEC;
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  // CPU time too: on a machine shared with other builds the wall time mostly measures the others.
-  std::cout << "reading a 1M-triangle binary STL (" << fs::file_size(path) / 1000000 << " MB): " << ms << " ms wall, "
-            << cpuMs << " ms CPU\n";
   EXPECT_EQ(back.nTriangles(), 1000000u);
   EXPECT_EQ(back.nVertices(), 500000u);  // welded back exactly
-#if defined(__OPTIMIZE__) && !defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(ms, 1000.0);  // about 100 ms on the 2-core build machine; the bound leaves room for a loaded machine
-#endif
+  // why: STL keeps floats, so each corner comes back within float rounding of where it was.
+  EXPECT_NEAR(glm::length(back.bounds().lo - big.bounds().lo), 0.0, 1e-5 * glm::length(big.bounds().size()));
+  EXPECT_NEAR(glm::length(back.bounds().hi - big.bounds().hi), 0.0, 1e-5 * glm::length(big.bounds().size()));
 }
 
 }  // namespace

@@ -216,7 +216,11 @@ TEST(ServoLoop, DeadlinesSitAtTheChosenPhaseOfTheMillisecond) {
   std::sort(sorted.begin(), sorted.begin() + long(n));
   const int median = sorted[n / 2];
   EXPECT_GE(median, 250);
-  EXPECT_LT(median, 300);
+  // why: under SCHED_FIFO a tick starts within a few us of its deadline; without it the wake-up waits
+  // for the scheduler, up to a time slice on a loaded machine, so only the phase's side of the
+  // millisecond is sure: a loop that ignored the phase would start anywhere in it.
+  const bool realtime = loop.stats().summary().realtime;
+  EXPECT_LT(median, realtime ? 300 : 750) << (realtime ? "SCHED_FIFO" : "no SCHED_FIFO");
 }
 
 }  // namespace
