@@ -47,7 +47,7 @@ long servoCycles(const std::string& err, const std::string& device) {
 
 TEST(Workbench, CutsThePhantomWithThePlaneToolAndRestoresAfterAKill) {
   if (std::system("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "needs xvfb-run and xdotool (apt-get install xvfb xdotool)";
+    SKULLCUT_SKIP() << "needs xvfb-run and xdotool (apt-get install xvfb xdotool)";
   const std::string dir = test::scratchDir("workbench");
   const std::string script = std::string(SKULLCUT_TEST_DATA_DIR) + "/../app/workbench_drive.sh";
   const std::string cmd = "cd " + dir + " && timeout 400 xvfb-run -a -s '-screen 0 1280x900x24' bash " + script + " " +
@@ -126,7 +126,7 @@ TEST(Workbench, AnUnknownDeviceIsAOneLineErrorAndANonZeroExit) {
 }
 
 TEST(Workbench, TheServoLoopRunsOnTheNullDevice) {
-  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  if (!haveXvfb()) SKULLCUT_SKIP() << "needs xvfb-run (apt-get install xvfb)";
   const std::string dir = test::scratchDir("workbench-null-device");
   const test::Result r = workbenchFrames(dir, "--device null");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -140,7 +140,7 @@ TEST(Workbench, TheServoLoopRunsOnTheNullDevice) {
 // This build has no OpenHaptics backend, so a Touch is never there: the mouse takes its place, and
 // the start says so (the same path as a SpaceMouse that is not plugged in).
 TEST(Workbench, ADeviceThatIsNotThereFallsBackToTheMouseAndSaysSo) {
-  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  if (!haveXvfb()) SKULLCUT_SKIP() << "needs xvfb-run (apt-get install xvfb)";
   const std::string dir = test::scratchDir("workbench-missing-device");
   const test::Result r = workbenchFrames(dir, "--device touch");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -18,12 +18,12 @@ namespace fs = std::filesystem;
 
 constexpr int kW = 320, kH = 240;
 
-// The VTK way: a missing OSMesa is a skip, not a pass.
-#define REQUIRE_OSMESA()                                              \
-  try {                                                               \
-    OffscreenContext probe(16, 16);                                   \
-  } catch (const RenderError& e) {                                    \
-    GTEST_SKIP() << "no OSMesa 3.3 core context: " << e.what();       \
+// The VTK way: a missing OSMesa is a skip, not a pass (a failure under SKULLCUT_NO_SKIP).
+#define REQUIRE_OSMESA()                                          \
+  try {                                                           \
+    OffscreenContext probe(16, 16);                               \
+  } catch (const RenderError& e) {                                \
+    SKULLCUT_SKIP() << "no OSMesa 3.3 core context: " << e.what(); \
   }
 
 class RendererTest : public ::testing::Test {
@@ -116,7 +116,7 @@ TEST_F(RendererTest, SelectionPlaneAndContactsChangeWhatIsDrawn) {
 }
 
 // The golden-image comparison must notice what a regression would look like: a changed shader or a
-// moved camera. Tolerance as in the golden tests (tests/app/render_golden_test.cpp).
+// moved camera. Tolerance as in the golden tests (the demo golden images in tests/app/plan_test.cpp).
 TEST_F(RendererTest, ADeliberateShaderOrCameraChangeFailsTheImageComparison) {
   REQUIRE_OSMESA();
   constexpr int kTolerance = 12;

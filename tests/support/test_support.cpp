@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <random>
 
@@ -109,15 +111,48 @@ Section sectionOf(const engine::TriMesh& mesh, double height) {
   return s;
 }
 
-std::vector<std::pair<engine::Vec3, engine::Vec3>> propertyTestPlanes(const engine::Aabb& box, int count) {
-  std::mt19937 rng(42);
-  std::uniform_real_distribution<double> u(0.1, 0.9);
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::vector<std::pair<engine::Vec3, engine::Vec3>> planes;
-  for (int i = 0; i < count; ++i) {
-    const engine::Vec3 point = box.lo + engine::Vec3(u(rng), u(rng), u(rng)) * box.size();
-    planes.emplace_back(point, engine::Vec3(g(rng), g(rng), g(rng)));
+double Random::canonical() {
+  const double low = engine_(), high = engine_();
+  const double r = (low + high * 4294967296.0) / 18446744073709551616.0;  // (low + high 2^32) / 2^64
+  return r < 1.0 ? r : std::nextafter(1.0, 0.0);
+}
+
+double Random::uniform(double lo, double hi) { return canonical() * (hi - lo) + lo; }
+
+double Random::normal(double mean, double sd) {
+  double value;
+  if (haveSaved_) {
+    haveSaved_ = false;
+    value = saved_;
+  } else {
+    double x, y, r2;
+    do {
+      x = 2.0 * canonical() - 1.0;
+      y = 2.0 * canonical() - 1.0;
+      r2 = x * x + y * y;
+    } while (r2 > 1.0 || r2 == 0.0);
+    const double scale = std::sqrt(-2.0 * std::log(r2) / r2);
+    saved_ = x * scale;
+    haveSaved_ = true;
+    value = y * scale;
   }
+  return value * sd + mean;
+}
+
+engine::Vec3 Random::vector(const std::function<double(Random&)>& component) {
+  const double z = component(*this), y = component(*this), x = component(*this);
+  return {x, y, z};
+}
+
+std::pair<engine::Vec3, engine::Vec3> Random::plane(const engine::Aabb& box, double lo, double hi) {
+  const engine::Vec3 point = box.lo + vector([&](Random& r) { return r.uniform(lo, hi); }) * box.size();
+  return {point, vector([](Random& r) { return r.normal(); })};
+}
+
+std::vector<std::pair<engine::Vec3, engine::Vec3>> propertyTestPlanes(const engine::Aabb& box, int count) {
+  Random random(42);
+  std::vector<std::pair<engine::Vec3, engine::Vec3>> planes;
+  for (int i = 0; i < count; ++i) planes.push_back(random.plane(box, 0.1, 0.9));
   return planes;
 }
 

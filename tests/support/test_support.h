@@ -2,13 +2,35 @@
 // Shared by the tests and benchmarks: where the real data lives, the real meshes in categories, and
 // a real mesh's section as a planar cut makes it.
 
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <functional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "engine/mesh.h"
 
+// A test that cannot run here (a missing OSMesa, Xvfb or data package) skips, the VTK way, so a
+// developer's machine without them still runs the rest. Under SKULLCUT_NO_SKIP (set by CI, which
+// installs every dependency) the skip is a failure, so a missing dependency cannot pass as a pass.
+// Use as GTEST_SKIP(): `SKULLCUT_SKIP() << "needs xvfb-run";`.
+#define SKULLCUT_SKIP()                                                                        \
+  return ::testing::internal::AssertHelper(::test::skipsFail() ? ::testing::TestPartResult::kFatalFailure \
+                                                               : ::testing::TestPartResult::kSkip,      \
+                                           __FILE__, __LINE__,                                          \
+                                           ::test::skipsFail() ? "skipped, and SKULLCUT_NO_SKIP is set" \
+                                                               : "Skipped") = ::testing::Message()
+
 namespace test {
+
+inline bool skipsFail() {
+  const char* v = std::getenv("SKULLCUT_NO_SKIP");
+  return v != nullptr && *v != '\0' && std::string(v) != "0";
+}
 
 std::string testDataDir();                        // tests/data (hand-made and malformed files)
 std::string cgalDataDir();                        // libcgal-demo's data/, extracted at configure time
@@ -29,6 +51,29 @@ struct Section {
   std::vector<std::pair<uint32_t, uint32_t>> border;
 };
 Section sectionOf(const engine::TriMesh& mesh, double height);
+
+// Random numbers that are the same with every standard library: std::mt19937 is specified bit for bit,
+// but the distributions are not. uniform() and normal() are this file's own transforms of it (the
+// canonical double from two 32-bit draws, Marsaglia's polar method); they happen to give what
+// libstdc++'s uniform_real_distribution and normal_distribution give, so the cuts chosen did not change.
+class Random {
+ public:
+  explicit Random(uint32_t seed) : engine_(seed) {}
+  double canonical();                  // uniform in [0, 1)
+  double uniform(double lo, double hi);  // uniform in [lo, hi)
+  double normal(double mean = 0.0, double sd = 1.0);
+  // A vector of three draws, z first, then y, then x: the order in which the planes the tests name
+  // were drawn.
+  engine::Vec3 vector(const std::function<double(Random&)>& component);
+  // A plane (point, normal) through box: the point uniform in fractions lo to hi of each side, the
+  // normal of standard normal components.
+  std::pair<engine::Vec3, engine::Vec3> plane(const engine::Aabb& box, double lo, double hi);
+
+ private:
+  std::mt19937 engine_;
+  double saved_ = 0.0;  // the polar method makes two normal numbers at a time
+  bool haveSaved_ = false;
+};
 
 // The planes of the plane cut's property test through box: count (point, normal) pairs, each point
 // uniform in the box's middle (fractions 0.1 to 0.9 of each side), each normal of standard normal
