@@ -37,7 +37,12 @@ for t in $targets; do
   seeds=$build/fuzz-seeds/$t
   rm -rf "$seeds"
   mkdir -p "$corpus" "$findings" "$seeds"
-  cp "$root"/tests/fuzz/seeds/"$t"/* "$seeds"/ 2>/dev/null || true
+  # Every target starts from valid files of its format: without them the fuzzer sees only refusals.
+  if ! compgen -G "$root/tests/fuzz/seeds/$t/*" >/dev/null; then
+    echo "fuzz.sh: no valid seeds in tests/fuzz/seeds/$t" >&2
+    exit 2
+  fi
+  cp "$root"/tests/fuzz/seeds/"$t"/* "$seeds"/
   cp "$root"/tests/data/malformed/*."$t" "$seeds"/ 2>/dev/null || true
   [[ $t == volume ]] && { cp "$root"/tests/data/malformed_volumes/* "$seeds"/ 2>/dev/null || true; }
   log=$build/fuzz-$t.log

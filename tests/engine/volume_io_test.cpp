@@ -279,6 +279,27 @@ void expectMatchesWithinQuantisation(const engine::Volume& read, const engine::V
   EXPECT_LE(worst, slope / 2 + 1e-3);
 }
 
+// The volume fuzzer's seeds (tests/fuzz/seeds/volume) are valid files, one per format, of the same 6^3
+// ball: the fuzzer starts from files the readers take, not only from refusals.
+TEST(VolumeIo, TheFuzzSeedsAreOneValidVolumeInEveryFormat) {
+  const std::string seeds = std::string(SKULLCUT_TEST_DATA_DIR) + "/../fuzz/seeds/volume";
+  std::vector<engine::Volume> read;
+  for (const char* name : {"ball.inr", "ball.nrrd", "ball.mha"}) {
+    SCOPED_TRACE(name);
+    read.push_back(engine::readVolume(seeds + "/" + name));
+    const engine::Volume& v = read.back();
+    ASSERT_EQ(v.nx, 6);
+    ASSERT_EQ(v.ny, 6);
+    ASSERT_EQ(v.nz, 6);
+    EXPECT_EQ(v.spacing, engine::Vec3(1.0, 1.5, 2.0));
+    // why: the ball's value is 4 less the distance in voxels from the centre (2.5, 2.5, 2.5).
+    EXPECT_FLOAT_EQ(v.at(0, 0, 0), float(4.0 - std::sqrt(3 * 2.5 * 2.5)));
+    EXPECT_FLOAT_EQ(v.at(2, 3, 2), float(4.0 - std::sqrt(3 * 0.25)));
+  }
+  EXPECT_EQ(read[0].values, read[1].values);
+  EXPECT_EQ(read[0].values, read[2].values);
+}
+
 }  // namespace
 
 TEST(VolumeIo, DicomSeriesRoundTripsTheSkull) {
