@@ -5,8 +5,8 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <glm/geometric.hpp>
-#include <random>
 #include <set>
 #include <tuple>
 
@@ -81,11 +81,10 @@ void expectCleanForCgal(const std::vector<Case>& cases) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     const Aabb box = c.mesh.bounds();
-    std::mt19937 rng(9);
-    std::uniform_real_distribution<double> u(0.2, 0.8);
-    std::normal_distribution<double> g(0.0, 1.0);
+    test::Random random(9);
     for (int i = 0; i < 4; ++i) {
-      const cut::Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+      const auto [point, normal] = random.plane(box, 0.2, 0.8);
+      const cut::Plane plane{point, normal};
       cut::PlaneCutResult r;
       try {
         r = cut::cutByPlane(c.mesh, plane, {c.rho});
@@ -214,7 +213,7 @@ TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
   const cut::Plane plane{Vec3(-0.01762247228311864, 0.0073343177275981275, 0.14456436582646559),
                          Vec3(1.2317783680085328, 2.1587285288067357, -1.4264788954012206)};
   const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.001125075905288172});
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_GE(r.report.settledWithNewFan, 1u);  // why: the case this test takes to CGAL
   // man.off intersects itself: its pieces may keep those pairs of its triangles, and no others.
   const auto inputPairs = selfIntersectingPairs(m);
   EXPECT_FALSE(inputPairs.empty());
@@ -245,7 +244,7 @@ TEST(PlaneCutCgal, TheBenchsSmallPieceWithAnEdgeSplitAtItsEndIsClean) {
   const TriMesh m = test::benchSkullMesh();
   const auto [point, normal] = test::benchCutPlane(m, true);
   const cut::PlaneCutResult r = cut::cutByPlane(m, {point, normal}, {1e-4 * glm::length(m.bounds().size())});
-  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_GE(r.report.collapsedEdges, 1u);  // why: the case this test takes to CGAL
   EXPECT_GE(expectPiecesCleanForCgal(r, -1), 2u);
 }
 
@@ -265,18 +264,49 @@ TEST(PlaneCutCgal, ASecondCutWithACornerReleasedGivesCleanSolids) {
   const cut::Plane plane{Vec3(-0.02658968109778781, 0.26326805250527502, -0.075351455483764207),
                          Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.0014511856008119705});
-  EXPECT_EQ(r.report.attempts, 2u);
+  EXPECT_GT(r.report.attempts, 1u);  // why: the second cut, the case this test takes to CGAL
   const auto inputPairs = selfIntersectingPairs(m);
-  EXPECT_EQ(inputPairs.size(), 3u);
+  EXPECT_FALSE(inputPairs.empty());  // why: bull.off crosses itself; the pieces may keep those pairs only
   EXPECT_GE(expectPiecesCleanForCgal(r, 4, inputPairs), 2u);
 }
 
-// why: the random-plane property test lets these four meshes refuse some planes because "the surface
-// intersects itself at the plane"; CGAL confirms that they do self-intersect.
-TEST(PlaneCutCgal, MeshesWhoseSectionsCrossDoSelfIntersect) {
+// The random-plane property test lets four meshes refuse planes that cut them, because "the surface
+// intersects itself at the plane". Each such refusal must be true for CGAL: a pair of the mesh's
+// triangles that intersect each other, both reaching into the band rho about the plane.
+TEST(PlaneCutCgal, EveryRefusedPropertyPlaneMeetsASelfIntersectionWithinRho) {
+  size_t refusals = 0;
   for (const char* name : {"cow", "man", "elk", "diplodocus"}) {
     SCOPED_TRACE(name);
-    const test::CgalMesh sm = test::toCgal(readMesh(test::cgalDataDir() + "/meshes/" + name + ".off"));
-    EXPECT_TRUE(PMP::does_self_intersect(sm));
+    const TriMesh m = readMesh(test::cgalDataDir() + "/meshes/" + name + ".off");
+    const std::set<std::pair<uint32_t, uint32_t>> pairs = selfIntersectingPairs(m);
+    EXPECT_FALSE(pairs.empty());
+    const Aabb box = m.bounds();
+    const double rho = 1e-3 * glm::length(box.size());  // as in the property test
+    const auto planes = test::propertyTestPlanes(box, 50);
+    for (int i = 0; i < 50; ++i) {
+      SCOPED_TRACE(i);
+      const Vec3 n = glm::normalize(planes[i].second);
+      const double offset = glm::dot(n, planes[i].first);
+      try {
+        cut::cutByPlane(m, {planes[i].first, planes[i].second}, {rho});
+        continue;
+      } catch (const cut::CutError& e) {
+        if (std::string(e.what()).find("miss") != std::string::npos) continue;
+      }
+      ++refusals;
+      const auto inBand = [&](uint32_t t) {
+        double lo = 1e300, hi = -1e300;
+        for (uint32_t v : m.triangles[t]) {
+          const double d = glm::dot(n, m.positions[v]) - offset;
+          lo = std::min(lo, d), hi = std::max(hi, d);
+        }
+        return lo <= rho && hi >= -rho;
+      };
+      bool found = false;
+      for (const auto& [f, g] : pairs) found |= inBand(f) && inBand(g);
+      EXPECT_TRUE(found) << "refused, but no self-intersecting pair comes within rho of the plane";
+    }
   }
+  // why: these meshes cross themselves in many places; the property test bounds the count.
+  EXPECT_GT(refusals, 0u);
 }

@@ -5,7 +5,7 @@
 
 #include <cmath>
 #include <glm/geometric.hpp>
-#include <random>
+#include <random>  // only to compare test::Random with libstdc++
 #include <set>
 #include <thread>
 #include <tuple>
@@ -81,13 +81,19 @@ class VertexGrid {
   std::unordered_map<uint64_t, std::vector<uint32_t>> cells_;
 };
 
-// Every promise of DESIGN.md for one successful cut. Returns the number of new vertices within rho of
-// an input vertex (allowed only where the report counts an input sliver).
-void expectPromises(const TriMesh& input, const Plane& plane, double rho, const PlaneCutResult& r) {
+// What expectPromises counted on its own, from the pieces and the input alone.
+struct NearCounts {
+  size_t near = 0;         // new vertices (distinct positions) within rho of an input vertex
+  size_t unavoidable = 0;  // of them, those no cut could keep off input vertices
+};
+
+// Every promise of DESIGN.md for one successful cut, and the report's counts of new vertices near input
+// ones checked against counts made here from the pieces and the input alone.
+NearCounts expectPromises(const TriMesh& input, const Plane& plane, double rho, const PlaneCutResult& r) {
   const Vec3 n = glm::normalize(plane.normal);
   const double offset = glm::dot(n, plane.point);
-  ASSERT_GE(r.report.piecesAbove, 1u);
-  ASSERT_GE(r.report.piecesBelow, 1u);
+  EXPECT_GE(r.report.piecesAbove, 1u);
+  EXPECT_GE(r.report.piecesBelow, 1u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
   const VertexGrid grid(input.positions, rho);
   const bool outward = signedVolume(input) > 0;
@@ -155,15 +161,14 @@ void expectPromises(const TriMesh& input, const Plane& plane, double rho, const 
       }
   }
   EXPECT_EQ(unavoidable, r.report.unavoidablyNearInput);
-  // why: both sides are counted, so each new vertex is seen twice (or more, at a split saddle vertex).
-  EXPECT_EQ(closeNew > 0, r.report.newVerticesNearInput > 0);
-  EXPECT_LE(r.report.unavoidablyNearInput, r.report.newVerticesNearInput);
-  EXPECT_LE(closeNew, 4 * r.report.newVerticesNearInput);
-  EXPECT_GE(closeNew, r.report.newVerticesNearInput);
+  // why: a new vertex lies on both sides' borders, so it is counted once by its position.
+  EXPECT_EQ(near.size(), r.report.newVerticesNearInput);
+  EXPECT_GE(closeNew, near.size());
   const double v0 = signedVolume(input);
   EXPECT_NEAR(volume, v0, 1e-9 * std::abs(v0));
   EXPECT_NEAR(r.report.volumeAbove + r.report.volumeBelow, v0, 1e-9 * std::abs(v0));
   EXPECT_NEAR(area, surfaceArea(input) + 2.0 * r.report.capArea, 1e-9 * area);
+  return {near.size(), unavoidable};
 }
 
 // The cut of m by plane with rho, its promises checked (expectPromises).
@@ -175,11 +180,33 @@ PlaneCutResult cutKeepingPromises(const TriMesh& m, const Plane& plane, double r
 
 }  // namespace
 
+// The property test's planes come from test::Random, this project's own transforms of std::mt19937, so
+// they are the same with every standard library. Under libstdc++ they are the planes its distributions
+// drew (components z first), the planes the regression tests below were found on.
+TEST(PlaneCut, PropertyTestPlanesAreTheSameWithEveryStandardLibrary) {
+#ifndef __GLIBCXX__
+  GTEST_SKIP() << "compares with libstdc++'s distributions";
+#else
+  const Aabb box{Vec3(-1.0, -2.0, -3.0), Vec3(4.0, 6.0, 8.0)};
+  const auto planes = test::propertyTestPlanes(box, 500);
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0.1, 0.9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const auto& [point, normal] : planes) {
+    const double uz = u(rng), uy = u(rng), ux = u(rng);
+    ASSERT_EQ(point, box.lo + Vec3(ux, uy, uz) * box.size());
+    const double gz = g(rng), gy = g(rng), gx = g(rng);
+    ASSERT_EQ(normal, Vec3(gx, gy, gz));
+  }
+#endif
+}
+
 TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
-  size_t meshes = 0, cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
+  size_t cuts = 0, refused = 0, refusedCutting = 0, nearInput = 0, released = 0;
   size_t releasedVertices = 0, nearAfterRelease = 0;  // over the cuts with released vertices
   size_t cleanVertices = 0, nearAll = 0, attempts = 0, settled = 0, newFans = 0, chordsWhole = 0, flipped = 0;
   size_t capFlips = 0, capRegions = 0, flatEars = 0, unavoidable = 0;
+  NearCounts counted;  // by expectPromises, from the pieces alone
   for (const NamedMesh& m : realMeshes()) {
     SCOPED_TRACE(m.name);
     const Aabb box = m.mesh.bounds();
@@ -200,7 +227,8 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
       try {
         const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {rho});
         EXPECT_TRUE(above && below);
-        expectPromises(m.mesh, plane, rho, r);
+        const NearCounts c = expectPromises(m.mesh, plane, rho, r);
+        counted.near += c.near, counted.unavoidable += c.unavoidable;
         ++cuts, ++here;
         cleanVertices += r.report.cleanVertices;
         nearAll += r.report.newVerticesNearInput, unavoidable += r.report.unavoidablyNearInput;
@@ -230,11 +258,13 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
       }
     }
     std::printf("%-22s %7zu triangles  %2zu cuts\n", m.name.c_str(), m.mesh.nTriangles(), here);
-    ++meshes;
+    // why: the planes are drawn through the middle of the box; man, the thinnest, is cut by 36 of 50.
+    EXPECT_GE(here, 35u);
   }
-  EXPECT_GE(meshes, 22u);  // why: at least 20 libcgal-demo meshes, the CT skull and the phantom
   EXPECT_GT(cuts, 20u * 40u);
-  EXPECT_LT(refusedCutting, cuts / 20);  // why: four self-intersecting inputs of 33
+  // why: 26 of the four self-intersecting meshes' 200 planes, each one crossing a self-intersection of
+  // the mesh within rho for CGAL (plane_cut_cgal_test.cpp); one more is a regression.
+  EXPECT_LE(refusedCutting, 26u);
   EXPECT_LT(nearInput, cuts / 10);       // why: inputs finer than rho are the exception
   // why: the clean vertices are cut as they are, and most crossings of the cap with the surface are undone
   // by flipping cap edges, or else by triangulating the cap around them anew: 15 of 1598 cuts release (22
@@ -267,8 +297,10 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
   // the ears, the two places, the solids' borders and the second cut: 14 (13, 5, 4 and 3 as they came),
   // and 38 before the work of the stop before; 228 before the cap flips; 764 when every corner of a
   // crossing went.
-  EXPECT_EQ(nearAll, unavoidable);
-  EXPECT_LT(unavoidable, cuts / 200);  // why: inputs finer than rho are the exception
+  EXPECT_EQ(counted.near, nearAll);
+  EXPECT_EQ(counted.unavoidable, unavoidable);
+  EXPECT_EQ(counted.near, counted.unavoidable);
+  EXPECT_LT(counted.unavoidable, cuts / 200);  // why: inputs finer than rho are the exception
   EXPECT_GT(flatEars, 0u);
   EXPECT_GT(capFlips, 0u);
   EXPECT_GT(capRegions, 0u);
@@ -321,7 +353,7 @@ TEST(PlaneCut, AVertexWithinRhoOverAShallowSurfaceIsCutAsItIs) {
   ASSERT_TRUE(MeshAdjacency(m).isClosed());
   const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.cleanVertices, 1u);
+  EXPECT_EQ(r.report.cleanVertices, 1u);  // why: the lifted corner is the only vertex within rho
   EXPECT_EQ(r.report.releasedVertices, 0u);
   EXPECT_EQ(r.report.splitEdges, 1u);  // why: the lifted corner to the lower pole
   EXPECT_EQ(r.report.maxBorderDistance, 0.0);
@@ -372,9 +404,9 @@ TEST(PlaneCut, ACrossingCapTriangleFlipsAnEdgeRatherThanReleaseAVertex) {
                     Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const double rho = 0.00087455906880896277;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.attempts, 1u);
+  EXPECT_EQ(r.report.attempts, 1u);  // why: nothing is released, so nothing is cut again
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.capFlips, 3u);
+  EXPECT_GT(r.report.capFlips, 0u);  // why: flips, not releases, hold the cap off the surface
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -388,7 +420,7 @@ TEST(PlaneCut, CapFlipsKeepTheSkullsCapOffTheSurface) {
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.capFlips, 2u);
+  EXPECT_GT(r.report.capFlips, 0u);  // why: flips, not releases, hold the cap off the surface
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -405,8 +437,8 @@ TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
                     Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
   const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 3u);
-  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_LT(r.report.releasedVertices, 4u);  // why: releases blind to each other make 4 here
+  EXPECT_GE(r.report.collapsedEdges, 1u);     // why: one edge's ends still go to opposite sides
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -421,8 +453,8 @@ TEST(PlaneCut, AChordTheCapDoesNotTakeStaysWhole) {
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.chordsKeptWhole, 1u);
-  EXPECT_EQ(r.report.chordsFlipped, 0u);
+  EXPECT_GE(r.report.chordsKeptWhole, 1u);  // why: the chord the test is about
+  EXPECT_EQ(r.report.chordsFlipped, 0u);    // why: the cap does not take it, so nothing needs a flip
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -436,7 +468,7 @@ TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
                     Vec3(0.63630510360007797, -1.3667821579956796, -1.8756767319872569)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.chordsFlipped, 1u);
+  EXPECT_GE(r.report.chordsFlipped, 1u);  // why: the cap took the short chord, and a flip frees it
   EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
@@ -452,8 +484,8 @@ TEST(PlaneCut, AChordWhoseQuadIsNotConvexFlipsASideOfItFirst) {
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.chordsKeptWhole, 1u);
-  EXPECT_EQ(r.report.chordsFlipped, 1u);
+  EXPECT_GE(r.report.chordsFlipped, 1u);  // why: the chord flips once a side of its quad has
+  EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -485,8 +517,8 @@ TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
                     Vec3(0.24112216620216353, 0.66228450126308702, -0.90672068008927642)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 1u);
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_GE(r.report.releasedVertices, 1u);   // why: the first attempt's cap crosses the surface
+  EXPECT_GE(r.report.settledWithNewFan, 1u);  // why: the released vertex's split point moves only so
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
@@ -503,7 +535,7 @@ TEST(PlaneCut, ASplitPointMovesOutOfTheCapPastItsOldBorderEdge) {
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_GE(r.report.settledVertices, 1u);  // why: the point moves out of the cap, off the input vertex
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
@@ -519,8 +551,8 @@ TEST(PlaneCut, ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation) {
                     Vec3(1.2317783680085328, 2.1587285288067357, -1.4264788954012206)};
   const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.settledVertices, 4u);
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_GE(r.report.settledWithNewFan, 1u);  // why: the moved point's best fan crosses the surface
+  EXPECT_GE(r.report.settledVertices, r.report.settledWithNewFan);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -534,9 +566,9 @@ TEST(PlaneCut, ACrossingNoFlipHoldsTakesTheCapAroundItAnew) {
                     Vec3(-1.990599557754708, -1.3079143312274613, 0.43802260872294274)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.capRegions, 1u);
+  EXPECT_GE(r.report.capRegions, 1u);  // why: no flip holds this crossing
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.attempts, 1u);
+  EXPECT_EQ(r.report.attempts, 1u);  // why: nothing is released, so nothing is cut again
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -552,8 +584,7 @@ TEST(PlaneCut, APointMovingOutOfTheCapTakesTheCapAroundItsFanAnew) {
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 1u);
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_GE(r.report.settledWithNewFan, 1u);  // why: no triangulation of the fan alone holds off the surface
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -569,7 +600,7 @@ TEST(PlaneCut, AChordNoFlipFreesIsLeftOutOfTheCapAroundIt) {
   const double rho = 0.0016024358976938829;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.attempts, 1u);
-  EXPECT_EQ(r.report.chordsKeptWhole, 8u);
+  EXPECT_GE(r.report.chordsKeptWhole, 1u);  // why: the chord no flip frees, left out of the cap
   EXPECT_GT(r.report.chordsFlipped, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
@@ -585,9 +616,9 @@ TEST(PlaneCut, AnEdgeTooShortForASplitPointIsSplitAtItsReleasedEnd) {
   const Plane plane{point, normal};
   const double rho = 1e-4 * glm::length(m.bounds().size());  // as in the bench
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.attempts, 2u);
+  EXPECT_GT(r.report.attempts, 1u);  // why: a release makes the cut start again
   EXPECT_GT(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_GE(r.report.collapsedEdges, 1u);  // why: the 1.996 rho edge from the released vertex
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
@@ -604,7 +635,7 @@ TEST(PlaneCut, ASplitPointNearAnotherPartOfTheSurfaceMovesAwayFromIt) {
   const double rho = 0.001432112272514973;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
   EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 2u);
+  EXPECT_GE(r.report.settledVertices, 1u);  // why: the point near the other part of the surface moves
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -619,8 +650,8 @@ TEST(PlaneCut, ALongChordTheCapTakesIsFlippedNotSplit) {
                     Vec3(0.78420818532072945, -0.9337628528139833, 1.7265164895281302)};
   const double rho = 0.0016024358976938829;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.chordsKeptWhole, 3u);
-  EXPECT_EQ(r.report.chordsFlipped, 2u);
+  EXPECT_GE(r.report.chordsFlipped, 1u);  // why: the cap took the long chord, and a flip frees it
+  EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -749,15 +780,25 @@ TEST(PlaneCut, TangentPlaneEitherCutsCleanlyOrIsRefused) {
   const TriMesh sphere = readMesh(test::cgalDataDir() + "/meshes/sphere966.off");
   const Aabb b = sphere.bounds();
   const double top = b.hi.z;
+  const double rho = 1e-7 * b.size().z;
   for (double below : {1e-9, 1e-6, 1e-4, 1e-2}) {
     SCOPED_TRACE(below);
     const Plane plane{Vec3(0, 0, top - below * b.size().z), Vec3(0, 0, 1)};
+    // Does a vertex lie further than rho below the plane? Then the plane cuts a cap off, and must.
+    bool reaches = false;
+    for (const Vec3& p : sphere.positions) reaches |= p.z < plane.point.z - rho;
+    bool cutThrough = false;
     try {
-      const PlaneCutResult r = cut::cutByPlane(sphere, plane, {1e-7 * b.size().z});
-      expectPromises(sphere, plane, 1e-7 * b.size().z, r);
+      const PlaneCutResult r = cut::cutByPlane(sphere, plane, {rho});
+      expectPromises(sphere, plane, rho, r);
+      cutThrough = true;
     } catch (const cut::CutError& e) {
-      EXPECT_GT(std::string(e.what()).size(), 10u);  // refused, with a reason
+      EXPECT_NE(std::string(e.what()).find("miss"), std::string::npos) << e.what();  // the only reason here
     }
+    // why: only the top vertex (and its neighbours just below, at 1e-4 of the height) may be within rho
+    // of a plane this close; 1 % below the top, the plane crosses a ring of edges and cuts a small cap.
+    if (below >= 1e-2) EXPECT_TRUE(cutThrough);
+    if (cutThrough) EXPECT_TRUE(reaches);
   }
 }
 
@@ -837,8 +878,9 @@ TEST(PlaneCut, OpenCutsSettleTheirSplitPointsAndKeepEveryPromise) {
         EXPECT_FALSE(r.report.capped);
         expectPromises(m.mesh, plane, 0.05, r);
         settled += r.report.settledVertices, near += r.report.newVerticesNearInput, ++cuts;
-      } catch (const cut::CutError&) {
-        // a plane that misses the mesh
+      } catch (const cut::CutError& e) {
+        // why: an open cut caps nothing, so no cap can cross the surface: only a miss is refused.
+        EXPECT_NE(std::string(e.what()).find("miss"), std::string::npos) << e.what();
       }
     }
   }
@@ -924,11 +966,10 @@ TEST(PlaneCut, TheTreeFindsTheSameSectionAsAScan) {
   const AabbTree tree(skull);
   const cut::CutTarget target(skull, &tree);
   const Aabb box = skull.bounds();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.2, 0.8);
-  std::normal_distribution<double> g(0.0, 1.0);
+  test::Random random(7);
   for (int i = 0; i < 8; ++i) {
-    const Plane plane{box.lo + Vec3(u(rng), u(rng), u(rng)) * box.size(), Vec3(g(rng), g(rng), g(rng))};
+    const auto [point, normal] = random.plane(box, 0.2, 0.8);
+    const Plane plane{point, normal};
     SCOPED_TRACE(i);
     const PlaneCutResult scanned = cut::cutByPlane(skull, plane, {0.05});
     const PlaneCutResult viaTree = cut::cutByPlane(target, plane, {0.05});

@@ -9,6 +9,7 @@
 
 #include "engine/error.h"
 #include "engine/isosurface.h"
+#include "engine/mesh_io.h"
 #include "engine/mesh_measures.h"
 #include "engine/volume_io.h"
 #include "test_support.h"
@@ -50,6 +51,16 @@ TEST_F(DefaultData, SkullIsMeshedOnceCachedAndRebuiltWhenDamaged) {
   for (const auto& e : fs::directory_iterator(fs::path(dir_) / "skullcut"))
     if (e.path().extension() == ".off") fs::resize_file(e.path(), 1000);
   EXPECT_EQ(defaultSkullMesh(), first);
+  // It is the cache that answers the second call: a valid mesh put in its place is what comes back.
+  TriMesh tetrahedron;
+  tetrahedron.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  tetrahedron.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  std::vector<fs::path> offs;
+  for (const auto& e : fs::directory_iterator(fs::path(dir_) / "skullcut"))
+    if (e.path().extension() == ".off") offs.push_back(e.path());
+  ASSERT_EQ(offs.size(), 1u);
+  writeMesh(tetrahedron, offs[0].string(), MeshFormat::Off);
+  EXPECT_EQ(defaultSkullMesh(), tetrahedron);
 }
 
 TEST_F(DefaultData, NamedInputs) {
