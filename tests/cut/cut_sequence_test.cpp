@@ -1,11 +1,12 @@
-// Sequences of cuts (issue 8): random plane cuts and solid blade cuts of random fragments, some moved
-// first, many through earlier caps (wedges, re-cuts, blade cuts across a plane cut's cap), on the CT
-// skull and the phantom. After every step each fragment is closed, manifold and
-// oriented and the total volume is the input's; a refused cut changes nothing; undoing every step gives
-// back the input bit for bit.
+// Sequences of cuts: random plane cuts and solid blade cuts of random fragments, some moved first, many
+// through earlier caps (wedges, re-cuts, blade cuts across a plane cut's cap), on the CT skull and the
+// phantom. After every step each fragment is closed, manifold and oriented and the total volume is the
+// input's; a refused cut changes nothing; undoing the steps one by one gives back each earlier scene,
+// compared against deep copies of its meshes, down to the input bit for bit.
 #include <gtest/gtest.h>
 
-#include <random>
+#include <tuple>
+
 
 #include "cut/contour_cut.h"
 #include "cut/scene_cut.h"
@@ -38,6 +39,16 @@ void expectSolid(const FragmentState& f) {
   EXPECT_GT(f.geometry->volume(), 0.0) << f.name;
 }
 
+// A deep copy of what a scene shows: each fragment's name, pose and mesh by value, so that a cut that
+// changed a mesh shared with an earlier state would be seen (the scene itself compares by identity).
+struct Frozen {
+  std::vector<std::tuple<std::string, Pose, TriMesh>> fragments;
+  explicit Frozen(const SceneSnapshot& s) {
+    for (const FragmentState& f : s.fragments) fragments.emplace_back(f.name, f.pose, f.geometry->mesh());
+  }
+  bool operator==(const Frozen&) const = default;
+};
+
 struct Counts {
   size_t cuts = 0, refused = 0, moves = 0, blades = 0, bladeRefused = 0;
 };
@@ -51,37 +62,41 @@ void runSequences(double bladeShare, std::vector<Counts>& counts) {
     size_t cuts = 0, refused = 0, moves = 0, blades = 0, bladeRefused = 0;  // plane refusals other than misses
     for (unsigned seed = 0; seed < 100; ++seed) {
       SCOPED_TRACE("seed " + std::to_string(seed));
-      std::mt19937 rng(seed);
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      std::normal_distribution<double> g(0.0, 1.0);
+      // Each vector's components, and the parts of a move, are drawn in the order these sequences were
+      // first measured in (test::Random::vector: z first).
+      test::Random random(seed);
+      const auto u = [&random] { return random.canonical(); };
+      const auto g = [](test::Random& r) { return r.normal(); };
       Scene scene;
       scene.add({"bone", input.name, geometry, Pose{}, {}}, "load");
-      const auto initial = scene.snapshot();
+      std::vector<Frozen> states{Frozen(scene.current())};  // after the load and after each change
+      size_t changes = 0;  // of this sequence: each may add rounding to the total volume
       std::vector<cut::Plane> planes;
       for (int step = 0; step < 10; ++step) {
         const auto& fragments = scene.current().fragments;
-        const FragmentState f = fragments[size_t(u(rng) * double(fragments.size())) % fragments.size()];
-        if (u(rng) < 0.2) {  // move it first: later cuts go through a posed fragment
-          const Pose moved =
-              Pose::translationBy({g(rng) * 5.0, g(rng) * 5.0, g(rng) * 5.0}) *
-              Pose::rotationAbout(f.geometry->bounds().center(), {g(rng), g(rng), g(rng) + 1e-3}, g(rng) * 20.0) *
-              f.pose;
+        const FragmentState f = fragments[size_t(u() * double(fragments.size())) % fragments.size()];
+        if (u() < 0.2) {  // move it first: later cuts go through a posed fragment
+          const double angle = random.normal() * 20.0;
+          const double ax = random.normal(), ay = random.normal(), az = random.normal() + 1e-3;
+          const double tx = random.normal() * 5.0, ty = random.normal() * 5.0, tz = random.normal() * 5.0;
+          const Pose moved = Pose::translationBy({tx, ty, tz}) *
+                             Pose::rotationAbout(f.geometry->bounds().center(), {ax, ay, az}, angle) * f.pose;
           scene.setPose(f.id, moved, "move");
+          states.emplace_back(scene.current());
           ++moves;
           continue;
         }
         SceneSnapshot one;
         one.fragments.push_back(scene.fragment(f.id));
         const Aabb box = one.worldBounds();
-        if (u(rng) < bladeShare) {
+        if (u() < bladeShare) {
           // A solid blade cut: a circle traced on the surface, through the bone wall along the inward
           // normal; near an earlier plane half of the time, so it crosses that cut's cap.
-          Vec3 around = box.lo + box.size() * Vec3(u(rng), u(rng), u(rng));
-          if (!planes.empty() && u(rng) < 0.5)
-            around = planes[size_t(u(rng) * double(planes.size())) % planes.size()].point;
+          Vec3 around = box.lo + box.size() * random.vector([](test::Random& r) { return r.canonical(); });
+          if (!planes.empty() && u() < 0.5) around = planes[size_t(u() * double(planes.size())) % planes.size()].point;
           Vec3 inward;
           const std::vector<Vec3> circle =
-              cut::circleOnSurface(scene.fragment(f.id), around, 6.0 + 6.0 * u(rng), 96, &inward);
+              cut::circleOnSurface(scene.fragment(f.id), around, 6.0 + 6.0 * u(), 96, &inward);
           cut::ContourCutParams params;
           params.tau = 0.5;
           params.solid = true;
@@ -89,52 +104,55 @@ void runSequences(double bladeShare, std::vector<Counts>& counts) {
           const auto before = scene.snapshot();
           try {
             cut::cutFragmentByContour(scene, f.id, circle, params);
-            ++blades;
+            states.emplace_back(scene.current());
+            ++blades, ++changes;
           } catch (const cut::CutError&) {
-            ++bladeRefused;  // a wall too thin or a fold: refused, and nothing changed
+            ++bladeRefused;
             EXPECT_EQ(scene.snapshot(), before);
           }
-          double total = 0.0;
-          for (const FragmentState& h : scene.current().fragments) {
-            expectSolid(h);
-            total += h.geometry->volume();
-          }
-          ASSERT_NEAR(total, v0, 1e-9 * v0 * double(cuts + blades + 1));
-          continue;
-        }
-        cut::Plane plane;
-        if (!planes.empty() && u(rng) < 0.3) {
-          // Near an earlier plane, tilted: the new cut crosses that cut's cap (a wedge, a re-cut).
-          plane = planes[size_t(u(rng) * double(planes.size())) % planes.size()];
-          plane.point += Vec3(g(rng), g(rng), g(rng)) * 2.0;
-          plane.normal = glm::normalize(plane.normal) + Vec3(g(rng), g(rng), g(rng)) * 0.3;
         } else {
-          plane.point = box.lo + box.size() * Vec3(0.2 + 0.6 * u(rng), 0.2 + 0.6 * u(rng), 0.2 + 0.6 * u(rng));
-          plane.normal = Vec3(g(rng), g(rng), g(rng));
-        }
-        const auto before = scene.snapshot();
-        try {
-          cut::cutFragmentByPlane(scene, f.id, plane, {0.05});
-          planes.push_back(plane);
-          ++cuts;
-        } catch (const cut::CutError& e) {
-          // A plane through the fragment's box may miss the bone itself: that refusal is right. Any
-          // other must be rare (the cap would cross the surface next to it, tangent planes).
-          if (std::string(e.what()).find("miss") == std::string::npos) {
-            ++refused;
-            std::printf("refused: %s\n", e.what());
+          cut::Plane plane;
+          if (!planes.empty() && u() < 0.3) {
+            // Near an earlier plane, tilted: the new cut crosses that cut's cap (a wedge, a re-cut).
+            plane = planes[size_t(u() * double(planes.size())) % planes.size()];
+            plane.point += random.vector(g) * 2.0;
+            plane.normal = glm::normalize(plane.normal) + random.vector(g) * 0.3;
+          } else {
+            plane.point =
+                box.lo + box.size() * random.vector([](test::Random& r) { return 0.2 + 0.6 * r.canonical(); });
+            plane.normal = random.vector(g);
           }
-          EXPECT_EQ(scene.snapshot(), before);  // refused: the very same scene
+          const auto before = scene.snapshot();
+          try {
+            cut::cutFragmentByPlane(scene, f.id, plane, {0.05});
+            states.emplace_back(scene.current());
+            planes.push_back(plane);
+            ++cuts, ++changes;
+          } catch (const cut::CutError& e) {
+            // A plane through the fragment's box may miss the bone itself: that refusal is right. Any
+            // other must be rare (the cap would cross the surface next to it, tangent planes).
+            if (std::string(e.what()).find("miss") == std::string::npos) {
+              ++refused;
+              std::printf("refused: %s\n", e.what());
+            }
+            EXPECT_EQ(scene.snapshot(), before);  // refused: the very same scene
+          }
         }
         double total = 0.0;
         for (const FragmentState& h : scene.current().fragments) {
           expectSolid(h);
           total += h.geometry->volume();
         }
-        ASSERT_NEAR(total, v0, 1e-9 * v0 * double(cuts + 1));
+        // why: each cut's parts add up to its input to 1e-9 of it (the planar and contour promises).
+        ASSERT_NEAR(total, v0, 1e-9 * v0 * double(changes + 1));
       }
-      while (scene.undoLabels().size() > 1) scene.undo();  // every step but the load
-      ASSERT_TRUE(scene.current().sameContent(*initial));
+      // Undo one step at a time: each scene on the way is the one that stood there, mesh for mesh.
+      ASSERT_EQ(scene.undoLabels().size(), states.size());  // why: the load and every change are one step each
+      for (size_t i = states.size() - 1; i > 0; --i) {
+        ASSERT_TRUE(Frozen(scene.current()) == states[i]) << "after undoing to step " << i;
+        scene.undo();
+      }
+      ASSERT_TRUE(Frozen(scene.current()) == states[0]);
       EXPECT_EQ(scene.current().fragments[0].geometry->mesh(), input.mesh);  // bit for bit
       EXPECT_EQ(scene.current().fragments[0].pose, Pose{});
     }
@@ -157,14 +175,16 @@ TEST(CutSequence, TenRandomPlaneCutsKeepEveryFragmentSolidAndUndoRestoresTheInpu
 
 // With solid blade cuts in the mix (a third of the steps, half of them across an earlier plane cut's
 // cap). Every cut gives closed solids or is refused and changes nothing, and undo restores the input.
-// Known (issue 4): the gap strip of a solid cut is not checked against the surface, and some later plane
-// cuts through such a fragment are refused as crossing itself; they are counted, not hidden.
 TEST(CutSequence, PlaneAndBladeCutsMixedNeverLeaveAnOpenPartAndUndoRestoresTheInput) {
   std::vector<Counts> counts;
   runSequences(0.3, counts);
   for (const Counts& c : counts) {
     EXPECT_GT(c.cuts, 400u);
     EXPECT_GT(c.blades, 50u);
+    // why: a solid cut whose loop lies on clean bone is to be made; today the gap strip or the walk is
+    // refused on most of these small circles (a thin wall, a fold near an earlier cap). The bound holds
+    // that share from growing until the blade's exact path takes it to zero.
+    EXPECT_LE(c.bladeRefused, 3 * (c.blades + c.bladeRefused) / 4);
   }
 }
 
