@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <glm/geometric.hpp>
 
 #include "app_support.h"
 #include "engine/image.h"
@@ -265,7 +266,9 @@ TEST_F(Plan, OpenInputIsCutAsASurfaceWithAWarning) {
   for (const json& f : report["fragments"]) EXPECT_FALSE(f["closed"].get<bool>());  // surfaces, as warned
 }
 
-TEST_F(Plan, MovesRotateAboutTheGivenCentreAndUndoableStepsReplay) {
+// The scene-changing steps are one step each in the plan the export keeps; that plan, run again, gives the
+// same scene.
+TEST_F(Plan, MovesRotateAboutTheGivenCentreAndTheSavedPlanReplaysThem) {
   const test::Result r = plan(R"({"skullcut_plan": 1, "steps": [
     {"op": "load", "input": "phantom", "name": "a"},
     {"op": "move", "fragment": "a", "rotate": {"axis": [0, 0, 1], "angle_deg": 90, "centre": [0, 0, 0]}},
@@ -282,11 +285,24 @@ TEST_F(Plan, MovesRotateAboutTheGivenCentreAndUndoableStepsReplay) {
   EXPECT_NEAR(p.x, 10.0, 1e-12);
   EXPECT_NEAR(p.y, 1.0, 1e-12);
   EXPECT_NEAR((*s.fragments[0].colour).y, 0.4f, 1e-6);
+
+  json saved = json::parse(s.extrasJson)["skullcut"]["plan"];
+  ASSERT_EQ(saved["steps"].size(), 5u);  // why: load, two moves, colour, rename; the export changes nothing
+  EXPECT_EQ(saved["steps"][1]["op"], "move");
+  saved["steps"].push_back({{"op", "export"}, {"file", "again.gltf"}});
+  const test::Result again = plan(saved.dump());
+  ASSERT_EQ(again.code, 0) << again.err;
+  const engine::LoadedScene replayed = engine::readSceneGltf(dir_ + "/out/again.gltf");
+  ASSERT_EQ(replayed.fragments.size(), 1u);
+  EXPECT_EQ(replayed.fragments[0].name, "b");
+  for (const engine::Vec3& q : {engine::Vec3(1, 0, 0), engine::Vec3(0, 1, 0), engine::Vec3(0, 0, 1)})
+    EXPECT_LE(glm::length(replayed.fragments[0].pose.apply(q) - s.fragments[0].pose.apply(q)), 1e-12);
+  EXPECT_EQ(replayed.fragments[0].geometry->mesh().nTriangles(), s.fragments[0].geometry->mesh().nTriangles());
 }
 
 // The window path (GLFW under Xvfb) draws what the offscreen path draws.
 TEST(Render, TheGlfwWindowUnderXvfbDrawsWhatOsMesaDraws) {
-  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "no xvfb-run (apt-get install xvfb)";
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) SKULLCUT_SKIP() << "no xvfb-run (apt-get install xvfb)";
   const std::string dir = test::scratchDir("render-xvfb");
   const test::Result offscreen = test::skullcut("render phantom --size 320x240 --view iso -o " + dir + "/osmesa.png", dir);
   ASSERT_EQ(offscreen.code, 0) << offscreen.err;
@@ -332,6 +348,26 @@ TEST(ExamplePlans, TheWedgeOsteotomyClosesItsGap) {
   }
   EXPECT_GT(deletedWedge, 0.0);
   EXPECT_NEAR(report["total_volume"].get<double>() + deletedWedge, loaded, 1e-9 * loaded);
+
+  // The gap is closed: the front piece's cut face (its vertices within rho of the second plane, where the
+  // cut left them) turns onto the back piece's (within rho of the first plane, y = -30). A turn the other
+  // way would leave that face 20 degrees off it.
+  const double rho = report["steps"][2]["cut"]["rho"];
+  const engine::LoadedScene scene = engine::readSceneGltf(dir + "/wedge.glb");
+  const engine::NewFragment* front = nullptr;
+  for (const engine::NewFragment& f : scene.fragments)
+    if (f.name == "front piece") front = &f;
+  ASSERT_NE(front, nullptr);
+  const engine::Vec3 hinge(0, -30, -60), secondNormal = glm::normalize(engine::Vec3(0, 0.9848, 0.1736));
+  size_t onFace = 0;
+  double farthest = 0.0;
+  for (const engine::Vec3& q : front->geometry->mesh().positions) {
+    if (std::abs(glm::dot(q - hinge, secondNormal)) > rho) continue;
+    ++onFace;
+    farthest = std::max(farthest, std::abs(front->pose.apply(q).y + 30.0));
+  }
+  EXPECT_GT(onFace, 100u);  // why: the face spans the vault's section, tens of mm across
+  EXPECT_LE(farthest, 2.0 * rho + 1e-3 * rho) << "the front piece's cut face is off the back piece's";
 }
 
 }  // namespace
