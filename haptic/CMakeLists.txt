@@ -1,4 +1,4 @@
-# haptic: device layer, servo loop, contact and collision forces (issue 7). Depends on engine only.
+# haptic: device layer, servo loop, contact and collision forces. Depends on engine only.
 file(GLOB SKULLCUT_HAPTIC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(SKULLCUT_HAPTIC_SOURCES)
   add_library(skullcut_haptic STATIC ${SKULLCUT_HAPTIC_SOURCES})

@@ -1,4 +1,4 @@
-// The planar cut against CGAL's clip (issue 3), in one process, on the same meshes and planes:
+// The planar cut against CGAL's clip, in one process, on the same meshes and planes:
 //   ours  cut::cutByPlane: every piece on both sides, each closed and capped;
 //   cgal  CGAL::Polygon_mesh_processing::clip(Surface_mesh, Plane_3, clip_volume(true)): one capped
 //         side, the one on the negative side of the plane (opposite the normal), i.e. our "below";

@@ -1,4 +1,4 @@
-// Regression (issue 4): the gap strip of a solid blade cut (the Fuchs-Kedem-Uselton minimum-area strip
+// Regression: the gap strip of a solid blade cut (the Fuchs-Kedem-Uselton minimum-area strip
 // between the outer and the inner loop) was not checked against the surface. On the CT skull it could
 // pass through the bone surface next to the cut, so the plug or the skull around the hole intersected
 // itself, and later plane cuts through that part were refused as "the section crosses itself" (13 of

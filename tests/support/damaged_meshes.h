@@ -1,5 +1,5 @@
 #pragma once
-// The damaged corpus of issue 8: real libcgal-demo meshes broken on purpose, in code (no stored files),
+// The damaged corpus: real libcgal-demo meshes broken on purpose, in code (no stored files),
 // one flaw each, the way segmentation exports break. Header-only: tests/CMakeLists.txt compiles only
 // test_support.cpp and test_shapes.cpp from support/.
 
