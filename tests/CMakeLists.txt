@@ -51,6 +51,16 @@ if(SKULLCUT_BUILD_TESTS)
       gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
     endforeach()
   endforeach()
+  # The device plugins the haptic tests load with dlopen (tests/haptic/plugins).
+  add_subdirectory(haptic/plugins)
+  add_dependencies(haptic_tests skullcut_sim_arm_plugin skullcut_wrong_version_plugin)
+  target_compile_definitions(haptic_tests PRIVATE
+    SKULLCUT_SIM_ARM_PLUGIN="$<TARGET_FILE:skullcut_sim_arm_plugin>"
+    SKULLCUT_WRONG_VERSION_PLUGIN="$<TARGET_FILE:skullcut_wrong_version_plugin>")
+  target_include_directories(haptic_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/haptic/plugins)
+  target_link_libraries(haptic_tests PRIVATE ${CMAKE_DL_LIBS})
+  add_dependencies(app_tests skullcut_sim_arm_plugin)
+  target_compile_definitions(app_tests PRIVATE SKULLCUT_SIM_ARM_PLUGIN="$<TARGET_FILE:skullcut_sim_arm_plugin>")
 endif()
 
 if(SKULLCUT_BUILD_BENCHMARKS)

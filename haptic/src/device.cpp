@@ -1,5 +1,7 @@
 #include "haptic/device.h"
 
+#include <cstdio>
+
 #include "haptic/null_device.h"
 
 namespace haptic {
@@ -18,6 +20,19 @@ const char* toString(DeviceStatus status) {
       return "closed";
   }
   return "unknown";
+}
+
+std::string describeLimits(const DeviceInfo& info) {
+  char line[256];
+  if (info.maxForce > 0.0) {
+    std::snprintf(line, sizeof(line), "%s: %.2g N, %.2f N/mm, %.2g N*s/mm, workspace %.0f mm, %u-DOF in, %s",
+                  info.name.c_str(), info.maxForce, info.maxStiffness, info.maxDamping, info.workspaceRadius,
+                  unsigned(info.dof), info.maxTorque > 0.0 ? "force and torque out" : "force out");
+  } else {
+    std::snprintf(line, sizeof(line), "%s: renders no force, workspace %.0f mm, %u-DOF in", info.name.c_str(),
+                  info.workspaceRadius, unsigned(info.dof));
+  }
+  return line;
 }
 
 NullDevice::NullDevice() { info_.name = "null"; }

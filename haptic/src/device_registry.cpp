@@ -1,12 +1,23 @@
 #include "haptic/device_registry.h"
 
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+
 #include "haptic/mouse_device.h"
 #include "haptic/null_device.h"
+#include "haptic/plugin_device.h"
 #include "haptic/spacemouse.h"
 
 namespace haptic {
 
 std::vector<std::string> deviceNames() { return {"null", "mouse", "spacemouse", "touch", "falcon"}; }
+
+bool isDeviceName(const std::string& name) {
+  const std::vector<std::string> names = deviceNames();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return true;
+  return name.rfind(kPluginPrefix, 0) == 0 && name.size() > std::strlen(kPluginPrefix);
+}
 
 OpenedDevice openDevice(const std::string& name) {
   OpenedDevice out;
@@ -34,12 +45,21 @@ OpenedDevice openDevice(const std::string& name) {
     out.device = std::move(device);
     return out;
   }
+  if (name.rfind(kPluginPrefix, 0) == 0) {
+    const char* config = std::getenv("SKULLCUT_PLUGIN_CONFIG");
+    auto device = std::make_unique<PluginDevice>(name.substr(std::strlen(kPluginPrefix)), config ? config : "");
+    const DeviceStatus status = device->open();
+    if (status != DeviceStatus::Ok) return fallBack(status, device->message());  // unloaded again
+    out.message = device->message();
+    out.device = std::move(device);
+    return out;
+  }
   if (name == "touch")
     return fallBack(DeviceStatus::NotFound,
                     "3D Systems Touch: this build has no OpenHaptics backend (device_registry.h)");
   if (name == "falcon")
     return fallBack(DeviceStatus::NotFound, "Novint Falcon: this build has no libnifalcon backend (device_registry.h)");
-  return fallBack(DeviceStatus::NotFound, "unknown device '" + name + "' (null, mouse, spacemouse, touch, falcon)");
+  return fallBack(DeviceStatus::NotFound, "unknown device '" + name + "' (null, mouse, spacemouse, touch, falcon, plugin:PATH.so)");
 }
 
 }  // namespace haptic

@@ -24,4 +24,17 @@ TEST(DeviceRegistry, EveryNameGivesADeviceAndAReason) {
   EXPECT_NE(unknown.message.find("unknown device"), std::string::npos);
 }
 
+// plugin:PATH is a name the registry knows whatever the path; a path with nothing there gives the null
+// device and says which file could not be loaded.
+TEST(DeviceRegistry, APluginThatIsNotThereGivesTheNullDeviceAndItsPath) {
+  EXPECT_TRUE(isDeviceName("mouse"));
+  EXPECT_TRUE(isDeviceName("plugin:/opt/lab/arm.so"));
+  EXPECT_FALSE(isDeviceName("plugin:"));
+  EXPECT_FALSE(isDeviceName("glove"));
+  const OpenedDevice missing = openDevice("plugin:/nonexistent/lab-arm.so");
+  EXPECT_EQ(missing.status, DeviceStatus::NotFound);
+  EXPECT_EQ(missing.device->info().name, "null");
+  EXPECT_NE(missing.message.find("plugin /nonexistent/lab-arm.so: cannot load it"), std::string::npos) << missing.message;
+}
+
 }  // namespace

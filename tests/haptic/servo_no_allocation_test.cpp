@@ -1,8 +1,10 @@
 // The servo path must not allocate (STYLE.md 9): the global operator new of this test binary counts
-// the allocations made while a flag is up, and the flag is up only around ServoController::tick().
+// the allocations made while a flag is up, and the flag is up only around ServoController::tick(), on a
+// scripted device and on the simulated arm loaded as a plugin (plugin_device.h).
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -10,6 +12,7 @@
 
 #include "engine/default_data.h"
 #include "engine/isosurface.h"
+#include "haptic/plugin_device.h"
 #include "haptic/scripted_device.h"
 #include "haptic/servo_controller.h"
 #include "test_shapes.h"
@@ -101,6 +104,35 @@ TEST(ServoController, TicksAllocateNothingInEveryTool) {
   EXPECT_TRUE(cut);
   EXPECT_EQ(allocations, 0);
   EXPECT_FALSE(servo.takeBladePath().empty());
+}
+
+// The same through dlopen: the simulated arm pressing a ball, its reads failing for 100 ms, then NaN.
+TEST(ServoController, TicksOnAPluginDeviceAllocateNothing) {
+  const auto ball = engine::FragmentGeometry::make(test::icosphere(3, 30.0));
+  engine::SnapshotChannel channel;
+  ModelCache models;
+  auto s = std::make_shared<engine::SceneSnapshot>();
+  s->version = 1;
+  s->fragments.push_back({1, "ball", "", ball, Pose{}});
+  models.update(*s);
+  channel.publish(std::move(s));
+  PluginDevice device(SKULLCUT_SIM_ARM_PLUGIN, "from=0,0,45 to=0,0,10 period=2 fail_read_at=0.6 fail_read_for=0.1 nan_at=0.9");
+  ASSERT_EQ(device.open(), DeviceStatus::Ok) << device.message();
+  ServoController servo(device, channel, models);
+  long allocations = 0;
+  double pressed = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    gAllocations = 0;
+    gCounting = true;
+    servo.tick(0.001, false);
+    gCounting = false;
+    allocations += gAllocations.load();
+    pressed = std::max(pressed, servo.output().renderedForce.z);
+  }
+  EXPECT_GT(pressed, 1.0);  // it was in contact
+  EXPECT_GT(device.failedReads(), 150u);
+  EXPECT_GT(device.nonFiniteReads(), 50u);
+  EXPECT_EQ(allocations, 0);
 }
 
 }  // namespace

@@ -4,8 +4,8 @@
 //   out  a force [N] and a torque [N*mm], written once per servo period
 // Each device states its limits in DeviceInfo; the servo loop clamps to them (force_limiter.h).
 // Backends: NullDevice (null_device.h), ScriptedDevice (scripted_device.h), MouseProxyDevice
-// (mouse_device.h), SpaceMouseDevice (spacemouse.h); force-feedback arms plug in through
-// device_registry.h.
+// (mouse_device.h), SpaceMouseDevice (spacemouse.h), and a lab's force-feedback arm as a plugin
+// (plugin_device.h, device_plugin.h), by name through device_registry.h.
 
 #include <cstdint>
 #include <string>
@@ -36,6 +36,7 @@ struct DeviceInfo {
   double maxDamping = 0.0;         // [N*s/mm] largest viscosity it renders stably at 1 kHz
   double maxTorque = 0.0;          // [N*mm]; 0 for 3-DOF output (Touch, Falcon)
   uint32_t nButtons = 0;
+  uint32_t dof = 6;                 // degrees of freedom sensed: 3 (position) or 6 (and orientation)
   bool velocityControlled = false;  // the pose is integrated from a velocity (SpaceMouse), not measured
 };
 
@@ -60,5 +61,9 @@ class Device {
   // A line for the app's status bar ("no SpaceMouse found"); not for the servo thread.
   virtual std::string message() const { return {}; }
 };
+
+// "simulated Touch: 3.3 N, 1.00 N/mm, 0.005 N*s/mm, workspace 80 mm, 6-DOF in, force out": the
+// name and the limits the servo loop clamps to, one line for the app.
+std::string describeLimits(const DeviceInfo& info);
 
 }  // namespace haptic

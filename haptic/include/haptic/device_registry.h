@@ -5,10 +5,10 @@
 //   spacemouse  SpaceMouseDevice (hidapi)
 //   touch       3D Systems Touch / Phantom Omni (OpenHaptics HD API)   } not built: the place where a
 //   falcon      Novint Falcon (libnifalcon)                            } force-feedback backend plugs in
-// A force-feedback backend is one more Device: open() starts the vendor's scheduler or opens the
-// USB device, read() returns its stylus pose [mm] and buttons, write() sends force [N] (and torque
-// [N*mm] on 6-DOF output arms), and info() gives the vendor's maxForce, maxStiffness and workspace.
-// Add it here behind a SKULLCUT_WITH_OPENHAPTICS / SKULLCUT_WITH_NIFALCON option.
+//   plugin:PATH a lab's own arm: a shared library with the C interface of device_plugin.h, loaded by
+//               PluginDevice (plugin_device.h); $SKULLCUT_PLUGIN_CONFIG is passed to its open()
+// A force-feedback arm is best added as a plugin (docs/haptics.md has a complete adapter for the
+// OpenHaptics HD API), so that no vendor SDK is needed to build skullcut.
 
 #include <memory>
 #include <string>
@@ -28,6 +28,10 @@ struct OpenedDevice {
 // not plugged in gives a NullDevice with the reason in message (the app runs anyway). Not for the
 // servo thread.
 OpenedDevice openDevice(const std::string& name);
+// The names above without plugin:PATH, for help texts and the device menu.
 std::vector<std::string> deviceNames();
+// Whether openDevice() knows name: one of deviceNames(), or "plugin:" and a path.
+bool isDeviceName(const std::string& name);
+constexpr const char* kPluginPrefix = "plugin:";
 
 }  // namespace haptic
