@@ -78,6 +78,11 @@ if(SKULLCUT_BUILD_BENCHMARKS)
   endforeach()
 endif()
 
+if(TARGET plugin_device_bench AND TARGET skullcut_sim_arm_plugin)
+  add_dependencies(plugin_device_bench skullcut_sim_arm_plugin)
+  target_compile_definitions(plugin_device_bench PRIVATE SKULLCUT_SIM_ARM_PLUGIN="$<TARGET_FILE:skullcut_sim_arm_plugin>")
+endif()
+
 if(SKULLCUT_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -24,6 +24,10 @@ struct RegisterBenchSuite {
   explicit RegisterBenchSuite(BenchSuite s) { benchSuites().push_back(std::move(s)); }
 };
 
+// The --device of `skullcut bench` (haptic/device_registry.h): the device the haptics suite's servo loop
+// reads and writes in every period; empty (the default): none, the period is the collision step alone.
+std::string& benchHapticDevice();
+
 // Median wall time of `repetitions` runs, in ms.
 double medianMs(int repetitions, const std::function<void()>& run);
 

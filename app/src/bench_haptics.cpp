@@ -33,6 +33,9 @@
 #include "engine/offscreen_context.h"
 #include "engine/renderer.h"
 #include "haptic/collision.h"
+#include "haptic/device_registry.h"
+#include "haptic/force_limiter.h"
+#include "haptic/mouse_device.h"
 #include "haptic/servo_loop.h"
 
 namespace app {
@@ -121,15 +124,29 @@ StepFigures timeSteps(const FittingScene& s, size_t points, int steps) {
   return f;
 }
 
-// A servo client doing the real work of a grab: the adaptive collision step, the piece moving.
+// A servo client doing the real work of a grab: the adaptive collision step, the piece moving. With a
+// device (--device) each period also reads it first and, last, writes the collision force through the
+// device's limits (stiffness scale and ForceLimiter, as ServoController does), so that the device's
+// calls are timed inside the period.
 class CollisionClient final : public haptic::ServoClient {
  public:
-  explicit CollisionClient(const FittingScene& s) : scene_(s), skull_{s.skullModel.get(), s.skull.get(), {}, 1} {}
-  haptic::ServoStatus servoTick(double, bool) noexcept override {
+  CollisionClient(const FittingScene& s, haptic::Device* device)
+      : scene_(s),
+        skull_{s.skullModel.get(), s.skull.get(), {}, 1},
+        device_(device),
+        limiter_(device ? device->info() : haptic::DeviceInfo{}) {}
+  haptic::ServoStatus servoTick(double dt, bool overrun) noexcept override {
+    const haptic::DeviceStatus read = device_ ? device_->read(state_) : haptic::DeviceStatus::Ok;
     const haptic::CollisionResult r =
         solver_.step(*scene_.pieceModel, poseAt(scene_, k_++), &skull_, 1, scene_.grabPoint);
     points_.store(r.tested, std::memory_order_relaxed);
-    return haptic::ServoStatus::Ok;
+    if (!device_) return haptic::ServoStatus::Ok;
+    const double scale = r.stiffness > 0.0 ? limiter_.stiffness(r.stiffness) / r.stiffness : 1.0;
+    const haptic::ForceLimiter::Output out =
+        limiter_.apply(r.force * scale, r.torque * scale, dt, overrun || read != haptic::DeviceStatus::Ok);
+    const haptic::DeviceStatus written = device_->write(out.force, out.torque);
+    const bool ok = read == haptic::DeviceStatus::Ok && written == haptic::DeviceStatus::Ok;
+    return ok ? haptic::ServoStatus::Ok : haptic::ServoStatus::DeviceError;
   }
   size_t points() const { return points_.load(std::memory_order_relaxed); }
 
@@ -137,9 +154,36 @@ class CollisionClient final : public haptic::ServoClient {
   const FittingScene& scene_;
   haptic::PosedModel skull_;
   haptic::CollisionSolver solver_;
+  haptic::Device* device_;
+  haptic::ForceLimiter limiter_;
+  haptic::DeviceState state_;
   int k_ = 0;
   std::atomic<size_t> points_{0};
 };
+
+// The device of --device, opened; a refusal gives the mouse proxy, as in the workbench, and says why.
+struct BenchDevice {
+  std::unique_ptr<haptic::Device> device;  // null: no --device, the collision step alone
+  std::string name, refused;
+};
+
+BenchDevice openBenchDevice() {
+  BenchDevice out;
+  out.name = benchHapticDevice();
+  if (out.name.empty()) return out;
+  haptic::OpenedDevice opened = haptic::openDevice(out.name);
+  if (opened.status == haptic::DeviceStatus::Ok) {
+    out.device = std::move(opened.device);
+  } else {
+    out.refused = opened.message;
+    out.name = "mouse";
+    out.device = std::make_unique<haptic::MouseProxyDevice>();
+    progress("bench", "haptics: device " + benchHapticDevice() + " not available (" + opened.message +
+                          "): the servo runs on the mouse");
+  }
+  progress("bench", "haptics: servo device " + haptic::describeLimits(out.device->info()));
+  return out;
+}
 
 struct Figures {
   nlohmann::ordered_json median = nlohmann::ordered_json::object(), p99 = nlohmann::ordered_json::object();
@@ -286,13 +330,14 @@ constexpr int kServoRunMs = 3100;
 nlohmann::ordered_json measureServo(const FittingScene& s) {
   const haptic::ServoLoopParams params = servoParams();
   RenderLoad load(s, params.cpu);
-  CollisionClient client(s);
+  BenchDevice device = openBenchDevice();
+  CollisionClient client(s, device.device.get());
   haptic::ServoLoop loop(client, params);
   loop.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   nlohmann::ordered_json runs = nlohmann::ordered_json::array();
   std::vector<double> p99, wakeP99, spinGapP99, steal, stealServoCpu;
-  uint64_t overruns = 0, cycles = 0;
+  uint64_t overruns = 0, cycles = 0, deviceErrors = 0;
   double maxError = 0.0, maxWake = 0.0;
   haptic::ServoStats::Summary last;
   const uint64_t frames0 = load.frames();
@@ -311,7 +356,7 @@ nlohmann::ordered_json measureServo(const FittingScene& s) {
     spinGapP99.push_back(last.spinGapP99Us);
     steal.push_back(stolen);
     stealServoCpu.push_back(stolenServo);
-    overruns += last.overruns, cycles += last.cycles;
+    overruns += last.overruns, cycles += last.cycles, deviceErrors += last.deviceErrors;
     maxError = std::max(maxError, last.periodErrorMaxUs), maxWake = std::max(maxWake, last.wakeLateMaxUs);
     runs.push_back({{"cycles", last.cycles},
                     {"period_error_p50_us", last.periodErrorP50Us},
@@ -336,6 +381,7 @@ nlohmann::ordered_json measureServo(const FittingScene& s) {
   const double fps = double(load.frames() - frames0) / seconds;
   const size_t adaptivePoints = client.points();
   loop.stop();
+  if (device.device) device.device->close();
   const double loadAverage = [] {
     double l = -1.0;
     std::ifstream("/proc/loadavg") >> l;
@@ -370,6 +416,10 @@ nlohmann::ordered_json measureServo(const FittingScene& s) {
             {"cpu", last.cpu},
             {"timer_slack_ns", params.timerSlack1ns ? 1 : -1},
             {"memory_locked", last.memoryLocked}}},
+          {"servo_device", device.device ? device.name : "none"},
+          {"servo_device_limits", device.device ? haptic::describeLimits(device.device->info()) : ""},
+          {"servo_device_refused", device.refused},
+          {"servo_device_errors", deviceErrors},
           {"servo_load", load.load()},
           {"servo_load_off_servo_cpu", load.keptOffServoCpu()},
           {"servo_load_frames_per_s", fps},
@@ -419,7 +469,8 @@ const RegisterBenchSuite kHaptics(
      "         0.5 mm and 1.5 degrees off, at 1000, 2000 and 5000 points (median us; also the\n"
      "         worst case, a vault patch against the uncut skull), and the 1 kHz servo loop's\n"
      "         period error (p99 us, median of 5 runs of 3100 periods) with the adaptive step while\n"
-     "         the OSMesa renderer draws the skull on another thread",
+     "         the OSMesa renderer draws the skull on another thread; --device NAME (null, mouse,\n"
+     "         plugin:PATH.so, ...) reads and writes that device in every period",
      benchHaptics});
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "engine/mesh_io.h"
 #include "engine/mesh_subdivide.h"
 #include "engine/volume_io.h"
+#include "haptic/device_registry.h"
 
 namespace app {
 namespace {
@@ -107,17 +108,23 @@ std::vector<BenchSuite> sortedSuites() {
 }
 
 std::string usage() {
-  std::string text = "usage: skullcut bench [SUITE...] [--json] [--repetitions N]\n";
+  std::string text = "usage: skullcut bench [SUITE...] [--json] [--repetitions N] [--device NAME]\n";
   for (const BenchSuite& s : sortedSuites()) text += "  " + s.name + std::string(s.name.size() < 7 ? 7 - s.name.size() : 1, ' ') + s.summary + "\n";
   text += "  With no suite, all of them run. Figures are medians of N runs (default 5).\n"
-          "  --json  one JSON object on stdout (an array of them for several suites) instead of the table\n";
+          "  --json  one JSON object on stdout (an array of them for several suites) instead of the table\n"
+          "  --device NAME  haptics only: the servo loop reads and writes this device every period (null, mouse,\n"
+          "          spacemouse, plugin:PATH.so; one that is not there falls back to the mouse and says so)\n";
   return text;
 }
 
 int run(const std::vector<std::string>& argv) {
-  const Args args("bench", argv, {"--repetitions"}, {"--json"});
+  const Args args("bench", argv, {"--repetitions", "--device"}, {"--json"});
   const int repetitions = args.integer("--repetitions", 5);
   if (repetitions < 1 || repetitions > 100) throw UsageError("bench: --repetitions wants 1 to 100");
+  benchHapticDevice() = args.value("--device").value_or("");
+  if (!benchHapticDevice().empty() && !haptic::isDeviceName(benchHapticDevice()))
+    throw UsageError("bench: unknown --device '" + benchHapticDevice() + "' (null, mouse, spacemouse, touch, falcon, "
+                     "plugin:PATH.so)");
   const std::vector<BenchSuite> suites = sortedSuites();
   std::vector<const BenchSuite*> chosen;
   for (const std::string& name : args.positionals()) {
@@ -162,6 +169,11 @@ cut::Plane benchCutPlane(const engine::TriMesh& mesh, bool smallPiece) {
   engine::Vec3 point = box.center();
   if (smallPiece) point[axis] = box.hi[axis] - 0.05 * size[axis];
   return {point, normal};
+}
+
+std::string& benchHapticDevice() {
+  static std::string device;
+  return device;
 }
 
 std::vector<BenchSuite>& benchSuites() {

@@ -1,6 +1,5 @@
 // skullcut [FILE] and skullcut workbench [FILE] [options]: the interactive workbench (needs a display).
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -25,8 +24,10 @@ const char* kUsage =
     "  --frames N        draw N frames, then exit (prints the median frame time and the servo's figures)\n"
     "  --device NAME     the haptic device the 1 kHz servo loop runs on: mouse (default: the cursor is the\n"
     "                    device point), null (no device), spacemouse (3Dconnexion, hidapi), touch (3D Systems\n"
-    "                    Touch), falcon (Novint Falcon). One that is not there (not plugged in, or not in this\n"
-    "                    build) falls back to the mouse; the status line and stderr say so\n";
+    "                    Touch), falcon (Novint Falcon), plugin:PATH.so (a lab's own arm: a shared library with\n"
+    "                    the C interface of haptic/device_plugin.h; $SKULLCUT_PLUGIN_CONFIG goes to its open()).\n"
+    "                    One that is not there (not plugged in, not in this build, a plugin refused) falls back\n"
+    "                    to the mouse; the status line and stderr say why\n";
 
 int run(const std::vector<std::string>& argv) {
   const Args args("workbench", argv,
@@ -48,11 +49,10 @@ int run(const std::vector<std::string>& argv) {
   o.frames = args.integer("--frames", 0);
   if (o.frames < 0) throw UsageError("workbench: --frames wants a count");
   o.device = args.value("--device").value_or("mouse");
-  const std::vector<std::string> devices = haptic::deviceNames();
-  if (std::find(devices.begin(), devices.end(), o.device) == devices.end()) {
+  if (!haptic::isDeviceName(o.device)) {
     std::string names;
-    for (const std::string& d : devices) names += (names.empty() ? "" : ", ") + d;
-    throw UsageError("workbench: unknown --device '" + o.device + "' (" + names + ")");
+    for (const std::string& d : haptic::deviceNames()) names += d + ", ";
+    throw UsageError("workbench: unknown --device '" + o.device + "' (" + names + "plugin:PATH.so)");
   }
   if (args.flag("--restore") && args.flag("--fresh")) throw UsageError("workbench: --restore or --fresh, not both");
   if (args.flag("--restore")) o.restore = WorkbenchOptions::Restore::Yes;

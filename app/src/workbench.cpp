@@ -18,6 +18,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "device_panel.h"
 #include "engine/default_data.h"
 #include "engine/image.h"
 #include "engine/mesh_topology.h"
@@ -701,14 +702,14 @@ class Workbench {
     ImGui::End();
 
     ImGui::SetNextWindowPos(ImVec2(right, 266), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(310, 160), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(310, 168), ImGuiCond_Always);
     ImGui::Begin("Forces", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize);
     forceHistory_.push_back(contact_ ? float(glm::length(contact_->force)) : 0.0f);
     torqueHistory_.push_back(contact_ ? float(glm::length(contact_->torque)) : 0.0f);
     if (forceHistory_.size() > 240) forceHistory_.erase(forceHistory_.begin());
     if (torqueHistory_.size() > 240) torqueHistory_.erase(torqueHistory_.begin());
-    ImGui::PlotLines("|F| [N]", forceHistory_.data(), int(forceHistory_.size()), 0, nullptr, 0.0f, 5.0f, ImVec2(0, 30));
-    ImGui::PlotLines("|T| [N mm]", torqueHistory_.data(), int(torqueHistory_.size()), 0, nullptr, 0.0f, 200.0f, ImVec2(0, 30));
+    ImGui::PlotLines("|F| [N]", forceHistory_.data(), int(forceHistory_.size()), 0, nullptr, 0.0f, 5.0f, ImVec2(0, 26));
+    ImGui::PlotLines("|T| [N mm]", torqueHistory_.data(), int(torqueHistory_.size()), 0, nullptr, 0.0f, 200.0f, ImVec2(0, 26));
     if (contact_) {
       ImGui::Text("%u points in bone, %.2f mm deep", contact_->penetrating, contact_->depth);
     } else {
@@ -716,8 +717,10 @@ class Workbench {
     }
     const haptic::ServoOutput servo = servo_->output();
     const haptic::ServoStats::Summary stats = servoLoop_->stats().summary();
-    ImGui::Text("servo on %s, %s: |F| %.2f N", deviceName_.c_str(), haptic::toString(servo.status),
+    const DevicePanelLines device = devicePanelLines(deviceName_, servo_->device().info());
+    ImGui::Text("servo on %s, %s: |F| %.2f N", device.name.c_str(), haptic::toString(servo.status),
                 glm::length(servo.force));
+    ImGui::TextDisabled("%s", device.limits.c_str());
     ImGui::Text("p99 period error %.0f us, %llu overruns", stats.periodErrorP99Us, (unsigned long long)stats.overruns);
     ImGui::End();
 

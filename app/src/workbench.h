@@ -18,13 +18,14 @@ struct WorkbenchOptions {
   std::string status;           // a JSON of the fragments after every change ("" none)
   std::string screenshotDir = ".";  // where F12 writes screenshot-N.png
   // The haptic device the servo loop runs on, by name (haptic/device_registry.h): mouse (the proxy the
-  // cursor drives), null, spacemouse, touch, falcon. One that is not available (not plugged in, or its
-  // backend not in this build) falls back to the mouse, saying so on the status line and on stderr.
+  // cursor drives), null, spacemouse, touch, falcon, plugin:PATH.so. One that is not available (not
+  // plugged in, its backend not in this build, a plugin refused) falls back to the mouse, saying so on
+  // the status line and on stderr.
   std::string device = "mouse";
 };
 
 // Returns the exit code. Throws std::runtime_error when no window can be opened. options.device must be
-// one of haptic::deviceNames() (the verb checks it).
+// a name haptic::isDeviceName() knows (the verb checks it).
 int runWorkbench(const WorkbenchOptions& options);
 
 }  // namespace app

@@ -1,7 +1,7 @@
 // The real workbench under Xvfb, driven by synthetic input (tests/app/workbench_drive.sh): choose the
 // plane tool, click the bone, cut, screenshot; kill it and start again to restore the autosaved plan.
-// And its --device option: an unknown name is a usage error; the servo loop runs on the device named,
-// or on the mouse when the named one is not there.
+// And its --device option: an unknown name is a usage error; the servo loop runs on the device named
+// (the simulated arm as a plugin included), or on the mouse when the named one is not there.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -150,6 +150,35 @@ TEST(Workbench, ADeviceThatIsNotThereFallsBackToTheMouseAndSaysSo) {
   EXPECT_NE(r.err.find("the mouse drives the servo loop"), std::string::npos) << r.err;
   EXPECT_GT(servoCycles(r.err, "mouse"), 0) << r.err;
   EXPECT_EQ(servoCycles(r.err, "touch"), -1) << r.err;
+}
+
+// The simulated arm through dlopen: the servo runs on it, and the start names it and its limits.
+TEST(Workbench, TheServoLoopRunsOnAPluginArm) {
+  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  const std::string dir = test::scratchDir("workbench-plugin-device");
+  const std::string device = std::string("plugin:") + SKULLCUT_SIM_ARM_PLUGIN;
+  const test::Result r = workbenchFrames(dir, "--device " + device);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("haptic device: " + device + " (plugin simulated Touch: 3.3 N, 1.00 N/mm"), std::string::npos)
+      << r.err;
+  EXPECT_GT(servoCycles(r.err, device), 0) << r.err;
+  EXPECT_EQ(r.err.find("not available"), std::string::npos) << r.err;
+}
+
+// A plugin that is refused (here: its open() fails) leaves the mouse in its place, with the one-line reason.
+TEST(Workbench, ARefusedPluginFallsBackToTheMouseAndSaysWhy) {
+  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  const std::string dir = test::scratchDir("workbench-refused-plugin");
+  const std::string device = std::string("plugin:") + SKULLCUT_SIM_ARM_PLUGIN;
+  setenv("SKULLCUT_PLUGIN_CONFIG", "fail_open=no-arm-on-this-desk", 1);  // the child inherits it
+  const test::Result refused = workbenchFrames(dir, "--device " + device);
+  unsetenv("SKULLCUT_PLUGIN_CONFIG");
+  ASSERT_EQ(refused.code, 0) << refused.err;
+  EXPECT_NE(refused.err.find("haptic device " + device + " not available (plugin " + SKULLCUT_SIM_ARM_PLUGIN +
+                             ": simulated Touch: sim arm: asked to fail (no-arm-on-this-desk)): the mouse drives"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_GT(servoCycles(refused.err, "mouse"), 0) << refused.err;
 }
 
 }  // namespace
