@@ -174,6 +174,17 @@ TEST_F(Cli, BenchGivesFiguresAsJson) {
   EXPECT_EQ(skullcut("bench frobnicate", dir_).code, 2);
 }
 
+// A device name the registry does not know is a usage error before anything is measured.
+TEST_F(Cli, BenchRefusesAnUnknownDeviceInOneLine) {
+  const Result r = skullcut("bench haptics --device glove", dir_);
+  EXPECT_EQ(r.code, 2);
+  const std::vector<std::string> errors = test::errorLines(r.err);
+  ASSERT_EQ(errors.size(), 1u) << r.err;
+  EXPECT_NE(errors[0].find("unknown --device 'glove'"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("plugin:PATH.so"), std::string::npos) << errors[0];
+  EXPECT_TRUE(r.out.empty());
+}
+
 TEST_F(Cli, HelpForEveryVerb) {
   const Result top = skullcut("--help", dir_);
   EXPECT_EQ(top.code, 0);

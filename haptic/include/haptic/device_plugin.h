@@ -24,7 +24,8 @@ extern "C" {
 #endif
 
 /* The interface version. A plugin built against another version is refused at load, with both numbers
- * in the message; a change to any struct or call below increments it. */
+ * in the message; a change to any struct or call below increments it. `version` and `struct_size` stay
+ * the first two fields of SkullcutDevicePlugin in every version, so the check is always safe. */
 #define SKULLCUT_DEVICE_PLUGIN_VERSION 1u
 
 /* The name of the one exported symbol, for dlsym(). */
