@@ -56,10 +56,14 @@ OpenedDevice openDevice(const std::string& name) {
   }
   if (name == "touch")
     return fallBack(DeviceStatus::NotFound,
-                    "3D Systems Touch: this build has no OpenHaptics backend (device_registry.h)");
+                    "3D Systems Touch: this build has no OpenHaptics backend (build the plugin "
+                    "haptic/plugins/openhaptics_touch.c and use --device plugin:PATH.so)");
   if (name == "falcon")
-    return fallBack(DeviceStatus::NotFound, "Novint Falcon: this build has no libnifalcon backend (device_registry.h)");
-  return fallBack(DeviceStatus::NotFound, "unknown device '" + name + "' (null, mouse, spacemouse, touch, falcon, plugin:PATH.so)");
+    return fallBack(DeviceStatus::NotFound,
+                    "Novint Falcon: this build has no libnifalcon backend (write a device plugin for it, "
+                    "docs/haptics.md, and use --device plugin:PATH.so)");
+  return fallBack(DeviceStatus::NotFound,
+                  "unknown device '" + name + "' (null, mouse, spacemouse, touch, falcon, plugin:PATH.so)");
 }
 
 }  // namespace haptic

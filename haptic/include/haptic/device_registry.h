@@ -3,12 +3,12 @@
 //   null        NullDevice
 //   mouse       MouseProxyDevice (the app feeds it)
 //   spacemouse  SpaceMouseDevice (hidapi)
-//   touch       3D Systems Touch / Phantom Omni (OpenHaptics HD API)   } not built: the place where a
-//   falcon      Novint Falcon (libnifalcon)                            } force-feedback backend plugs in
+//   touch       3D Systems Touch / Phantom Omni (OpenHaptics HD API)   } not built in: their SDKs are not
+//   falcon      Novint Falcon (libnifalcon)                            } in Debian; use a plugin instead
 //   plugin:PATH a lab's own arm: a shared library with the C interface of device_plugin.h, loaded by
 //               PluginDevice (plugin_device.h); $SKULLCUT_PLUGIN_CONFIG is passed to its open()
-// A force-feedback arm is best added as a plugin (docs/haptics.md has a complete adapter for the
-// OpenHaptics HD API), so that no vendor SDK is needed to build skullcut.
+// A force-feedback arm is added as a plugin (haptic/plugins/openhaptics_touch.c is the adapter for a
+// Touch, docs/haptics.md explains it), so that no vendor SDK is needed to build skullcut.
 
 #include <memory>
 #include <string>
