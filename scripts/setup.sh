@@ -9,6 +9,7 @@ PACKAGES=(
   libcgal-dev libgmp-dev libmpfr-dev libgdcm-dev libhidapi-dev libosmesa6-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcgal-demo
+  python3-pydicom python3-numpy  # real DICOM files from other programs, and pydicom as the second reader
   xvfb xauth xdotool
 )
 

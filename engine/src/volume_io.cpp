@@ -1056,23 +1056,26 @@ Volume readVolumeFromMemory(std::string_view bytes, const std::string& formatExt
 
 Volume readVolume(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) return detail::readDicomSeries(path);
   std::string l = lower(path);
+  if (fs::is_directory(path, ec) || endsWith(l, ".dcm") || fs::path(path).filename() == "DICOMDIR")
+    return detail::readDicomSeries(path);
   fs::path dir = fs::path(path).parent_path();
   if (endsWith(l, ".inr") || endsWith(l, ".inr.gz")) return parseInr(path, readFileBytes(path));
   if (endsWith(l, ".nrrd") || endsWith(l, ".nhdr")) return parseNrrd(path, readFileBytes(path), dir);
   if (endsWith(l, ".mha") || endsWith(l, ".mhd")) return parseMeta(path, readFileBytes(path), dir);
   if (!fs::exists(path, ec)) throw IoError(path, "no such file or folder");
-  throw IoError(path, "unknown volume format (expected .inr, .inr.gz, .nrrd, .nhdr, .mha, .mhd or a DICOM folder)");
+  throw IoError(path, "unknown volume format (expected .inr, .inr.gz, .nrrd, .nhdr, .mha, .mhd, .dcm, a DICOMDIR "
+                      "or a DICOM folder)");
 }
 
 bool isVolumePath(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return true;
   std::string l = lower(path);
-  for (const char* ext : {".inr", ".inr.gz", ".nrrd", ".nhdr", ".mha", ".mhd"}) {
+  for (const char* ext : {".inr", ".inr.gz", ".nrrd", ".nhdr", ".mha", ".mhd", ".dcm"}) {
     if (endsWith(l, ext)) return true;
   }
+  if (fs::path(path).filename() == "DICOMDIR") return true;
   return false;
 }
 

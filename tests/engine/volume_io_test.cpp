@@ -1,4 +1,4 @@
-// Tests of engine/src/volume_io.cpp and engine/src/dicom_io.cpp: the real CT skull, round trips through every
+// Tests of engine/src/volume_io.cpp and engine/src/dicom_write.cpp: the real CT skull, round trips through every
 // writer, DICOM series (sorted by position, rescaled to HU), hand-made orientations, and a malformed corpus
 // (tests/data/malformed_volumes, from scripts/make_malformed_volumes.py) that must be refused in one line.
 
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/dicom_write.h"
 #include "engine/error.h"
 #include "test_support.h"
 
@@ -312,27 +313,25 @@ TEST(VolumeIo, DicomSlicesShuffledOnDiskAreSortedByPosition) {
   expectMatchesWithinQuantisation(engine::readVolume(dir), hu, 1.0);
 }
 
-TEST(VolumeIo, DicomRefusesMissingSliceEmptyFolderAndMixedSeries) {
+TEST(VolumeIo, DicomInterpolatesAMissingSliceRefusesEmptyFolderAndMixedSizes) {
   engine::Volume hu = skullInHu();
   std::string missing = test::scratchDir("volume_io_dicom_missing");
   engine::writeDicomSeries(hu, missing);
   // File names follow the shuffled InstanceNumber, so which file is an end slice is unknown: hide files one at
-  // a time; hiding an end slice leaves a regular series (put it back), hiding an interior one a double gap.
+  // a time; hiding an end slice leaves one slice fewer (put it back), hiding an interior one a double gap that
+  // is interpolated (dicom_series_test.cpp checks the warning and the values).
   std::vector<fs::path> files = filesIn(missing);
   bool removedInterior = false;
   for (const fs::path& f : files) {
     fs::path kept = fs::path(missing).parent_path() / (f.filename().string() + ".kept");  // out of the folder
     fs::rename(f, kept);
-    try {
-      engine::Volume v = engine::readVolume(missing);
-      fs::rename(kept, f);  // an end slice: the series is still regular, put it back
-    } catch (const engine::IoError& e) {
-      std::printf("missing slice: %s\n", e.what());
-      EXPECT_NE(std::string(e.what()).find(missing), std::string::npos);
-      EXPECT_NE(std::string(e.what()).find("irregular slice spacing"), std::string::npos);
+    engine::Volume v = engine::readVolume(missing);
+    if (v.nz == hu.nz) {
       removedInterior = true;
       break;
     }
+    EXPECT_EQ(v.nz, hu.nz - 1);
+    fs::rename(kept, f);  // an end slice: put it back
   }
   EXPECT_TRUE(removedInterior);
 
@@ -345,16 +344,19 @@ TEST(VolumeIo, DicomRefusesMissingSliceEmptyFolderAndMixedSeries) {
     EXPECT_NE(std::string(e.what()).find("no DICOM image slices"), std::string::npos) << e.what();
   }
 
+  // Two sizes in one series (one SeriesInstanceUID) cannot be stacked.
   std::string mixed = test::scratchDir("volume_io_dicom_mixed");
-  engine::writeDicomSeries(rampVolume(4, 4, 3), mixed);
-  engine::writeDicomSeries(rampVolume(5, 4, 3), mixed + "/b");
-  for (const fs::path& f : filesIn(mixed + "/b")) fs::rename(f, mixed + "/b_" + f.filename().string());
+  engine::DicomWriteOptions o;
+  o.seriesUid = "1.2.826.0.1.3680043.8.498.36";
+  engine::writeDicomSeries(rampVolume(4, 4, 3), mixed, o);
+  o.fileStem = "b";
+  engine::writeDicomSeries(rampVolume(5, 4, 3), mixed, o);
   try {
     engine::readVolume(mixed);
-    ADD_FAILURE() << "a folder of mixed slice sizes was read";
+    ADD_FAILURE() << "a series of mixed slice sizes was read";
   } catch (const engine::IoError& e) {
     std::printf("mixed: %s\n", e.what());
-    EXPECT_NE(std::string(e.what()).find("mixed slice sizes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("slices of several sizes"), std::string::npos) << e.what();
   }
 }
 

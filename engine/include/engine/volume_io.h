@@ -27,7 +27,8 @@ inline constexpr size_t kMaxVolumeVoxels = size_t(1) << 31;
 // === Reading
 
 // Reads path by its extension: .inr, .inr.gz, .nrrd, .nhdr (+ its detached data file), .mha, .mhd
-// (+ its raw file), or a folder of DICOM slices of one series (non-image files in it are ignored).
+// (+ its raw file), or DICOM: a folder, a DICOMDIR or a .dcm file (the series dicom_volume.h picks; non-image
+// files are ignored).
 // Extensions are matched case-insensitively; a .inr file is inflated when it starts with the gzip magic.
 // Throws IoError naming path (or the offending slice) and the problem.
 Volume readVolume(const std::string& path);
@@ -38,7 +39,8 @@ Volume readVolume(const std::string& path);
 Volume readVolumeFromMemory(std::string_view bytes, const std::string& formatExtension,
                             const std::string& name = "<memory>");
 
-// True for the extensions readVolume accepts, or an existing folder (a DICOM series candidate).
+// True for the extensions readVolume accepts (.dcm and DICOMDIR included), or an existing folder (a DICOM
+// series candidate).
 bool isVolumePath(const std::string& path);
 
 // === Writing (float32 little-endian samples; the file is written to path.tmp and renamed, so a failure
@@ -57,13 +59,15 @@ void writeNrrd(const Volume& v, const std::string& path, bool gzip);
 // SliceThickness from v.spacing. InstanceNumber and file names are shuffled relative to position (a
 // reader must sort by position). Throws IoError when a value does not fit int16 with the given slope and
 // intercept (choose them to cover the range), when slope <= 0, or when a file cannot be written.
+// dicom_write.h has the form with every option (transfer syntax, series fields, slice placement).
 void writeDicomSeries(const Volume& v, const std::string& folder, double rescaleSlope = 1.0,
                       double rescaleIntercept = -1024.0);
 
 // === Helpers shared by the readers (not for callers)
 namespace detail {
 
-// Reads a folder of DICOM slices (dicom_io.cpp; keeps GDCM out of the other translation units).
+// Reads the DICOM series readDicomVolume picks in a folder, DICOMDIR or file (dicom_volume.cpp; keeps GDCM
+// out of this translation unit).
 Volume readDicomSeries(const std::string& folder);
 
 // Turns a grid whose axis a runs along the world vector axes[a] (length = spacing in mm) into an
