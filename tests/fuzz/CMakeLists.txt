@@ -34,7 +34,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/volume_fuzz.cpp AND EXISTS ${PROJECT_SOURC
   set(SKULLCUT_FUZZ_VOLUME_SOURCES ${PROJECT_SOURCE_DIR}/engine/src/volume_io.cpp
       ${PROJECT_SOURCE_DIR}/engine/src/file_write.cpp)
   # readVolume() dispatches to the DICOM series reader (GDCM) and its slice stacking.
-  foreach(extra volume.cpp dicom_io.cpp dicom_file.cpp dicom_series.cpp dicom_volume.cpp slice_stack.cpp)
+  foreach(extra volume.cpp dicom_file.cpp dicom_series.cpp dicom_volume.cpp slice_stack.cpp)
     if(EXISTS ${PROJECT_SOURCE_DIR}/engine/src/${extra})
       list(APPEND SKULLCUT_FUZZ_VOLUME_SOURCES ${PROJECT_SOURCE_DIR}/engine/src/${extra})
     endif()
