@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cli.h"
+#include "ct_input.h"
 #include "cut/mesh_repair.h"
 #include "cut/scene_cut.h"
 #include "engine/default_data.h"
@@ -186,13 +187,25 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     const std::string input = str(step, "input");
     const std::string path = inputPath(input);
     engine::LoadedScene loaded;
+    std::vector<std::string> notes;  // which DICOM series was read and why, repairs, the iso found
     const bool isVolume = (input == "skull-ct" && !fs::exists(path)) || (fs::exists(path) && engine::isVolumePath(path));
     if (isVolume || step.contains("iso")) {
-      double iso = number(step, "iso", input == "skull-ct" ? engine::kDefaultSkullIso : NAN);
-      if (std::isnan(iso)) throw FieldError("a CT volume needs \"iso\"");
+      const bool isoAuto = step.contains("iso") && step["iso"] == "auto";
+      double iso = isoAuto ? 0.0 : number(step, "iso", input == "skull-ct" ? engine::kDefaultSkullIso : NAN);
+      if (std::isnan(iso)) throw FieldError("a CT volume needs \"iso\" (a number, or \"auto\")");
       const int upsample = int(number(step, "upsample", 1));
       if (upsample < 1 || upsample > 8) throw FieldError("\"upsample\" wants 1 to 8");
-      engine::Volume v = engine::loadVolumeInput(path);
+      std::string series;  // a DICOM SeriesNumber or SeriesInstanceUID; "" picks the bone CT series
+      if (step.contains("series") && step["series"].is_number_integer()) series = std::to_string(step["series"].get<int>());
+      else if (step.contains("series")) series = str(step, "series");
+      CtInput ct = loadCtInput(path, series);
+      engine::Volume v = std::move(ct.volume);
+      notes = ct.notes;
+      if (isoAuto) {
+        const IsoChoice choice = chooseIso("auto", 0.0, v);
+        iso = choice.iso;
+        notes.push_back(choice.note);
+      }
       if (upsample > 1) v = engine::resampleTrilinear(v, (v.nx - 1) * upsample + 1, (v.ny - 1) * upsample + 1, (v.nz - 1) * upsample + 1);
       engine::TriMesh mesh = engine::extractIsosurface(v, {iso, 2});
       if (mesh.empty()) throw engine::GeometryError("no voxel reaches iso value " + std::to_string(iso));
@@ -217,7 +230,9 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     const std::vector<engine::FragmentId> ids = scene_.replace(0, std::move(fragments), "load " + input);
     ordered_json list = ordered_json::array();
     for (engine::FragmentId id : ids) list.push_back(fragmentJson(scene_.fragment(id)));
-    return {{"input", input}, {"fragments", list}};
+    ordered_json report = {{"input", input}, {"fragments", list}};
+    if (!notes.empty()) report["notes"] = notes;
+    return report;
   }
   if (op == "cut-plane") {
     const engine::FragmentId id = fragmentOf(step);

@@ -12,11 +12,13 @@ namespace app {
 namespace {
 
 const char* kUsage =
-    "usage: skullcut workbench [INPUT] [--iso V] [--size WxH] [--autosave PLAN] [--restore|--fresh]\n"
+    "usage: skullcut workbench [INPUT] [--iso V|auto] [--series N|UID] [--size WxH] [--autosave PLAN]\n"
+    "                          [--restore|--fresh]\n"
     "                          [--status JSON] [--screenshots DIR] [--frames N] [--device NAME]\n"
     "  The interactive workbench: grab, plane and blade tools, the scene, the last cut's report, undo and\n"
     "  redo, plans, glTF and STL export. `skullcut` alone opens it on the default skull, `skullcut FILE` on\n"
-    "  a mesh, a CT volume (with --iso), a plan (.json) or a scene (.glb). F1 in the window lists the keys.\n"
+    "  a mesh, a CT volume or DICOM folder (with --iso, and --series as for skullcut mesh), a plan (.json) or\n"
+    "  a scene (.glb). F1 in the window lists the keys.\n"
     "  --autosave PLAN   where the plan is saved after every step (default: INPUT.autosave.json beside the\n"
     "                    input, or in the cache for named inputs); the next start offers to restore it\n"
     "  --restore, --fresh  answer that question in advance\n"
@@ -30,12 +32,14 @@ const char* kUsage =
 
 int run(const std::vector<std::string>& argv) {
   const Args args("workbench", argv,
-                  {"--iso", "--size", "--autosave", "--status", "--screenshots", "--frames", "--device"},
+                  {"--iso", "--series", "--size", "--autosave", "--status", "--screenshots", "--frames", "--device"},
                   {"--restore", "--fresh"});
   WorkbenchOptions o;
   if (!args.positionals().empty()) o.input = args.positional(0, "INPUT");
   if (args.positionals().size() > 1) throw UsageError("workbench: one INPUT only");
-  o.iso = args.number("--iso", 0.0);
+  o.isoAuto = args.value("--iso") == "auto";
+  if (!o.isoAuto) o.iso = args.number("--iso", 0.0);
+  o.series = args.value("--series").value_or("");
   if (auto size = args.value("--size")) {
     char x = 0;
     if (std::sscanf(size->c_str(), "%d%c%d", &o.width, &x, &o.height) != 3 || x != 'x' || o.width < 320 ||

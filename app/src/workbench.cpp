@@ -207,6 +207,8 @@ class Workbench {
     json step = {{"op", "load"}, {"input", input}};
     if (options_.iso != 0.0) step["iso"] = options_.iso;
     if (fs::exists(input) && engine::isVolumePath(input) && options_.iso == 0.0) step["iso"] = nullptr;
+    if (options_.isoAuto) step["iso"] = "auto";
+    if (!options_.series.empty()) step["series"] = options_.series;
     if (step.contains("iso") && step["iso"].is_null()) {
       localError_ = "a CT volume needs --iso (the bone's value); opening the default skull instead";
       step = {{"op", "load"}, {"input", "skull"}};

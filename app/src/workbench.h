@@ -11,6 +11,8 @@ namespace app {
 struct WorkbenchOptions {
   std::string input = "skull";  // a mesh, a CT volume (meshed at iso), a plan (.json) or a scene (.glb)
   double iso = 0.0;             // for CT volumes; 0: the default skull's for skull-ct, else required
+  bool isoAuto = false;         // the iso from the histogram (Otsu's bone threshold) instead
+  std::string series;           // the DICOM series (number or UID); "": the bone CT series
   int width = 1400, height = 900;
   int frames = 0;               // > 0: draw this many frames and exit (scripts, frame-time figures)
   std::string autosave;         // "" : beside the input (or in the cache for named inputs)

@@ -235,7 +235,9 @@ std::vector<DicomSeries> scanDicomSeries(const std::string& path) {
     }
     all[it->second].slices.push_back(std::move(*h));
   }
-  if (all.empty()) throw IoError(path, "no DICOM image slices in the folder");
+  std::error_code ec;
+  if (all.empty())
+    throw IoError(path, fs::is_directory(path, ec) ? "no DICOM image slices in the folder" : "not a DICOM image");
   for (DicomSeries& s : all) summarise(s);
   markLocalizers(all);
   std::stable_sort(all.begin(), all.end(), [](const DicomSeries& a, const DicomSeries& b) {

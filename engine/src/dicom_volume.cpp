@@ -2,6 +2,7 @@
 
 #include "engine/dicom_volume.h"
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
