@@ -66,7 +66,9 @@ int listSeries(const std::string& input, bool json) {
               "spacing (mm)", "size", "orient", "uid");
   for (const engine::DicomSeries& s : all) {
     char spacing[64];
-    if (s.slices.size() > 1)
+    if (s.orientation == "none")
+      std::snprintf(spacing, sizeof spacing, "-");
+    else if (s.slices.size() > 1 && s.orientation != "mixed")
       std::snprintf(spacing, sizeof spacing, "%.3g x %.3g x %.3g", s.spacingX, s.spacingY, s.sliceSpacing);
     else
       std::snprintf(spacing, sizeof spacing, "%.3g x %.3g", s.spacingX, s.spacingY);

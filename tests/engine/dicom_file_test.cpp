@@ -160,6 +160,24 @@ TEST(DicomFile, LossyJpegAndJpeg2000CopiesOfOneImageAgreeWithinTheirCodecsError)
   EXPECT_TRUE(engine::readDicomPixels(pydicomFile("JPEG-lossy.dcm")) == jpeg);  // the same bytes, another name
 }
 
+// Two real 512x512 CT slices in JPEG 2000: one lossless whose codestream is unsigned while the header says
+// signed 13-bit data (pydicom's issue 1149), one irreversible. Read right, both hold air near -1000 HU over
+// a tenth of the slice and bone above 300 HU; a wrong sign or bit depth would wrap them thousands off.
+TEST(DicomFile, RealJpeg2000CtSlicesDecodeToHounsfieldUnits) {
+  REQUIRE_PYDICOM_DATA();
+  for (const char* name : {"J2K_pixelrep_mismatch.dcm", "693_J2KI.dcm"}) {
+    const std::vector<float> v = engine::readDicomPixels(pydicomFile(name));
+    ASSERT_EQ(v.size(), 512u * 512u) << name;
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    const size_t air = size_t(std::count_if(v.begin(), v.end(), [](float x) { return x > -1100 && x < -900; }));
+    const size_t bone = size_t(std::count_if(v.begin(), v.end(), [](float x) { return x > 300; }));
+    std::printf("%-26s %g..%g HU, %zu air, %zu bone pixels\n", name, *lo, *hi, air, bone);
+    EXPECT_GT(air, v.size() / 10) << name;
+    EXPECT_GT(bone, size_t(1000)) << name;
+    EXPECT_LT(*hi, 4000.0f) << name;
+  }
+}
+
 // Files with nothing to decode are not images; colour is refused in one line.
 TEST(DicomFile, NonImagesAreSkippedAndColourIsRefused) {
   REQUIRE_PYDICOM_DATA();

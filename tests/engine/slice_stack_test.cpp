@@ -108,7 +108,7 @@ TEST(SliceStack, ADriftingStackIsShearedAndItsStepKeepsTheDrift) {
   const double t = std::tan(20.0 * M_PI / 180.0);
   for (int k = 0; k < 10; ++k) {
     g.positions.push_back({0.0, t * k, double(k)});
-    g.names.push_back("s" + std::to_string(k));
+    g.names.push_back(std::string("s").append(std::to_string(k)));
   }
   const engine::SlicePlan plan = engine::planSlices("tilt", g);
   EXPECT_TRUE(plan.sheared);
@@ -122,7 +122,7 @@ TEST(SliceStack, PlanOrdersSlicesAndNamesGaps) {
   g.columns = g.rows = 4;
   for (double z : {5.0, 1.0, 3.0, 2.0, 0.0}) {  // shuffled, with 4.0 missing
     g.positions.push_back({0.0, 0.0, z});
-    g.names.push_back("z" + std::to_string(int(z)));
+    g.names.push_back(std::string("z").append(std::to_string(int(z))));
   }
   const engine::SlicePlan plan = engine::planSlices("gaps", g);
   EXPECT_EQ(plan.order, (std::vector<size_t>{4, 1, 3, 2, 0}));
