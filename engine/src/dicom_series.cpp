@@ -148,6 +148,12 @@ std::string mm(double v) {
   return b;
 }
 
+// The kernel's bone score, or the description's when the kernel says neither.
+int kernelScore(const DicomSeries& s) {
+  const int k = boneKernelScore(s.kernel);
+  return k != 0 ? k : boneKernelScore(s.description);
+}
+
 // How a against b ranks for bone, criterion by criterion; the first that differs decides. Returns the
 // criterion's words for the loser ("" when they tie on everything the ranking looks at).
 struct Ranking {
@@ -169,14 +175,11 @@ Ranking rank(const DicomSeries& a, const DicomSeries& b) {
     const bool aThin = a.sliceSpacing < b.sliceSpacing;
     return decide(aThin, "thicker slices (" + mm((aThin ? b : a).sliceSpacing) + ")");
   }
-  const int aBone = std::max(boneKernelScore(a.kernel), boneKernelScore(a.description));
-  const int bBone = std::max(boneKernelScore(b.kernel), boneKernelScore(b.description));
+  const int aBone = kernelScore(a), bBone = kernelScore(b);
   if (aBone != bBone) {
     const DicomSeries& loser = aBone > bBone ? b : a;
     return decide(aBone > bBone, std::string("same slices, ") +
-                                     (boneKernelScore(loser.kernel) < 0 || boneKernelScore(loser.description) < 0
-                                          ? "a soft-tissue kernel"
-                                          : "not a bone kernel") +
+                                     (kernelScore(loser) < 0 ? "a soft-tissue kernel" : "not a bone kernel") +
                                      (loser.kernel.empty() ? "" : " (" + loser.kernel + ")"));
   }
   if (a.number != b.number) return decide(a.number < b.number, "same slices and kernel, a higher number");
@@ -281,8 +284,7 @@ DicomSeriesChoice chooseDicomSeries(const std::vector<DicomSeries>& all, const s
   std::string reason = b.label() + ": " + (b.modality == "CT" ? "" : "no CT series; ") + b.orientation + ", " +
                        std::to_string(b.slices.size()) + " slices" +
                        (b.slices.size() > 1 ? " every " + mm(b.sliceSpacing) : std::string());
-  const int score = std::max(boneKernelScore(b.kernel), boneKernelScore(b.description));
-  if (score > 0) reason += ", a bone kernel";
+  if (kernelScore(b) > 0) reason += ", a bone kernel";
   std::string over;
   for (size_t i = 0; i < all.size(); ++i) {
     if (i == best) continue;

@@ -69,7 +69,7 @@ std::string hospitalFolder() {
   o.fileStem = "bone";
   engine::writeDicomSeries(bone, dir, o);
   o.seriesNumber = 3;
-  o.description = "Head 1.0 H30s";
+  o.description = "Head 1.0";  // the kernel alone says soft tissue
   o.kernel = "H30s";
   o.fileStem = "soft";
   o.syntax = engine::DicomTransferSyntax::JpegLsLossless;

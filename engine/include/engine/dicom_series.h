@@ -45,8 +45,8 @@ struct DicomSeriesChoice {
 
 // Picks a series. selector: a SeriesNumber ("3"), a SeriesInstanceUID, or "" for the automatic choice:
 // among the series that are not localizers, CT before any other modality, then axial, then the most
-// slices, then the thinnest slice spacing, then a bone kernel over a soft-tissue one, then the lowest
-// number. Throws IoError(name, ...) when the selector matches nothing (listing what there is), when a
+// slices, then the thinnest slice spacing, then a bone kernel over a soft-tissue one (by ConvolutionKernel,
+// or by SeriesDescription when the kernel says neither), then the lowest number. Throws IoError(name, ...) when the selector matches nothing (listing what there is), when a
 // number names several series (give the UID), or when there is nothing but localizers.
 DicomSeriesChoice chooseDicomSeries(const std::vector<DicomSeries>& series, const std::string& selector,
                                     const std::string& name);
