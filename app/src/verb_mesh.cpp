@@ -53,7 +53,7 @@ int run(const std::vector<std::string>& argv) {
   } else if (input == "phantom" && !std::filesystem::exists(input)) {
     iso = 0.0;
   } else {
-    throw UsageError("mesh: --iso is required for " + input);
+    throw UsageError("mesh: --iso is required for " + input + " (a value in its units, or auto)");
   }
   const int upsample = args.integer("--upsample", 1), smooth = args.integer("--smooth", 0);
   const int threads = args.integer("--threads", 2);

@@ -180,6 +180,7 @@ void writeDicomSeries(const Volume& v, const std::string& folder, const DicomWri
     pixels.SetByteValue(reinterpret_cast<const char*>(stored.data() + perSlice * size_t(k)),
                         uint32_t(perSlice * sizeof(int16_t)));
     image.SetDataElement(pixels);
+    image.SetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);  // GDCM's default would be implicit
 
     char name[300];
     std::snprintf(name, sizeof(name), "%s_%05d.dcm", o.fileStem.c_str(), instance[size_t(k)]);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/dicom_series.h"
 #include "engine/dicom_volume.h"
 #include "engine/dicom_write.h"
 #include "engine/error.h"
@@ -209,6 +210,7 @@ TEST(DicomFile, SeriesWrittenInEveryCompressedSyntaxReadBackEqual) {
   const engine::Volume hu = skullSlab();
   const std::string plain = test::scratchDir("dicom_file_plain");
   engine::writeDicomSeries(hu, plain, engine::DicomWriteOptions{});
+  EXPECT_EQ(engine::scanDicomSeries(plain)[0].transferSyntax, "Explicit VR Little Endian");
   const engine::Volume reference = engine::readVolume(plain);
   ASSERT_TRUE(reference.values == hu.values);  // whole HU values: the quantisation is exact
   using TS = engine::DicomTransferSyntax;
