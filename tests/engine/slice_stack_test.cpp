@@ -99,6 +99,24 @@ TEST(SliceStack, TwentyDegreeGantryTiltMeshesToASphere) {
   const double sheared = hausdorffToSphere(engine::extractIsosurface(dropped, {0.0, 2}));
   std::printf("the same slices with the tilt dropped: Hausdorff %.2f mm\n", sheared);
   EXPECT_GT(sheared, 3.0);
+
+  // Tilted and missing the slice through the sphere's centre: interpolated, then resampled; still a sphere.
+  const std::string gappy = test::scratchDir("slice_stack_tilt_gap");
+  engine::Volume without = slices;
+  without.nz = slices.nz - 1;
+  const size_t perSlice = size_t(slices.nx) * size_t(slices.ny);
+  without.values.erase(without.values.begin() + ptrdiff_t(22 * perSlice),
+                       without.values.begin() + ptrdiff_t(23 * perSlice));
+  engine::DicomWriteOptions g = o;
+  g.slicePositions.erase(g.slicePositions.begin() + 22);
+  engine::writeDicomSeries(without, gappy, g);
+  const engine::DicomVolume w = engine::readDicomVolume(gappy);
+  ASSERT_EQ(w.warnings.size(), 2u);
+  EXPECT_NE(w.warnings[0].find("1 missing slice(s) interpolated"), std::string::npos) << w.warnings[0];
+  EXPECT_EQ(w.volume.nz, v.volume.nz);
+  const double hGap = hausdorffToSphere(engine::extractIsosurface(w.volume, {0.0, 2}));
+  std::printf("tilted sphere missing its middle slice: Hausdorff %.3f mm\n", hGap);
+  EXPECT_LT(hGap, halfVoxel);
 }
 
 // A stack drifting sideways as it goes is sheared, and its step keeps the drift.
