@@ -156,6 +156,11 @@ void SessionWorker::post(nlohmann::json step) {
       std::lock_guard<std::mutex> lock(impl_->mutex);
       impl_->status.lastError.clear();
       if (report.contains("cut")) impl_->status.lastCut = report;
+      if (report.contains("notes")) {  // a load step's series and why, repairs, iso: to the status line
+        std::string notes;
+        for (const auto& n : report["notes"]) notes += (notes.empty() ? "" : "; ") + n.get<std::string>();
+        impl_->status.lastMessage = notes;
+      }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(impl_->mutex);
       impl_->status.lastError = e.what();
