@@ -154,7 +154,7 @@ TEST(Workbench, ADeviceThatIsNotThereFallsBackToTheMouseAndSaysSo) {
 
 // The simulated arm through dlopen: the servo runs on it, and the start names it and its limits.
 TEST(Workbench, TheServoLoopRunsOnAPluginArm) {
-  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  if (!haveXvfb()) SKULLCUT_SKIP() << "needs xvfb-run (apt-get install xvfb)";
   const std::string dir = test::scratchDir("workbench-plugin-device");
   const std::string device = std::string("plugin:") + SKULLCUT_SIM_ARM_PLUGIN;
   const test::Result r = workbenchFrames(dir, "--device " + device);
@@ -167,7 +167,7 @@ TEST(Workbench, TheServoLoopRunsOnAPluginArm) {
 
 // A plugin that is refused (here: its open() fails) leaves the mouse in its place, with the one-line reason.
 TEST(Workbench, ARefusedPluginFallsBackToTheMouseAndSaysWhy) {
-  if (!haveXvfb()) GTEST_SKIP() << "needs xvfb-run (apt-get install xvfb)";
+  if (!haveXvfb()) SKULLCUT_SKIP() << "needs xvfb-run (apt-get install xvfb)";
   const std::string dir = test::scratchDir("workbench-refused-plugin");
   const std::string device = std::string("plugin:") + SKULLCUT_SIM_ARM_PLUGIN;
   setenv("SKULLCUT_PLUGIN_CONFIG", "fail_open=no-arm-on-this-desk", 1);  // the child inherits it

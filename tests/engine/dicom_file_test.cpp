@@ -33,7 +33,7 @@ const std::string kPydicomData = "/usr/lib/python3/dist-packages/pydicom/data/te
 std::string pydicomFile(const std::string& name) { return kPydicomData + "/" + name; }
 
 #define REQUIRE_PYDICOM_DATA() \
-  if (!fs::exists(pydicomFile("MR_small.dcm"))) GTEST_SKIP() << "apt-get install python3-pydicom (its test files)"
+  if (!fs::exists(pydicomFile("MR_small.dcm"))) SKULLCUT_SKIP() << "apt-get install python3-pydicom (its test files)"
 
 struct Difference {
   double max = 0.0, rms = 0.0;
@@ -102,7 +102,7 @@ TEST(DicomFile, PydicomMrSmallInEveryLosslessSyntaxEqualsTheUncompressedFile) {
 TEST(DicomFile, RealFilesDecodeAsPydicomDecodesThem) {
   REQUIRE_PYDICOM_DATA();
   if (!pydicomPixels(pydicomFile("MR_small.dcm")))
-    GTEST_SKIP() << "pydicom with numpy is not at hand (apt-get install python3-numpy)";
+    SKULLCUT_SKIP() << "pydicom with numpy is not at hand (apt-get install python3-numpy)";
   for (const char* name : {"CT_small.dcm", "MR_small.dcm", "MR_small_RLE.dcm", "MR_small_bigendian.dcm",
                            "MR_small_implicit.dcm", "image_dfl.dcm"}) {
     const std::optional<std::vector<float>> theirs = pydicomPixels(pydicomFile(name));

@@ -101,7 +101,7 @@ std::string hospitalFolder() {
 // dicomdirtests: three patients, CR radiographs (no geometry), a head CT series whose first slice lies 202 mm
 // from the other three, a two-image CT scout (LOCALIZER), a five-slice CT series every 2.5 mm, MR pilots.
 TEST(DicomSeries, RealDicomDirListsItsSeriesAndPicksTheFiveSliceCt) {
-  if (!fs::exists(kDicomDirTests + "/DICOMDIR")) GTEST_SKIP() << "apt-get install python3-pydicom (its test files)";
+  if (!fs::exists(kDicomDirTests + "/DICOMDIR")) SKULLCUT_SKIP() << "apt-get install python3-pydicom (its test files)";
   const std::vector<engine::DicomSeries> all = engine::scanDicomSeries(kDicomDirTests + "/DICOMDIR");
   print(all);
   size_t images = 0;
