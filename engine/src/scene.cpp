@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/error.h"
+#include "engine/planning.h"
 
 namespace engine {
 
@@ -79,8 +80,10 @@ std::vector<FragmentId> Scene::replace(FragmentId id, std::vector<NewFragment> p
     if (id != 0) {
       at = std::find_if(draft.fragments.begin(), draft.fragments.end(), [&](const FragmentState& f) { return f.id == id; });
       if (at == draft.fragments.end()) throw GeometryError("no fragment with id " + std::to_string(id));
-      at = draft.fragments.erase(at);
     }
+    const std::optional<FragmentState> old =
+        id != 0 ? std::optional<FragmentState>(*at) : std::optional<FragmentState>();
+    if (id != 0) at = draft.fragments.erase(at);
     std::vector<FragmentState> added;
     for (NewFragment& p : pieces) {
       FragmentState f;
@@ -91,8 +94,20 @@ std::vector<FragmentId> Scene::replace(FragmentId id, std::vector<NewFragment> p
       f.pose = p.pose;
       f.colour = p.colour ? *p.colour : nextColour();
       f.visible = p.visible;
+      f.made = p.made ? *p.made : old ? old->made : p.pose;
+      for (Landmark& l : p.landmarks) {
+        std::erase_if(draft.landmarks, [&](const Landmark& o) { return o.name == l.name; });
+        l.fragment = f.id;
+        draft.landmarks.push_back(std::move(l));
+      }
       ids.push_back(f.id);
       added.push_back(std::move(f));
+    }
+    if (old) handOverLandmarks(draft, *old, added);
+    if (!draft.frame) {
+      Aabb box;
+      for (const FragmentState& f : added) box.extend(f.pose.apply(f.geometry->bounds().center()));
+      draft.frame = lpsFrame(box.center());
     }
     draft.fragments.insert(at, added.begin(), added.end());
   });
@@ -108,6 +123,7 @@ void Scene::remove(FragmentId id, const std::string& label) {
   apply(label, [&](SceneSnapshot& d) {
     find(d, id);
     std::erase_if(d.fragments, [&](const FragmentState& f) { return f.id == id; });
+    std::erase_if(d.landmarks, [&](const Landmark& l) { return l.fragment == id; });
   });
   if (selected_ == id) selected_ = 0;
 }

@@ -23,6 +23,12 @@ const FragmentState* SceneSnapshot::findByName(const std::string& name) const {
   return nullptr;
 }
 
+const Landmark* SceneSnapshot::findLandmark(const std::string& name) const {
+  for (const Landmark& l : landmarks)
+    if (l.name == name) return &l;
+  return nullptr;
+}
+
 Aabb SceneSnapshot::worldBounds(bool visibleOnly) const {
   Aabb box;
   for (const FragmentState& f : fragments) {

@@ -2,6 +2,8 @@
 // Scene: the bone fragments being planned on, with an undo/redo history in which every operation
 // (load, cut, move, delete, hide, recolour, annotate) is one step, and a selection.
 //
+// Landmarks belong to fragments: a cut's pieces take over the landmarks of the fragment they replace
+// (each goes to the piece whose surface is nearest), a deleted fragment takes its landmarks with it.
 // Each step replaces the current SceneSnapshot by a new immutable one and publishes it on the
 // channel, so the renderer and the servo loop never see a half-made change. A step that throws
 // (an invalid id, a cut the caller refused) leaves the scene and its history exactly as they were.
@@ -26,6 +28,8 @@ struct NewFragment {
   Pose pose;
   std::optional<glm::vec3> colour;  // default: the next colour of the fragment palette
   bool visible = true;
+  std::optional<Pose> made{};  // default: a loaded fragment's pose; a cut's piece, its fragment's made pose
+  std::vector<Landmark> landmarks{};  // on this fragment (local points; fragment ids are set by the scene)
 };
 
 class Scene {
@@ -41,6 +45,7 @@ class Scene {
   // === Steps (each one undoable; labels are shown in the history, e.g. "cut skull by plane")
   FragmentId add(NewFragment fragment, const std::string& label);
   // Replaces fragment id by pieces in one step (a cut); returns their ids in order. Throws if pieces is empty.
+  // The fragment's landmarks go to the nearest piece; the first fragment of a scene sets its default frame.
   std::vector<FragmentId> replace(FragmentId id, std::vector<NewFragment> pieces, const std::string& label);
   void setPose(FragmentId id, const Pose& pose, const std::string& label);
   void remove(FragmentId id, const std::string& label);
@@ -48,6 +53,21 @@ class Scene {
   void setColour(FragmentId id, const glm::vec3& colour, const std::string& label);
   void rename(FragmentId id, const std::string& name, const std::string& label);
   void addAnnotation(Annotation annotation, const std::string& label);
+
+  // === Planning steps (scene_planning.cpp)
+  // A landmark at the closest surface point to world (of fragment only, else of any fragment); one of the
+  // same name is replaced. Throws GeometryError when there is no surface (or no such fragment).
+  const Landmark& placeLandmark(const std::string& name, const Vec3& world, FragmentId only, const std::string& label);
+  void removeLandmark(const std::string& name, const std::string& label);
+  void setMeasurement(Measurement measurement, const std::string& label);  // replaces one of the same name
+  void setFrame(const PatientFrame& frame, const std::string& label);
+  // A new pose, with the point (local) the movements table follows from now on (unchanged when empty).
+  void moveFragment(FragmentId id, const Pose& pose, std::optional<Vec3> reference, const std::string& referenceName,
+                    const std::string& label);
+  // The fragment reflected across the world plane, as a copy named asName (empty: in place, same name).
+  // Its landmarks are reflected too and renamed left <-> right. Returns the mirrored fragment's id.
+  FragmentId mirror(FragmentId id, const FramePlane& plane, const std::string& asName, const std::string& label);
+
   // A general step: edit works on a copy of the current snapshot; if it throws nothing changes.
   void apply(const std::string& label, const std::function<void(SceneSnapshot& draft)>& edit);
 

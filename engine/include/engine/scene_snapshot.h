@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 
 #include "engine/aabb_tree.h"
 #include "engine/mesh.h"
+#include "engine/patient_frame.h"
 #include "engine/pose.h"
 
 namespace engine {
@@ -58,6 +60,13 @@ struct FragmentState {
   Pose pose;                                         // local to world
   glm::vec3 colour{0.89f, 0.85f, 0.79f};             // linear RGB in [0, 1], bone by default
   bool visible = true;
+  // Where the fragment lay in the patient's anatomy: its pose when loaded, passed on to a cut's pieces.
+  // pose * made.inverse() is its displacement in the plan (the movements table).
+  Pose made{};
+  // The point (local frame) whose displacement the movements table gives: the pivot of the last move
+  // that named one (referenceName), else none and the table takes the fragment's centroid.
+  std::optional<Vec3> reference{};
+  std::string referenceName{};
   bool operator==(const FragmentState&) const = default;  // geometry compared by identity
 };
 
@@ -70,16 +79,44 @@ struct Annotation {
   bool operator==(const Annotation&) const = default;
 };
 
+// A named point on bone (N, S, Pog, Go L, ...): it lies on a fragment's surface and moves with it.
+struct Landmark {
+  std::string name;       // unique in a scene
+  FragmentId fragment = 0;
+  Vec3 local{0.0};        // on the fragment's surface, in its own frame (mm)
+  bool operator==(const Landmark&) const = default;
+};
+
+enum class MeasurementKind { Distance, Angle, ToPlane };
+
+// A measurement between landmarks, named by the user ("N-Me", "SNB"), evaluated on demand (planning.h).
+struct Measurement {
+  std::string name;
+  MeasurementKind kind = MeasurementKind::Distance;
+  std::vector<std::string> landmarks;  // Distance: 2; Angle: 3, at the middle one; ToPlane: 1
+  std::string plane;                   // ToPlane: "midsagittal", "axial", "coronal" (the frame's), or "" for...
+  FramePlane given;                    // ...this plane, world mm
+  bool operator==(const Measurement&) const = default;
+};
+
 struct SceneSnapshot {
   uint64_t version = 0;  // grows by one with every published change (undo included)
   std::vector<FragmentState> fragments;
   std::vector<Annotation> annotations;
+  std::vector<Landmark> landmarks;
+  std::vector<Measurement> measurements;
+  std::optional<PatientFrame> frame;  // set with the first fragment (LPS through its box's centre) or by a plan
 
   const FragmentState* find(FragmentId id) const;
   const FragmentState* findByName(const std::string& name) const;
   Aabb worldBounds(bool visibleOnly = true) const;  // of the posed meshes' boxes' corners
-  // Same fragments and annotations (geometry by identity), whatever the versions.
-  bool sameContent(const SceneSnapshot& o) const { return fragments == o.fragments && annotations == o.annotations; }
+  const Landmark* findLandmark(const std::string& name) const;
+  PatientFrame patientFrame() const { return frame ? *frame : lpsFrame(Vec3(0.0)); }
+  // Same fragments, annotations and plan (geometry by identity), whatever the versions.
+  bool sameContent(const SceneSnapshot& o) const {
+    return fragments == o.fragments && annotations == o.annotations && landmarks == o.landmarks &&
+           measurements == o.measurements && frame == o.frame;
+  }
 };
 
 // Where the app publishes snapshots and the render and servo threads pick them up. publish() and
