@@ -15,6 +15,7 @@
 #include "engine/mesh_topology.h"
 #include "engine/scene_io.h"
 #include "engine/volume_io.h"
+#include "plan_fields.h"
 #include "reports.h"
 
 namespace app {
@@ -24,47 +25,6 @@ using nlohmann::json;
 using nlohmann::ordered_json;
 
 namespace {
-
-// A problem with one step's fields, turned into a StepError naming the step by run().
-class FieldError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-std::string str(const json& step, const char* key) {
-  if (!step.contains(key)) throw FieldError(std::string("needs \"") + key + "\"");
-  if (!step[key].is_string()) throw FieldError(std::string("\"") + key + "\" must be a string");
-  return step[key].get<std::string>();
-}
-
-std::string strOr(const json& step, const char* key, const std::string& fallback) {
-  return step.contains(key) ? str(step, key) : fallback;
-}
-
-double number(const json& step, const char* key, double fallback) {
-  if (!step.contains(key)) return fallback;
-  if (!step[key].is_number()) throw FieldError(std::string("\"") + key + "\" must be a number");
-  const double v = step[key].get<double>();
-  if (!std::isfinite(v)) throw FieldError(std::string("\"") + key + "\" must be finite");
-  return v;
-}
-
-engine::Vec3 vec3(const json& step, const char* key) {
-  if (!step.contains(key)) throw FieldError(std::string("needs \"") + key + "\": [x, y, z]");
-  const json& v = step[key];
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-    throw FieldError(std::string("\"") + key + "\" must be [x, y, z]");
-  const engine::Vec3 out(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-  if (!std::isfinite(out.x) || !std::isfinite(out.y) || !std::isfinite(out.z))
-    throw FieldError(std::string("\"") + key + "\" must be finite");
-  return out;
-}
-
-engine::Vec3 direction(const json& step, const char* key) {
-  const engine::Vec3 d = vec3(step, key);
-  if (!(glm::length(d) > 1e-12)) throw FieldError(std::string("\"") + key + "\" must not be zero");
-  return d;
-}
 
 json toJson(const engine::Vec3& v) { return json::array({v.x, v.y, v.z}); }
 
@@ -182,6 +142,8 @@ ordered_json PlanSession::run(const json& step) {
 }
 
 ordered_json PlanSession::runOp(const json& step, const std::string& op) {
+  if (op == "landmark" || op == "measure" || op == "frame" || op == "mirror" || (op == "move" && isFrameMove(step)))
+    return runPlanningOp(step, op);
   if (op == "load") {
     const std::string input = str(step, "input");
     const std::string path = inputPath(input);
@@ -424,16 +386,17 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     }
     if (format != engine::MeshFormat::Glb && format != engine::MeshFormat::Gltf)
       throw FieldError("the whole scene is exported as .glb or .gltf (name a \"fragment\" for other formats)");
-    const json extras = {{"skullcut", {{"plan", plan()}, {"reports", reports_}}}};
+    const json extras = {{"skullcut", {{"plan", plan()}, {"reports", reports_}, {"review", planningJson(scene_.current())}}}};
     engine::writeSceneGltf(file, scene_.current(), extras.dump());
     return {{"file", file}, {"fragments", scene_.current().fragments.size()}};
   }
   throw FieldError("unknown op '" + op +
-                   "' (load, repair, cut-plane, cut-contour, move, delete, hide, show, colour, rename, select, annotate, render, "
-                   "export)");
+                   "' (load, repair, cut-plane, cut-contour, landmark, measure, frame, move, mirror, delete, hide, show, colour, "
+                   "rename, select, annotate, render, export)");
 }
 
-void runPlan(const json& plan, const std::string& dir, const std::string& baseDir) {
+void runPlan(const json& plan, const std::string& dir, const std::string& baseDir,
+             const std::function<void(PlanSession&)>& finished) {
   if (!plan.is_object() || !plan.contains("steps") || !plan["steps"].is_array())
     throw StepError("a plan is {\"skullcut_plan\": 1, \"steps\": [...]}");
   if (plan.contains("skullcut_plan") && plan["skullcut_plan"] != 1)
@@ -466,9 +429,12 @@ void runPlan(const json& plan, const std::string& dir, const std::string& baseDi
   }
   report["fragments"] = fragments;
   report["total_volume"] = total;
+  const ordered_json planning = planningJson(session.scene().current());
+  for (const char* key : {"landmarks", "measurements", "movements"}) report[key] = planning[key];
   report["timings_ms"] = {{"plan", clock.ms()}};
   engine::writeFileAtomically((fs::path(dir) / "report.json").string(), report.dump(2) + "\n");
   if (!error.empty()) throw StepError(error);
+  if (finished) finished(session);
 }
 
 }  // namespace app

@@ -3,6 +3,7 @@
 // `skullcut demo` and the workbench all go through PlanSession, so whatever is done in the window can be
 // saved as a plan and replayed headless to the same result. The format is in docs/plan-format.md.
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -48,6 +49,10 @@ class PlanSession {
 
  private:
   nlohmann::ordered_json runOp(const nlohmann::json& step, const std::string& op);
+  // The surgeon's steps (plan_surgeon.cpp): landmark, measure, frame, a move in the frame, mirror.
+  static bool isFrameMove(const nlohmann::json& step);
+  nlohmann::ordered_json runPlanningOp(const nlohmann::json& step, const std::string& op);
+  nlohmann::ordered_json runFrameMove(const nlohmann::json& step);
   engine::FragmentId fragmentOf(const nlohmann::json& step) const;
   std::string outputPath(const std::string& file) const;
   std::string inputPath(const std::string& file) const;
@@ -61,8 +66,14 @@ class PlanSession {
   std::unique_ptr<engine::Renderer> renderer_;
 };
 
+// report.json's landmarks (name, fragment, point), measurements (name, kind, unit, initial, value) and
+// movements (fragment, anterior_mm, superior_mm, left_mm, pitch_deg, roll_deg, yaw_deg), as they stand.
+nlohmann::ordered_json planningJson(const engine::SceneSnapshot& snapshot);
+
 // Runs a whole plan ({"skullcut_plan": 1, "steps": [...]}) into dir. Stops at the first failing step;
-// DIR/report.json is written in every case (with the error), then the StepError is rethrown.
-void runPlan(const nlohmann::json& plan, const std::string& dir, const std::string& baseDir);
+// DIR/report.json is written in every case (with the error), then the StepError is rethrown. finished,
+// when given, is called with the session after a plan that ran to its end (the review page is made there).
+void runPlan(const nlohmann::json& plan, const std::string& dir, const std::string& baseDir,
+             const std::function<void(PlanSession&)>& finished = {});
 
 }  // namespace app

@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 const char* kPlanUsage =
     "usage: skullcut plan PLAN.json -o DIR\n"
     "  Runs a planning session written as JSON (docs/plan-format.md; examples in assets/plans/): load a\n"
-    "  CT or mesh, plane cuts, moves, deletes, renders, exports. Writes what the steps name into DIR and\n"
+    "  CT or mesh, plane and contour cuts, landmarks, measurements, moves (in the world or in the patient's\n"
+    "  frame), mirroring, deletes, renders, exports. Writes what the steps name into DIR and\n"
     "  DIR/report.json. A step that fails stops the plan with a message naming it; what was done up to it\n"
     "  is still written, and the exit code is 1.\n";
 
