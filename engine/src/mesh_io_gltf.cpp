@@ -559,8 +559,17 @@ std::string writeGltfParts(const std::vector<GltfPart>& parts, bool binary, cons
     if (part.translation[0] != 0.0 || part.translation[1] != 0.0 || part.translation[2] != 0.0)
       node.translation = {part.translation[0], part.translation[1], part.translation[2]};
     nodeExtras.push_back(parseExtras(part.extrasJson, name));
+    const int index = int(model.nodes.size());
+    for (size_t m = 0; m < part.markers.size(); ++m) node.children.push_back(index + 1 + int(m));
     model.nodes.push_back(std::move(node));
-    sceneNodes.push_back(int(model.nodes.size() - 1));
+    sceneNodes.push_back(index);
+    for (const GltfMarker& marker : part.markers) {
+      tinygltf::Node child;
+      child.name = marker.name;
+      child.translation = {marker.position[0], marker.position[1], marker.position[2]};
+      nodeExtras.push_back(parseExtras(marker.extrasJson, name));
+      model.nodes.push_back(std::move(child));
+    }
   }
   if (!sceneNodes.empty()) {  // a file without meshes has no scene (tinygltf cannot write an empty one)
     tinygltf::Buffer buffer;
@@ -583,6 +592,27 @@ std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name)
   part.mesh = mesh;
   return writeGltfParts({part}, binary, name, "", 180.0);
 }
+
+namespace {
+
+// The children of a part's node that hold no mesh but a plain translation: its markers.
+void readMarkers(const tinygltf::Model& model, const nlohmann::json* nodes, const tinygltf::Node& node, GltfPart& part) {
+  for (int c : node.children) {
+    if (c < 0 || size_t(c) >= model.nodes.size()) continue;  // walkScene has refused these already
+    const tinygltf::Node& child = model.nodes[size_t(c)];
+    if (child.mesh >= 0 || !child.children.empty() || child.translation.size() != 3 || !child.matrix.empty() ||
+        !child.rotation.empty() || !child.scale.empty())
+      continue;
+    GltfMarker marker;
+    marker.name = child.name;
+    for (int k = 0; k < 3; ++k) marker.position[k] = child.translation[size_t(k)];
+    if (nodes && size_t(c) < nodes->size() && (*nodes)[size_t(c)].is_object() && (*nodes)[size_t(c)].contains("extras"))
+      marker.extrasJson = (*nodes)[size_t(c)]["extras"].dump();
+    part.markers.push_back(std::move(marker));
+  }
+}
+
+}  // namespace
 
 std::vector<GltfPart> readGltfParts(std::string_view bytes, const std::string& name, const std::string& baseDir,
                                     std::string* assetExtrasJson) {
@@ -627,6 +657,7 @@ std::vector<GltfPart> readGltfParts(std::string_view bytes, const std::string& n
           for (int k = 0; k < 4; ++k) part.rotation[k] = node.rotation[size_t(k)];
       }
       for (int k = 0; k < 3; ++k) part.translation[k] = world[3][k];
+      readMarkers(model, nodes, node, part);
     }
     const auto& prims = model.meshes[size_t(node.mesh)].primitives;
     if (!prims.empty() && prims[0].material >= 0 && size_t(prims[0].material) < model.materials.size()) {

@@ -34,8 +34,15 @@ std::string writePly(const TriMesh& mesh, bool ascii);
 std::string writeOff(const TriMesh& mesh);
 std::string writeGltf(const TriMesh& mesh, bool binary, const std::string& name);
 
+// A named point in a part's frame (a landmark): a child node of the part's node, without a mesh.
+struct GltfMarker {
+  std::string name;
+  double position[3] = {0.0, 0.0, 0.0};  // mm, in the part's (node's) frame
+  std::string extrasJson;                 // "" for none
+};
+
 // One node of a glTF scene as skullcut writes and reads them: a mesh in the node's frame, the node's
-// rigid transform, a material colour, extras as a JSON object text.
+// rigid transform, a material colour, extras as a JSON object text, and its markers as child nodes.
 struct GltfPart {
   std::string name;
   TriMesh mesh;
@@ -44,6 +51,7 @@ struct GltfPart {
   bool hasColour = false;
   float colour[4] = {1.0f, 1.0f, 1.0f, 1.0f};  // linear RGBA (baseColorFactor)
   std::string extrasJson;                       // "" for none
+  std::vector<GltfMarker> markers;              // read back only when the node's transform is rigid
 };
 // Meshes get POSITION (with min/max), NORMAL (split where faces meet at more than creaseDeg) and
 // indices; nodes get names, rotation and translation; assetExtrasJson goes to asset.extras.

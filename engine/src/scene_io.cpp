@@ -9,6 +9,7 @@
 #include "engine/error.h"
 #include "engine/file_write.h"
 #include "engine/mesh_io.h"
+#include "engine/planning.h"
 #include "mesh_io_internal.h"
 
 namespace engine {
@@ -32,6 +33,14 @@ std::string sceneToGltf(const SceneSnapshot& scene, bool binary, const std::stri
     nlohmann::json extras = {{"origin", f.origin}};
     if (!f.visible) extras["visible"] = false;
     part.extrasJson = extras.dump();
+    for (const Landmark& l : scene.landmarks) {
+      if (l.fragment != f.id) continue;
+      io::GltfMarker marker;
+      marker.name = l.name;
+      for (int k = 0; k < 3; ++k) marker.position[k] = l.local[k];
+      marker.extrasJson = nlohmann::json{{"fragment", f.name}, {"kind", landmarkKind(l.name)}}.dump();
+      part.markers.push_back(std::move(marker));
+    }
     parts.push_back(std::move(part));
   }
   return io::writeGltfParts(parts, binary, "scene", extrasJson, kCreaseDeg);
@@ -63,6 +72,11 @@ LoadedScene readSceneGltf(const std::string& path) {
       }
     }
     f.geometry = FragmentGeometry::make(std::move(part.mesh));
+    for (const io::GltfMarker& m : part.markers) {
+      const nlohmann::json extras = nlohmann::json::parse(m.extrasJson.empty() ? "null" : m.extrasJson, nullptr, false);
+      if (!extras.is_object() || !extras.contains("kind")) continue;  // a child node that is not a landmark
+      f.landmarks.push_back({m.name, 0, Vec3(m.position[0], m.position[1], m.position[2])});
+    }
     out.fragments.push_back(std::move(f));
   }
   if (out.fragments.empty()) throw IoError(path, "glTF scene without a mesh");

@@ -3,6 +3,9 @@
 // name and a material in its colour; meshes with normals (split at creases, so caps stay flat);
 // the plan and each cut's report in asset.extras. Read back, a file skullcut wrote gives the same
 // fragments with the same poses, names, colours and visibility (positions as float, as glTF stores them).
+// Landmarks are child nodes of their fragment's node (translation: the point in the fragment's frame;
+// extras: {"fragment": name, "kind": "cephalometric" or "custom"}), so any glTF viewer shows them; they
+// are read back into their fragments' NewFragment::landmarks.
 
 #include <string>
 #include <vector>
