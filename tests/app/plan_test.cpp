@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "app_support.h"
 #include "engine/image.h"
@@ -84,6 +85,33 @@ TEST_F(Demo, WritesTheSceneTheImagesAndAReportOfClosedFragments) {
     if (f["name"] == "chin") {
       EXPECT_EQ(f["pose"]["translation"], json::array({0.0, 8.0, 0.0}));
     }
+}
+
+TEST_F(Demo, TheSetbackIsEightMmPosteriorInTheMovementsTableAndTheMeasurementsShowIt) {
+  const json report = readJson(dir_ + "/report.json");
+  // The chin moved by its pivot, pogonion, 8 mm posterior and nothing else; the vault segment moved too.
+  ASSERT_EQ(report["movements"].size(), 2u) << report["movements"].dump();  // the chin and the vault segment
+  for (const json& m : report["movements"])
+    if (m["fragment"] == "chin") {
+      EXPECT_NEAR(m["anterior_mm"].get<double>(), -8.0, 1e-9);
+      for (const char* k : {"superior_mm", "left_mm", "pitch_deg", "roll_deg", "yaw_deg"}) EXPECT_NEAR(m[k].get<double>(), 0.0, 1e-9) << k;
+    }
+  // The landmarks followed the cuts onto the pieces they lie on.
+  std::map<std::string, std::string> on;
+  for (const json& l : report["landmarks"]) on[l["name"]] = l["fragment"];
+  for (const char* l : {"Pog", "B", "Me"}) EXPECT_EQ(on[l], "chin") << l;
+  for (const char* l : {"N", "S", "A", "OrL", "PoL", "PoR"}) EXPECT_EQ(on[l], "cranium") << l;
+  EXPECT_TRUE(on["GoL"] == "ramus 1" || on["GoL"] == "ramus 2") << on["GoL"];
+  std::map<std::string, json> m;
+  for (const json& e : report["measurements"]) m[e["name"]] = e;
+  auto change = [&](const char* name) { return m[name]["value"].get<double>() - m[name]["initial"].get<double>(); };
+  EXPECT_NEAR(change("Pog to coronal"), -8.0, 1e-9);  // pogonion 8 mm behind where it was
+  EXPECT_NEAR(change("Pog to midsagittal"), 0.0, 1e-9);
+  EXPECT_NEAR(change("SNA"), 0.0, 1e-9);  // the maxilla stayed
+  EXPECT_LT(change("SNB"), -1.0);         // the mandible went back
+  EXPECT_LT(change("GoL-Pog"), -1.0);     // a shorter mandibular body
+  EXPECT_EQ(m["SNB"]["unit"], "deg");
+  EXPECT_EQ(m["N-Me"]["kind"], "distance");
 }
 
 TEST_F(Demo, TheSceneFileIsValidGltfForTheKhronosValidator) {
