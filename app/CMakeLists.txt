@@ -5,4 +5,5 @@ target_link_libraries(skullcut PRIVATE skullcut::engine skullcut::cut skullcut::
                       skullcut::imgui
                       skullcut_warnings)
 target_compile_definitions(skullcut PRIVATE SKULLCUT_CGAL_DATA_TARBALL_PATH="${SKULLCUT_CGAL_DATA_TARBALL}"
-                           SKULLCUT_ASSETS_DIR="${SKULLCUT_ASSETS_DIR}")
+                           SKULLCUT_ASSETS_DIR="${SKULLCUT_ASSETS_DIR}"
+                           SKULLCUT_THREE_JS="${CMAKE_BINARY_DIR}/tools/three.iife.min.js")

@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcgal-demo
   xvfb xauth xdotool
+  chromium
 )
 
 missing=()
@@ -21,19 +22,36 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   missing+=(nodejs npm)
 fi
 
-# The glTF-Validator (npm package gltf-validator), kept in build/tools for the tests.
-install_validator() {
+# npm packages kept in build/tools: the glTF-Validator for the tests, and three.js, which skullcut report
+# copies beside the review page it writes (the page then opens offline, nothing fetched). three is ES
+# modules only, which browsers refuse to load from file://, so esbuild bundles it once into one classic
+# script that sets window.THREE (build/tools/three.iife.min.js).
+install_npm_tool() {
+  local package="$1" why="$2"
   local tools="$(cd "$(dirname "$0")/.." && pwd)/build/tools"
-  [ -f "$tools/node_modules/gltf-validator/package.json" ] && return 0
+  [ -f "$tools/node_modules/$package/package.json" ] && return 0
   mkdir -p "$tools"
-  echo "setup: npm install gltf-validator into $tools"
-  npm install --prefix "$tools" --no-audit --no-fund --silent gltf-validator >/dev/null ||
-    echo "setup: warning: could not install gltf-validator (the glTF validation test will fail)" >&2
+  echo "setup: npm install $package into $tools"
+  npm install --prefix "$tools" --no-audit --no-fund --silent "$package" >/dev/null ||
+    echo "setup: warning: could not install $package ($why)" >&2
+}
+install_npm_tools() {
+  install_npm_tool gltf-validator "the glTF validation test will fail"
+  install_npm_tool three "skullcut report cannot write its 3D view"
+  install_npm_tool esbuild "three.js cannot be bundled for the review page"
+  local tools="$(cd "$(dirname "$0")/.." && pwd)/build/tools"
+  [ -f "$tools/three.iife.min.js" ] && return 0
+  [ -x "$tools/node_modules/.bin/esbuild" ] && [ -f "$tools/node_modules/three/build/three.module.js" ] || return 0
+  echo "setup: bundling three.js into $tools/three.iife.min.js"
+  "$tools/node_modules/.bin/esbuild" "$tools/node_modules/three/build/three.module.js" --bundle --format=iife \
+    --global-name=THREE --minify --log-level=warning --outfile="$tools/three.iife.min.js.partial" &&
+    mv "$tools/three.iife.min.js.partial" "$tools/three.iife.min.js" ||
+    echo "setup: warning: could not bundle three.js (skullcut report cannot write its 3D view)" >&2
 }
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages present"
-  install_validator
+  install_npm_tools
   exit 0
 fi
 
@@ -46,4 +64,4 @@ echo "setup: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-install_validator
+install_npm_tools
