@@ -36,7 +36,8 @@ const char* kPlan = R"({"skullcut_plan": 1, "steps": [
    "names": {"above": "vault", "below": "cranium"}},
   {"op": "move", "fragment": "jaw", "anterior": -4.5, "superior": 2, "pitch": 3, "pivot": "Pog"},
   {"op": "move", "fragment": "vault", "superior": 12, "yaw": -5},
-  {"op": "render", "file": "front.png", "view": "front", "size": [320, 240]}]})";
+  {"op": "render", "file": "front.png", "view": "front", "size": [320, 240]},
+  {"op": "export", "file": "scene.glb"}]})";
 
 // Runs chromium headless on the page with the flags the brief of this test names; returns its exit code.
 int chromium(const std::string& page, const std::string& dir, const std::string& what) {
@@ -132,6 +133,18 @@ TEST_F(ReviewPage, TheMovementsTableListsEveryMovedFragmentWithItsNumbers) {
   for (size_t at = html.find("class=\"cut\""); at != std::string::npos; at = html.find("class=\"cut\"", at + 1)) ++cuts;
   EXPECT_EQ(cuts, 2u);
   EXPECT_NE(html.find("<img src=\"front.png\""), std::string::npos);
+}
+
+TEST_F(ReviewPage, OfASceneFileShowsTheTablesItsExtrasHoldAndItsLandmarks) {
+  const test::Result r = test::skullcut("report " + dir_ + "/out/scene.glb -o " + dir_ + "/from-scene", dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string html = slurp(dir_ + "/from-scene/index.html");
+  for (const char* fragment : {"jaw", "vault"}) EXPECT_NE(html.find(std::string("<tr data-fragment=\"") + fragment + "\">"), std::string::npos);
+  EXPECT_NE(html.find("class=\"anterior_mm\">-4.50<"), std::string::npos);
+  EXPECT_NE(html.find("data-measurement=\"N-Pog\""), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"iso.png\""), std::string::npos);  // rendered from the scene
+  const std::string data = slurp(dir_ + "/from-scene/review-data.js");
+  for (const char* landmark : {"\"Pog\"", "\"N\""}) EXPECT_NE(data.find(landmark), std::string::npos) << landmark;
 }
 
 TEST(ReviewPageErrors, AMissingInputIsOneLineAndWritesNothing) {
