@@ -11,6 +11,7 @@
 #include "engine/mesh_topology.h"
 #include "engine/scene_io.h"
 #include "plan.h"
+#include "review_page.h"
 
 namespace app {
 
@@ -214,9 +215,15 @@ void SessionWorker::exportScene(const std::string& path) {
   enqueue([this, path] {
     std::string message, error;
     try {
-      const nlohmann::json extras = {{"skullcut", {{"plan", impl_->session.plan()}, {"reports", impl_->session.reports()}}}};
-      engine::writeSceneGltf(path, impl_->session.scene().current(), extras.dump());
-      message = "exported the scene to " + path;
+      const engine::SceneSnapshot& scene = impl_->session.scene().current();
+      const nlohmann::json extras = {{"skullcut", {{"plan", impl_->session.plan()}, {"reports", impl_->session.reports()},
+                                                   {"review", planningJson(scene)}}}};
+      engine::writeSceneGltf(path, scene, extras.dump());
+      // The review page beside it, for a colleague without skullcut: PATH-review/index.html.
+      const std::string page = (std::filesystem::path(path).replace_extension("").string()) + "-review";
+      writeReviewPage(page, {"skullcut review: " + std::filesystem::path(path).filename().string(),
+                             impl_->session.scene().snapshot(), planningJson(scene), impl_->session.reports(), {}});
+      message = "exported the scene to " + path + " and its review page to " + page + "/index.html";
     } catch (const std::exception& e) {
       error = e.what();
     }
