@@ -29,6 +29,7 @@
 #include "haptic/mouse_device.h"
 #include "haptic/servo_controller.h"
 #include "haptic/servo_loop.h"
+#include "panel_plan.h"
 #include "session_worker.h"
 #include "window.h"
 
@@ -76,6 +77,7 @@ const char* kHelp =
     "  Ctrl+Z  Ctrl+Y         undo, redo\n"
     "  Delete  H              delete, hide the selected fragment\n"
     "  1..7                   views: front back left right top bottom iso;  F  frame all\n"
+    "  L  M                   place landmarks by clicking the bone; measure the last two placed\n"
     "  Ctrl+S  Ctrl+E         save the plan, export the scene (glTF)\n"
     "  F12                    screenshot      F1  this help      Ctrl+Q  quit\n";
 
@@ -445,6 +447,7 @@ class Workbench {
       // A click: select what is under the cursor; the plane tool also puts the plane there.
       const auto [o, dir] = mouseRay();
       const auto hit = pick(*snapshot_, o, dir);
+      if (hit) planPanel_.click(*snapshot_, hit->id, hit->point, worker_);
       worker_.select(hit ? hit->id : 0);
       if (hit && tool_ == Tool::Plane) planePoint_ = hit->point;
       grabbing_ = blading_ = false;
@@ -560,6 +563,8 @@ class Workbench {
     if (pressed(GLFW_KEY_P)) tool_ = Tool::Plane;
     if (pressed(GLFW_KEY_B)) tool_ = Tool::Blade;
     if (pressed(GLFW_KEY_ENTER) || pressed(GLFW_KEY_KP_ENTER)) postPlaneCut();
+    if (pressed(GLFW_KEY_L)) planPanel_.togglePlacing();
+    if (pressed(GLFW_KEY_M)) planPanel_.measureLastTwo(worker_);
     if (pressed(GLFW_KEY_F1)) showHelp_ = !showHelp_;
     if (pressed(GLFW_KEY_F12)) screenshotWanted_ = true;
     if (pressed(GLFW_KEY_F)) camera_ = engine::Camera::framing(snapshot_->worldBounds(), engine::ViewPreset::Iso);
@@ -678,6 +683,8 @@ class Workbench {
       }
     }
     ImGui::End();
+
+    planPanel_.draw(*snapshot_, status_.selected, worker_, 8.0f, 468.0f, 300.0f, std::max(120.0f, float(winHeight_) - 506.0f));
 
     const float right = float(winWidth_) - 318.0f;
     ImGui::SetNextWindowPos(ImVec2(right, 8), ImGuiCond_Always);
@@ -834,6 +841,7 @@ class Workbench {
   bool askRestore_ = false, restoreOpen_ = false, showHelp_ = false, screenshotWanted_ = false;
   int screenshots_ = 0;
   std::string planPath_ = "plan.json", exportPath_ = "scene.glb";
+  PlanPanel planPanel_;  // landmarks, measurements, moves in the patient's frame (panel_plan.cpp)
   std::string message_, localError_, lastShownError_, lastWorkerMessage_;
   std::vector<float> forceHistory_, torqueHistory_, recentMs_;
   haptic::ModelCache models_;
