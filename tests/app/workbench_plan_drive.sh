@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Drives the real workbench's Plan panel with synthetic X input (xdotool): L, two clicks on the bone
-# (two landmarks, N then S), M (their distance as a measurement), F12 (a screenshot of the panel).
-# usage (inside xvfb-run): workbench_plan_drive.sh SKULLCUT DIR      writes DIR/autosave.json, DIR/screenshot-1.png
+# (two landmarks, N then S), M (their distance as a measurement), F12 (a screenshot of the panel), then
+# 5 typed into the selected fragment's anterior mm and Apply move (the panel's fields are where this
+# content puts them: two landmarks and one measurement above), F12 again.
+# usage (inside xvfb-run): workbench_plan_drive.sh SKULLCUT DIR      writes DIR/autosave.json, DIR/screenshot-*.png
 set -euo pipefail
 exe=$1
 dir=$2
@@ -37,5 +39,16 @@ wait_for 60 "grep -q '\"steps\": 4' '$dir/status.json'"
 sleep 1
 xdotool key F12
 wait_for 30 "[ -f '$dir/screenshot-1.png' ]"
+xdotool mousemove 47 677 click 1
+sleep 1
+xdotool key ctrl+a
+xdotool type 5
+xdotool key Tab
+sleep 1
+xdotool mousemove 55 746 click 1
+wait_for 60 "grep -q '\"steps\": 5' '$dir/status.json'"
+sleep 1
+xdotool key F12
+wait_for 30 "[ -f '$dir/screenshot-2.png' ]"
 xdotool key ctrl+q
 wait "$pid"
