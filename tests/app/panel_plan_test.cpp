@@ -23,7 +23,7 @@ json readJson(const std::string& path) {
 
 TEST(PlanPanel, TwoLandmarksPlacedWithTheMouseTheirDistanceAndATypedMove) {
   if (std::system("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "needs xvfb-run and xdotool (apt-get install xvfb xdotool)";
+    SKULLCUT_SKIP() << "needs xvfb-run and xdotool (apt-get install xvfb xdotool)";
   const std::string dir = test::scratchDir("workbench-plan");
   const std::string script = std::string(SKULLCUT_TEST_DATA_DIR) + "/../app/workbench_plan_drive.sh";
   const std::string cmd = "cd " + dir + " && timeout 300 xvfb-run -a -s '-screen 0 1280x900x24' bash " + script + " " +

@@ -57,7 +57,7 @@ class ReviewPage : public ::testing::Test {
   }
   void SetUp() override {
     ASSERT_EQ(result_.code, 0) << result_.err;
-    if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "no chromium (apt-get install chromium)";
+    if (std::system("command -v chromium >/dev/null 2>&1") != 0) SKULLCUT_SKIP() << "no chromium (apt-get install chromium)";
   }
   static std::string dir_;
   static test::Result result_;
