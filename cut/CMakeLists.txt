@@ -1,5 +1,5 @@
 # cut: planar, contour and solid cuts (issues 3 and 4). Depends on engine only; CGAL stays in its sources.
-file(GLOB SKULLCUT_CUT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE SKULLCUT_CUT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(SKULLCUT_CUT_SOURCES)
   add_library(skullcut_cut STATIC ${SKULLCUT_CUT_SOURCES})
   target_include_directories(skullcut_cut PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
