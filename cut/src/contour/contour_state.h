@@ -221,6 +221,30 @@ struct Track {
   std::vector<uint32_t> loop;    // vertex ids in order
 };
 
+// The fine contour of a track: its traced points and the crossings between them, with the triangle (or
+// edge) of each stretch; gaps.size() == nodes.size() when closed, one less when open.
+struct FineContour {
+  std::vector<Node> nodes;
+  std::vector<Gap> gaps;
+};
+// Rotates a closed fine contour to start at a crossing (what lingers at a vertex is not split by the start).
+void startAtCrossing(FineContour& fine);
+// Merges nodes that coincide (the vertex or edge point kept); where the contour comes back to a vertex it
+// passed, staying within tau of it, it stays there.
+void mergeCoincidentNodes(FineContour& fine, bool closed, double tau);
+// Douglas-Peucker with tolerance upsilon between the anchors (the crossings and vertices, always kept;
+// the ends of an open contour): which nodes are kept. A closed contour keeps three at least (else
+// CutError: too small for tau).
+std::vector<uint8_t> douglasPeucker(const std::vector<Node>& fine, bool closed, double upsilon);
+
+// The vertex contours as sampled, before the re-routing, and the report then (the insertion falls back
+// to them).
+struct SampledContours {
+  std::vector<Node> nodes[2];
+  std::vector<Gap> gaps[2];
+  ContourCutReport report;
+};
+
 inline uint64_t directedKey(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
 
 // Traced segment s of the track (the last one of a closed track runs back to its start).
@@ -299,6 +323,10 @@ struct State {
 
   // Sampling, 3.3.4 (sample.cpp)
   bool isBorderVertex(uint32_t v, uint32_t f) const;
+  // The traced points and the crossings of the walks between them, in order.
+  FineContour fineContour(const Track& track) const;
+  // Moves an open contour's end (in triangle t) onto the mesh border where it lies within tau of it.
+  bool moveEndOntoBorder(Node& node, uint32_t t) const;
   void sample(Track& track);
 
   // Where a node lies and what a chord may be (node_geometry.cpp)
@@ -367,11 +395,24 @@ struct State {
   // The gap of a solid cut, 4.3 (solid_gap.cpp)
   void trianglesNear(const Vec3& lo, const Vec3& hi, std::vector<uint32_t>& out) const;
   std::vector<Tri> closingStrip(const std::vector<uint32_t>& outerLoop, const std::vector<uint32_t>& inner);
+  std::array<std::vector<uint32_t>, 2> gapLoops() const;
+  bool remainderClosedBy(const std::vector<Tri>& strip) const;
+  std::vector<Tri> closeGap();
 
   // Measures (measure.cpp)
   double deviation(const Track& track) const;
+  std::vector<uint32_t> changedTriangles() const;
+  void measure(const std::vector<uint32_t>& changed, const std::vector<Tri>& strip);
+
+  // Assembly of the parts (assemble.cpp)
+  double remainderVolume(const std::vector<uint32_t>& region, const std::vector<uint32_t>& changed,
+                         const std::vector<Tri>& strip) const;
+  ContourCutResult assemble(bool separated, const std::vector<Tri>& strip, const std::vector<uint32_t>& changed);
 
   // After the blade lifts (finish.cpp)
+  void closeContours();
+  void sampleAndReroute(const ContourCutReport& unsampled, SampledContours& sampled, double& tReroute0);
+  void insertOrFallBack(const SampledContours& sampled, size_t nPositions);
   ContourCutResult finish();
 };
 

@@ -54,4 +54,44 @@ double State::deviation(const Track& track) const {
   return worst;
 }
 
+// The working triangles the cut created or changed, in increasing order.
+std::vector<uint32_t> State::changedTriangles() const {
+  std::vector<uint32_t> changed = newTriangles;
+  for (uint32_t t = work.nT0; t < work.tri.size(); ++t) changed.push_back(t);
+  for (uint32_t t : work.modified) changed.push_back(t);
+  std::sort(changed.begin(), changed.end());
+  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+  return changed;
+}
+
+// The report's measures of what the cut created (before the arrays move into the result): the shortest
+// new edge, the new edges shorter than tau, the smallest new angle, the deviation from the traced contour.
+void State::measure(const std::vector<uint32_t>& changed, const std::vector<Tri>& strip) {
+  double shortest = 1e300, smallest = M_PI;
+  std::unordered_set<uint64_t> counted;
+  auto edge = [&](uint32_t u, uint32_t w) {
+    if (!counted.insert(edgeKey(u, w)).second) return;
+    const double l = glm::length(work.pos[u] - work.pos[w]);
+    shortest = std::min(shortest, l);
+    report.newEdgesShorterThanTau += l < tau;
+  };
+  for (uint32_t t : changed) {
+    const Tri& tri = work.tri[t];
+    smallest = std::min(smallest, engine::triangleMinAngle(work.pos[tri[0]], work.pos[tri[1]], work.pos[tri[2]]));
+    for (int i = 0; i < 3; ++i)
+      if (tri[i] >= work.nV0 || tri[(i + 1) % 3] >= work.nV0) edge(tri[i], tri[(i + 1) % 3]);
+  }
+  for (const Tri& tri : strip) {  // the strip's edges across the wall are new even between old vertices
+    smallest = std::min(smallest, engine::triangleMinAngle(work.pos[tri[0]], work.pos[tri[1]], work.pos[tri[2]]));
+    for (int i = 0; i < 3; ++i)
+      if (!barrier.count(edgeKey(tri[i], tri[(i + 1) % 3])) || tri[i] >= work.nV0 || tri[(i + 1) % 3] >= work.nV0)
+        edge(tri[i], tri[(i + 1) % 3]);
+  }
+  report.shortestNewEdge = shortest < 1e300 ? shortest : 0.0;
+  report.smallestNewAngleDeg = smallest * 180.0 / M_PI;
+  double dev = 0;
+  for (int k = 0; k < nTracks; ++k) dev = std::max(dev, deviation(tracks[k]));
+  report.hausdorff = dev;
+}
+
 }  // namespace cut::contour

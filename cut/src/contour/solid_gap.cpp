@@ -81,4 +81,58 @@ std::vector<Tri> State::closingStrip(const std::vector<uint32_t>& outerLoop, con
   }
 }
 
+// The loops of the outer and the inner contour (vertex ids), oriented for minimumAreaStrip: the outer
+// against the fragment's disk, the inner along it.
+std::array<std::vector<uint32_t>, 2> State::gapLoops() const {
+  std::array<std::vector<uint32_t>, 2> loops;
+  for (int k = 0; k < 2; ++k) {
+    const Track& track = tracks[k];
+    for (const Node& n : track.nodes) loops[k].push_back(n.id);
+    // Does the fragment's disk run the loop forwards (its half-edge nodes[0] -> nodes[1])?
+    const uint32_t h = findHalfEdge(loops[k][0], loops[k][1], track.gaps[0].triangle);
+    const bool fragmentSide =
+        std::find(track.region.begin(), track.region.end(), engine::triangleOf(h)) != track.region.end();
+    const bool forward = (work.tri[engine::triangleOf(h)][h % 3] == loops[k][0]) == fragmentSide;
+    // p must run against the outer disk, q along the inner disk.
+    if ((k == 0) == forward) std::reverse(loops[k].begin(), loops[k].end());
+  }
+  return loops;
+}
+
+// Whether the remainder is closed with the reversed strip: it covers, in the opposite direction, each
+// contour half-edge the fragment's removal leaves open (and the input was closed).
+bool State::remainderClosedBy(const std::vector<Tri>& strip) const {
+  std::unordered_set<uint32_t> regionSet;
+  for (int k = 0; k < 2; ++k) regionSet.insert(tracks[k].region.begin(), tracks[k].region.end());
+  std::unordered_map<uint64_t, int> open;
+  for (const Tri& t : strip)
+    for (int i = 0; i < 3; ++i) ++open[directedKey(t[(i + 1) % 3], t[i])];  // reversed: t[0] t[2] t[1]
+  bool closedRemainder = true;
+  for (int k = 0; k < 2; ++k) {
+    const Track& track = tracks[k];
+    for (size_t i = 0; i < track.gaps.size(); ++i) {
+      const uint32_t a = track.nodes[i].id, b = track.nodes[(i + 1) % track.nodes.size()].id;
+      uint32_t h = findHalfEdge(a, b, track.gaps[i].triangle);
+      if (regionSet.count(engine::triangleOf(h))) h = work.opp[h];
+      if (h >= engine::kNonManifold || regionSet.count(engine::triangleOf(h))) {
+        closedRemainder = false;
+        continue;
+      }
+      const uint32_t x = work.tri[engine::triangleOf(h)][h % 3], y = work.tri[engine::triangleOf(h)][(h + 1) % 3];
+      auto it = open.find(directedKey(y, x));
+      if (it == open.end() || it->second != 1) closedRemainder = false;
+    }
+  }
+  return closedRemainder && target.adjacency().isClosed();
+}
+
+// The strip between the outer and the inner loop, facing out of the fragment.
+std::vector<Tri> State::closeGap() {
+  const std::array<std::vector<uint32_t>, 2> loops = gapLoops();
+  std::vector<Tri> strip = closingStrip(loops[0], loops[1]);
+  report.stripTriangles = strip.size();
+  report.remainderClosed = remainderClosedBy(strip);
+  return strip;
+}
+
 }  // namespace cut::contour
