@@ -1,11 +1,7 @@
-// The only translation unit of cut/ that includes CGAL's 2D triangulation headers.
+// The cap of a planar section: our Delaunay where it has every border edge, else common/cdt2.h's.
 #include "cut/section_cap.h"
 
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
-#include <CGAL/Constrained_triangulation_face_base_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Triangulation_face_base_with_info_2.h>
-#include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/intersections.h>
 
 #include <algorithm>
@@ -16,6 +12,8 @@
 #include <limits>
 #include <string>
 
+#include "common/cdt2.h"
+#include "common/flood_nesting.h"
 #include "engine/error.h"
 #include "flat_map.h"
 
@@ -24,56 +22,7 @@ namespace cut {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-struct VertexInfo {
-  uint32_t id = 0;  // index into the points triangulated
-};
-struct FaceInfo {
-  int nesting = -1;  // number of constraints crossed from the infinite face; odd = inside the section
-};
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<VertexInfo, Kernel>;
-using Fbi = CGAL::Triangulation_face_base_with_info_2<FaceInfo, Kernel>;
-using Fb = CGAL::Constrained_triangulation_face_base_2<Kernel, Fbi>;
-using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-// No intersection tag: crossing constraints throw, and we refuse such a section with a reason.
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
-using Vh = Cdt::Vertex_handle;
-
-// Nesting levels by flood fill from the seeds (level 0), one level more per border edge crossed; the odd
-// levels are inside the section. level(f): f's level, -1 until set; neighbours(f, visit) calls
-// visit(g, acrossBorder) for each face g next to f.
-template <class Face, class Level, class Neighbours>
-void floodNesting(std::vector<Face> seeds, Level level, Neighbours neighbours) {
-  std::vector<Face> next, queue;
-  for (int l = 0; !seeds.empty(); ++l, seeds.swap(next), next.clear())
-    for (const Face& first : seeds) {
-      if (level(first) != -1) continue;
-      level(first) = l;
-      queue.assign(1, first);
-      while (!queue.empty()) {
-        const Face f = queue.back();
-        queue.pop_back();
-        neighbours(f, [&](const Face& g, bool acrossBorder) {
-          if (level(g) != -1) return;
-          if (acrossBorder) {
-            next.push_back(g);
-          } else {
-            level(g) = l;
-            queue.push_back(g);
-          }
-        });
-      }
-    }
-}
-
-// Nesting levels of CGAL's faces, from the infinite face.
-void markNesting(Cdt& cdt) {
-  for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().nesting = -1;
-  floodNesting(
-      std::vector<Cdt::Face_handle>{cdt.infinite_face()}, [](Cdt::Face_handle f) -> int& { return f->info().nesting; },
-      [&](Cdt::Face_handle f, const auto& visit) {
-        for (int i = 0; i < 3; ++i) visit(f->neighbor(i), cdt.is_constrained({f, i}));
-      });
-}
+using common::floodNesting;
 
 struct PointKey {
   uint64_t x = 0, y = 0;  // the projected point's coordinates, bit for bit
@@ -90,26 +39,16 @@ const char* const kSamePoint = "two border vertices of the section project to th
 // into points, counter-clockwise; throws as capSection does.
 std::vector<std::array<uint32_t, 3>> constrainedCap(const std::vector<Kernel::Point_2>& points,
                                                     const std::vector<std::pair<uint32_t, uint32_t>>& edges) {
-  Cdt cdt;
-  std::vector<std::pair<Kernel::Point_2, VertexInfo>> withInfo;
-  withInfo.reserve(points.size());
-  for (uint32_t i = 0; i < points.size(); ++i) withInfo.emplace_back(points[i], VertexInfo{i});
-  try {
-    cdt.insert(withInfo.begin(), withInfo.end());  // CGAL sorts them along a space-filling curve
-    if (cdt.number_of_vertices() != points.size()) throw engine::GeometryError(kSamePoint);
-    std::vector<Vh> handles(points.size());
-    for (auto h = cdt.finite_vertices_begin(); h != cdt.finite_vertices_end(); ++h) handles[h->info().id] = h;
-    for (const auto& [a, b] : edges) cdt.insert_constraint(handles[a], handles[b]);
-  } catch (const engine::GeometryError&) {
-    throw;
-  } catch (const std::exception&) {  // CGAL's Intersection_of_constraints_exception
-    throw engine::GeometryError(kCrossing);
-  }
-  markNesting(cdt);
+  common::Cdt2 cdt;
+  std::vector<std::array<double, 2>> xy;
+  xy.reserve(points.size());
+  for (const Kernel::Point_2& p : points) xy.push_back({p.x(), p.y()});
+  if (!cdt.insertAll(xy)) throw engine::GeometryError(kSamePoint);
+  for (const auto& [a, b] : edges)
+    if (!cdt.insertConstraint(a, b)) throw engine::GeometryError(kCrossing);
   std::vector<std::array<uint32_t, 3>> cap;
-  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-    if (f->info().nesting % 2 == 1)
-      cap.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
+  for (const auto& [t, nesting] : cdt.trianglesWithNesting())
+    if (nesting % 2 == 1) cap.push_back(t);
   return cap;
 }
 

@@ -22,8 +22,8 @@ Node crossing(double x, double y) { return {NodeKind::Edge, 1, 2, Vec3(x, y, 0),
 TEST(ContourStages, DouglasPeuckerKeepsTheEndsAndWhatLiesFartherThanUpsilon) {
   // why: an open line along x with one point 0.3 off it (more than upsilon = 0.25) and one 0.1 off
   // (less): the ends and the far point stay, the near one and the points on the line go.
-  const std::vector<Node> fine = {inside(0, 0), inside(1, 0), inside(2, 0.3), inside(3, 0), inside(4, 0.1),
-                                  inside(5, 0)};
+  const std::vector<Node> fine = {inside(0, 0), inside(1, 0),   inside(2, 0.3),
+                                  inside(3, 0), inside(4, 0.1), inside(5, 0)};
   const std::vector<uint8_t> keep = cut::contour::douglasPeucker(fine, false, 0.25);
   EXPECT_EQ(keep, (std::vector<uint8_t>{1, 0, 1, 0, 0, 1}));
 }

@@ -19,7 +19,6 @@
 #include <unordered_set>
 #include <vector>
 
-#include "../contour_cdt.h"
 #include "cut/contour_cut.h"
 #include "cut/contour_gap.h"
 #include "engine/mesh_measures.h"
@@ -221,6 +220,18 @@ struct Track {
   std::vector<uint32_t> loop;    // vertex ids in order
 };
 
+// One triangle to re-triangulate with the contour points on its edges and inside it (3.3.5).
+struct TriangleInsertion {
+  std::array<uint32_t, 3> corners;                         // the triangle, counter-clockwise from outside
+  std::array<std::vector<uint32_t>, 3> onEdge;             // points on edge corners[i] -> corners[i+1], in order
+  std::vector<uint32_t> inside;                            // points strictly inside
+  std::vector<std::pair<uint32_t, uint32_t>> constraints;  // contour segments to become edges
+};
+// Triangles over the given vertex ids covering the triangle, oriented like it, with every constraint an
+// edge: the constrained Delaunay triangulation (common/cdt2.h) in the triangle's plane. Throws
+// engine::GeometryError when constraints cross (the contour crosses itself) or two points coincide.
+std::vector<Tri> triangulateWithContour(const std::vector<Vec3>& positions, const TriangleInsertion& insertion);
+
 // The fine contour of a track: its traced points and the crossings between them, with the triangle (or
 // edge) of each stretch; gaps.size() == nodes.size() when closed, one less when open.
 struct FineContour {
@@ -385,8 +396,8 @@ struct State {
   // Insertion, 3.3.5 (insert.cpp)
   static uint64_t directedKey(uint32_t a, uint32_t b);
   uint32_t findHalfEdge(uint32_t a, uint32_t b, uint32_t hint) const;
-  std::optional<std::vector<Tri>> triangulateSimply(const detail::TriangleInsertion& in) const;
-  void flipShortEdges(std::vector<Tri>& tris, const detail::TriangleInsertion& in, const Vec3& n) const;
+  std::optional<std::vector<Tri>> triangulateSimply(const TriangleInsertion& in) const;
+  void flipShortEdges(std::vector<Tri>& tris, const TriangleInsertion& in, const Vec3& n) const;
   void insert();
 
   // The cut region, 3.3.6 (separate.cpp)

@@ -1,8 +1,51 @@
 // Insertion (paper, section 3.3.5): every affected triangle re-triangulated with its edge points and
 // samples, by constrained Delaunay with the contour segments as constraints, so each segment is an edge.
+#include "../common/cdt2.h"
 #include "contour_state.h"
+#include "engine/error.h"
 
 namespace cut::contour {
+
+std::vector<Tri> triangulateWithContour(const std::vector<Vec3>& positions, const TriangleInsertion& in) {
+  const Vec3 &a = positions[in.corners[0]], &b = positions[in.corners[1]], &c = positions[in.corners[2]];
+  const Vec3 n = glm::normalize(glm::cross(b - a, c - a));
+  const Vec3 u = glm::normalize(b - a), v = glm::cross(n, u);  // u x v = n: ccw stays ccw
+  common::Cdt2 cdt;
+  auto point = [&](uint32_t id) {
+    const Vec3 d = positions[id] - a;
+    if (!cdt.insert(id, glm::dot(d, u), glm::dot(d, v))) throw engine::GeometryError("two contour points coincide");
+    return id;
+  };
+  auto constrain = [&](uint32_t p, uint32_t q) {
+    if (!cdt.insertConstraint(p, q)) throw engine::GeometryError("contour segments cross each other");
+  };
+  auto border = [&](uint32_t p, uint32_t q) {  // a piece of the triangle's border: q goes in before p
+    point(q);
+    point(p);
+    constrain(p, q);
+  };
+  for (int i = 0; i < 3; ++i) {
+    uint32_t from = in.corners[i];
+    for (uint32_t p : in.onEdge[i]) {
+      border(from, p);
+      from = p;
+    }
+    border(from, in.corners[(i + 1) % 3]);
+  }
+  for (uint32_t p : in.inside) point(p);
+  for (const auto& [p, q] : in.constraints) {
+    if (p == q) continue;
+    point(p);
+    point(q);
+    if (cdt.isConstrainedEdge(p, q)) continue;  // along the border, or twice
+    constrain(p, q);
+  }
+  // Inside: the faces not reached from the outside without crossing a constraint.
+  std::vector<Tri> out;
+  for (const auto& [t, nesting] : cdt.trianglesWithNesting())
+    if (nesting != 0) out.push_back(t);
+  return out;
+}
 
 uint64_t State::directedKey(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
 
@@ -20,7 +63,7 @@ uint32_t State::findHalfEdge(uint32_t a, uint32_t b, uint32_t hint) const {
 
 // The common cases without a triangulation: one or two edge points, no sample inside, the contour
 // segment (if any) between them or to the opposite corner. Returns nothing for the other cases.
-std::optional<std::vector<Tri>> State::triangulateSimply(const detail::TriangleInsertion& in) const {
+std::optional<std::vector<Tri>> State::triangulateSimply(const TriangleInsertion& in) const {
   if (!in.inside.empty() || in.constraints.size() > 1) return std::nullopt;
   int edges = 0, withPoint[3] = {-1, -1, -1};
   for (int i = 0; i < 3; ++i) {
@@ -68,7 +111,7 @@ std::optional<std::vector<Tri>> State::triangulateSimply(const detail::TriangleI
 // Within one re-triangulated triangle (its pieces are coplanar, so a flip keeps the surface): an edge
 // inside it, not a contour segment, that is shorter than tau and has a new end is flipped when its quad
 // is convex and the other diagonal is tau long at least. A few rounds; O(#pieces) each.
-void State::flipShortEdges(std::vector<Tri>& tris, const detail::TriangleInsertion& in, const Vec3& n) const {
+void State::flipShortEdges(std::vector<Tri>& tris, const TriangleInsertion& in, const Vec3& n) const {
   std::unordered_set<uint64_t> fixed;
   for (const auto& [a, b] : in.constraints) fixed.insert(edgeKey(a, b));
   for (int round = 0; round < 4; ++round) {
@@ -159,7 +202,7 @@ void State::insert() {
   replaced.reserve(affected.size());
   std::unordered_set<uint64_t> borderPieces;  // pieces of the mesh border the contour ends on
   for (uint32_t t : affected) {
-    detail::TriangleInsertion in;
+    TriangleInsertion in;
     in.corners = work.tri[t];
     for (int i = 0; i < 3; ++i) {
       const uint32_t a = in.corners[i], b = in.corners[(i + 1) % 3];
@@ -184,7 +227,7 @@ void State::insert() {
       continue;
     }
     try {
-      replaced.emplace_back(t, detail::triangulateWithContour(work.pos, in));
+      replaced.emplace_back(t, triangulateWithContour(work.pos, in));
       flipShortEdges(replaced.back().second, in, work.normal(t));
     } catch (const engine::GeometryError& e) {
       failedTriangle = t;

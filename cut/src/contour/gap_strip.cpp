@@ -1,6 +1,5 @@
-// The gap strip of a solid contour cut and its exact test against the surface (CGAL's 3D kernel).
-#include "cut/contour_gap.h"
-
+// The gap strip of a solid cut (paper, section 4.3): the minimum-area strip between the outer and the
+// inner loop (Fuchs, Kedem and Uselton), and its exact test against the surface (CGAL's 3D kernel).
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/intersections.h>
 
@@ -9,9 +8,10 @@
 #include <glm/geometric.hpp>
 #include <limits>
 
-#include "cap_check.h"
+#include "../cap_check.h"
+#include "../run_both.h"
+#include "cut/contour_gap.h"
 #include "engine/error.h"
-#include "run_both.h"
 
 namespace cut {
 
