@@ -72,7 +72,6 @@ nlohmann::ordered_json contourCutReportJson(const cut::ContourCutReport& p) {
   j["intersection_points"] = p.intersectionPoints;
   j["snapped_to_vertex"] = p.snappedToVertex;
   j["samples"] = p.samples;
-  j["flips"] = p.flips;
   j["vertex_contour_points"] = p.vertexContourPoints;
   j["affected_triangles"] = p.affectedTriangles;
   j["hausdorff"] = p.hausdorff;
@@ -89,6 +88,7 @@ nlohmann::ordered_json contourCutReportJson(const cut::ContourCutReport& p) {
   j["volume_relative_error"] =
       p.inputVolume != 0 ? std::abs(p.fragmentVolume + p.remainderVolume - p.inputVolume) / std::abs(p.inputVolume)
                          : 0.0;
+  j["diagnostics"] = {{"rewalks", p.diagnostics.rewalks}, {"strip_reroutes", p.diagnostics.stripReroutes}};
   return j;
 }
 

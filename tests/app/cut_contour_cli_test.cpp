@@ -77,10 +77,11 @@ TEST_F(CutContourCli, AClosedSurfaceContourWritesBothPartsAndTheReport) {
   const auto j = nlohmann::json::parse(f);
   EXPECT_EQ(j["verb"], "cut-contour");
   const auto& res = j["result"];
-  for (const char* key : {"tau", "upsilon", "delta", "refinement_splits", "intersection_points", "samples", "flips",
+  for (const char* key : {"tau", "upsilon", "delta", "refinement_splits", "intersection_points", "samples",
                           "hausdorff", "shortest_new_edge", "smallest_new_angle_deg", "regions", "closed",
                           "volume_input", "volume_fragment", "volume_remainder"})
     EXPECT_TRUE(res.contains(key)) << key;
+  EXPECT_TRUE(res["diagnostics"].contains("rewalks"));
   for (const char* key : {"project", "refine", "intersect", "sample", "insert", "separate", "cut", "read", "write"})
     EXPECT_TRUE(j["timings_ms"].contains(key)) << key;
   EXPECT_DOUBLE_EQ(res["tau"].get<double>(), 0.25);

@@ -150,7 +150,6 @@ void expectPromises(const TriMesh& input, const ContourCutResult& r, double tau,
   EXPECT_DOUBLE_EQ(rep.upsilon, tau);
   EXPECT_DOUBLE_EQ(rep.delta, 5 * tau * tau);
   ASSERT_EQ(rep.separated, expectSeparated);
-  EXPECT_EQ(rep.flips, 0u);
   EXPECT_EQ(r.fragmentParent.size(), r.fragment.nTriangles());
   EXPECT_EQ(r.remainderParent.size(), r.remainder.nTriangles());
   // The remainder keeps the input's vertex numbering.

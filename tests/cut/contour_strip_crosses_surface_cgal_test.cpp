@@ -55,7 +55,7 @@ TEST(ContourStripCrossesSurface, SolidBladeCutsOnTheCtSkullGivePartsFreeOfSelfIn
     SCOPED_TRACE("cut " + std::to_string(i) + " around " + std::to_string(around.x) + "," + std::to_string(around.y) +
                  "," + std::to_string(around.z));
     ++cuts;
-    rerouted += r.report.stripReroutes > 0;
+    rerouted += r.report.diagnostics.stripReroutes > 0;
     EXPECT_FALSE(PMP::does_self_intersect(test::toCgal(r.fragment)));
     Vec3 centre(0.0);
     for (const Vec3& p : circle) centre += p / double(circle.size());

@@ -45,6 +45,13 @@ struct ContourCutParams {
   engine::Vec3 direction{0.0, 0.0, -1.0};  // solid cuts: the blade's direction, into the bone
 };
 
+// Counters of the cut's own heuristics (not the paper's): for the regression tests about them, written
+// as report.json's `diagnostics`.
+struct ContourCutDiagnostics {
+  size_t rewalks = 0;        // segments walked again after a refinement split a triangle they crossed
+  size_t stripReroutes = 0;  // times the gap strip was found again, avoiding triangles that crossed the surface
+};
+
 struct ContourCutReport {
   double tau = 0, upsilon = 0, delta = 0;  // mm, mm, mm^2
   bool solid = false;
@@ -55,20 +62,19 @@ struct ContourCutReport {
   size_t intersectionPoints = 0;  // contour points on crossed edges (new vertices)
   size_t snappedToVertex = 0;     // crossings replaced by an existing vertex within tau
   size_t samples = 0;             // Douglas-Peucker samples inside triangles
-  size_t flips = 0;               // edge flips; zero since segments are CDT constraints
-  size_t vertexContourPoints = 0, affectedTriangles = 0, rewalks = 0;
+  size_t vertexContourPoints = 0, affectedTriangles = 0;
   double hausdorff = 0;        // mm, between the vertex contour(s) and the traced contour(s)
   double shortestNewEdge = 0;  // mm, over edges with a new vertex (0 when there is none)
   size_t newEdgesShorterThanTau = 0;
   double smallestNewAngleDeg = 0;  // over the triangles the cut created
   size_t fragmentTriangles = 0, remainderTriangles = 0, stripTriangles = 0;
-  size_t stripReroutes = 0;  // times the gap strip was found again, avoiding triangles that crossed the surface
   bool fragmentClosed = false, remainderClosed = false;
   double inputVolume = 0, fragmentVolume = 0, remainderVolume = 0;  // mm^3 (signed; open meshes too)
   // project, refine, intersect (accumulated over addPoint), sample (with reroute, the re-routing of
   // short stretches), insert, separate, gap (with the strip's test), assemble, measure; finish (the work
   // after the blade lifts); cut (the whole cut, points included)
   std::map<std::string, double> timingsMs;
+  ContourCutDiagnostics diagnostics;
 };
 
 constexpr uint32_t kStripTriangle = 0xfffffffeu;  // parent of a gap-closing triangle

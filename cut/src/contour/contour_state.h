@@ -248,6 +248,17 @@ void mergeCoincidentNodes(FineContour& fine, bool closed, double tau);
 // CutError: too small for tau).
 std::vector<uint8_t> douglasPeucker(const std::vector<Node>& fine, bool closed, double upsilon);
 
+using Chord = std::pair<Vec3, Vec3>;
+// Whether the contour through the points turns straight back between indices first and last (along an
+// edge it would run over itself).
+bool folds(const std::vector<Vec3>& points, size_t first, size_t last);
+// Whether the traced contour (segments segs of the track, sampled five times each) stays within limit
+// of the vertex contour when oldChords give way to newChords; around: the chords beyond them. A traced
+// point neither serves within tau is not asked about. lone (or null): the one new node of a stretch.
+bool tracedStaysNear(const Track& track, const std::vector<uint32_t>& segs, const std::vector<Chord>& around,
+                     const std::vector<Chord>& oldChords, const std::vector<Chord>& newChords, double tau, double limit,
+                     const Vec3* lone);
+
 // The vertex contours as sampled, before the re-routing, and the report then (the insertion falls back
 // to them).
 struct SampledContours {

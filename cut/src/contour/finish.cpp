@@ -24,10 +24,10 @@ void State::closeContours() {
 }
 
 void State::sampleAndReroute(const ContourCutReport& unsampled, SampledContours& sampled, double& tReroute0) {
-  const size_t rewalks = report.rewalks;
+  const size_t rewalks = report.diagnostics.rewalks;
   report = unsampled;
   for (int k = 0; k < nTracks; ++k) rewalkDirty(tracks[k]);
-  report.rewalks += rewalks - unsampled.rewalks;
+  report.diagnostics.rewalks += rewalks - unsampled.diagnostics.rewalks;
   for (int k = 0; k < nTracks; ++k) sample(tracks[k]);
   for (int k = 0; k < nTracks; ++k) sampled.nodes[k] = tracks[k].nodes, sampled.gaps[k] = tracks[k].gaps;
   sampled.report = report;

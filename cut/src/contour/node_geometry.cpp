@@ -162,4 +162,31 @@ bool State::oppositeCornersClear(uint32_t t, uint32_t u, uint32_t v, const Vec3&
   return true;
 }
 
+bool folds(const std::vector<Vec3>& wide, size_t first, size_t last) {
+  for (size_t i = first; i + 2 < last; ++i) {
+    const Vec3 u = wide[i + 1] - wide[i], v = wide[i + 2] - wide[i + 1];
+    if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v)) return true;
+  }
+  return false;
+}
+
+bool tracedStaysNear(const Track& track, const std::vector<uint32_t>& segs, const std::vector<Chord>& around,
+                     const std::vector<Chord>& oldChords, const std::vector<Chord>& newChords, double tau, double limit,
+                     const Vec3* lone) {
+  const uint32_t nT = uint32_t(track.points.size());
+  for (uint32_t q : segs)
+    for (int i = 0; i <= 4; ++i) {
+      const Vec3 x = track.points[q] + (i / 4.0) * (track.points[(q + 1) % nT] - track.points[q]);
+      double was = 1e300;
+      for (const auto& [a, b] : around) was = std::min(was, pointSegmentDistance(x, a, b));
+      double now = was;
+      for (const auto& [a, b] : oldChords) was = std::min(was, pointSegmentDistance(x, a, b));
+      if (was > tau) continue;  // served by chords farther off
+      for (const auto& [a, b] : newChords) now = std::min(now, pointSegmentDistance(x, a, b));
+      if (lone) now = std::min(now, glm::length(x - *lone));
+      if (now > limit) return false;
+    }
+  return true;
+}
+
 }  // namespace cut::contour

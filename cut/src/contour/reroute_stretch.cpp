@@ -24,14 +24,6 @@ bool onEdge(const Node& x, std::pair<uint32_t, uint32_t> e) {
   if (x.kind == NodeKind::Vertex) return x.a == e.first || x.a == e.second;
   return x.kind == NodeKind::Edge && std::pair(std::min(x.a, x.b), std::max(x.a, x.b)) == e;
 }
-// Whether the contour turns straight back anywhere along the points (along an edge it would run over itself).
-bool folds(const std::vector<Vec3>& wide, size_t first, size_t last) {
-  for (size_t i = first; i + 2 < last; ++i) {
-    const Vec3 u = wide[i + 1] - wide[i], v = wide[i + 2] - wide[i + 1];
-    if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v)) return true;
-  }
-  return false;
-}
 
 // One stretch being re-routed: nodes [from, from + count) of the track between left and right, which
 // stay. The stretch's nodes as the options are built for them (sn: a vertex may give way to the
@@ -361,18 +353,7 @@ struct StretchRouter {
       if (hi < long(m) || closed)
         around.push_back({track.nodes[size_t((hi - 1) % long(m))].p, track.nodes[size_t(hi % long(m))].p});
     }
-    for (uint32_t sgm : segs)
-      for (int i = 0; i <= 4; ++i) {
-        const Vec3 x = track.points[sgm] + (i / 4.0) * (track.points[(sgm + 1) % nT] - track.points[sgm]);
-        double was = 1e300, now = 1e300;
-        for (const auto& [a, b] : around) was = std::min(was, pointSegmentDistance(x, a, b));
-        now = was;
-        for (const auto& [a, b] : oldChords) was = std::min(was, pointSegmentDistance(x, a, b));
-        if (was > s.tau) continue;  // served by chords farther off
-        for (const auto& [a, b] : newChords) now = std::min(now, pointSegmentDistance(x, a, b));
-        if (now > limit) return false;
-      }
-    return true;
+    return tracedStaysNear(track, segs, around, oldChords, newChords, s.tau, limit, nullptr);
   }
   // Checks over the whole new stretch: no fold, no vertex twice, the traced contour within tau.
   bool valid(const std::vector<Node>& nodes) const {

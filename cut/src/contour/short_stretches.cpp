@@ -64,7 +64,6 @@ bool State::nodeIn(const Track& track, size_t k, const Node& n, uint32_t t) cons
 bool State::replacementOk(const Track& track, long lo, long hi, const std::vector<Node>& repl) const {
   const long m = long(track.nodes.size());
   const bool closed = track.closed;
-  const uint32_t nT = uint32_t(track.points.size());
   auto at = [&](long i) -> const Node& { return track.nodes[size_t(((i % m) + m) % m)]; };
   const bool hasLeft = closed || lo > 0, hasRight = closed || hi + 1 < m;
   std::vector<const Node*> chain;
@@ -87,10 +86,7 @@ bool State::replacementOk(const Track& track, long lo, long hi, const std::vecto
   if (closed || lo - 2 >= 0) wide.push_back(at(lo - 2).p);
   for (const Node* n : chain) wide.push_back(n->p);
   if (closed || hi + 2 < m) wide.push_back(at(hi + 2).p);
-  for (size_t i = 0; i + 2 < wide.size(); ++i) {
-    const Vec3 u = wide[i + 1] - wide[i], v = wide[i + 2] - wide[i + 1];
-    if (glm::dot(u, v) < 0 && glm::length(glm::cross(u, v)) <= 1e-6 * glm::length(u) * glm::length(v)) return false;
-  }
+  if (folds(wide, 0, wide.size())) return false;
   std::vector<std::pair<Vec3, Vec3>> around, oldChords, newChords;
   for (long d = 1; d <= 4; ++d) {
     const long a = lo - 1 - d, b = hi + 1 + d;
@@ -99,21 +95,8 @@ bool State::replacementOk(const Track& track, long lo, long hi, const std::vecto
   }
   for (long i = hasLeft ? lo - 1 : lo; i < (hasRight ? hi + 1 : hi); ++i) oldChords.push_back({at(i).p, at(i + 1).p});
   for (size_t i = 0; i + 1 < chain.size(); ++i) newChords.push_back({chain[i]->p, chain[i + 1]->p});
-  std::vector<Vec3> probes;
-  for (uint32_t q : segs)
-    for (int i = 0; i <= 4; ++i)
-      probes.push_back(track.points[q] + (i / 4.0) * (track.points[(q + 1) % nT] - track.points[q]));
-  for (const Vec3& x : probes) {
-    double was = 1e300;
-    for (const auto& [a, b] : around) was = std::min(was, pointSegmentDistance(x, a, b));
-    double now = was;
-    for (const auto& [a, b] : oldChords) was = std::min(was, pointSegmentDistance(x, a, b));
-    if (was > tau) continue;
-    for (const auto& [a, b] : newChords) now = std::min(now, pointSegmentDistance(x, a, b));
-    if (chain.size() == 1) now = std::min(now, glm::length(x - chain[0]->p));
-    if (now > limit) return false;
-  }
-  return true;
+  return tracedStaysNear(track, segs, around, oldChords, newChords, tau, limit,
+                         chain.size() == 1 ? &chain[0]->p : nullptr);
 }
 
 // Whether a node at x in triangles ct stays tau from every other node sharing a triangle with it (the

@@ -72,7 +72,7 @@ std::vector<Tri> State::closingStrip(const std::vector<uint32_t>& outerLoop, con
                      at((work.pos[t[0]] + work.pos[t[1]] + work.pos[t[2]]) / 3.0) + " (" +
                      std::to_string(crossing.size()) + " strip triangles); refused (try another place or direction)");
     }
-    ++report.stripReroutes;
+    ++report.diagnostics.stripReroutes;
     for (uint32_t k : crossing) {
       std::array<uint32_t, 3> key{strip[k][0], strip[k][1], strip[k][2]};
       std::sort(key.begin(), key.end());

@@ -254,7 +254,7 @@ void State::rewalkDirty(Track& track) {
     const uint32_t i = *track.dirty.begin();
     track.dirty.erase(track.dirty.begin());
     if (i >= track.walks.size()) continue;
-    ++report.rewalks;
+    ++report.diagnostics.rewalks;
     try {
       storeWalk(track, i, walk(track, i));
     } catch (...) {
