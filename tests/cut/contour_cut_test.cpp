@@ -313,8 +313,7 @@ TEST(ContourCut, ClosedContoursOnRealClosedMeshesKeepEveryPromise) {
     // New edges shorter than tau: none. Re-routed where a route within tau allows it, crossings of an edge
     // the contour runs along left out, refinement vertices beside the contour moved out of its way, and
     // nodes the insertion would join though not consecutive (round a vertex the contour passes) dropped
-    // or slid apart (before the re-routing 0.2-2.2 % of the new edges, 55 on the CT skull, 98 on the
-    // phantom; before the last step 1 on elephant, 2 on sphere966).
+    // or slid apart.
     EXPECT_EQ(stats.shortEdges, 0u) << stats.shortEdges << " of " << stats.newEdges;
   }
 }
@@ -402,9 +401,9 @@ TEST(ContourCut, OpenContoursFromBorderToBorderOnRealOpenMeshes) {
     }
   }
   print("open meshes", stats);
-  EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti today
-  // None (before the re-routing 96; before three_peaks' refinement vertex could move past delta where
-  // its triangle holds no traced point, and incision ends could go, 6)
+  EXPECT_GE(separated, 3u);  // three_peaks, mesh_with_border, nefertiti
+  // None: short stretches are re-routed, a refinement vertex may move past delta where its triangle
+  // holds no traced point, and incision ends may go.
   EXPECT_EQ(stats.shortEdges, 0u) << stats.shortEdges << " of " << stats.newEdges;
 }
 
@@ -450,7 +449,7 @@ TEST(ContourCut, AnOpenContourOnAClosedMeshIsKeptAsAnIncision) {
   expectPromises(m.mesh, r, 0.25, false);
   EXPECT_GT(r.vertexContour.size(), 10u);
   // None: the incision's ends, a crossing within tau of the vertex after it and a sample within tau of
-  // the vertex before it, are left out (before, 2)
+  // the vertex before it, are left out
   EXPECT_EQ(r.report.newEdgesShorterThanTau, 0u);
 }
 
@@ -597,9 +596,8 @@ TEST(ContourCut, SolidCutsThroughTheBoneWallGiveTwoClosedParts) {
                 r.report.stripTriangles, r.report.fragmentTriangles, r.report.shortestNewEdge);
   }
   print("solid cuts", stats);
-  // why none: the thin corners left by the re-routing (3 on the phantom's third plug, 4 on the second CT
-  // vault plug) were round refinement vertices, which move out of the contour's way (before the
-  // re-routing 45)
+  // why none: the thin corners the re-routing leaves are round refinement vertices, which move out of
+  // the contour's way
   EXPECT_EQ(stats.shortEdges, 0u) << stats.shortEdges << " of " << stats.newEdges;
 }
 

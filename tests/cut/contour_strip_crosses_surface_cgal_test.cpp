@@ -1,9 +1,8 @@
-// Regression (issue 4): the gap strip of a solid blade cut (the Fuchs-Kedem-Uselton minimum-area strip
-// between the outer and the inner loop) was not checked against the surface. On the CT skull it could
-// pass through the bone surface next to the cut, so the plug or the skull around the hole intersected
-// itself, and later plane cuts through that part were refused as "the section crosses itself" (13 of
-// 513 in the mixed sequences of cut_sequence_test). Now every solid cut either gives parts that CGAL
-// finds free of self-intersection, or is refused with the strip's reason and changes nothing.
+// Regression: the gap strip of a solid blade cut (the Fuchs-Kedem-Uselton minimum-area strip between the
+// outer and the inner loop) can pass through the bone surface next to the cut, so that the plug or the
+// skull around the hole intersects itself and later plane cuts through that part are refused as "the
+// section crosses itself". Every solid cut either gives parts that CGAL finds free of self-intersection,
+// or is refused with the strip's reason and changes nothing.
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <gtest/gtest.h>
 
