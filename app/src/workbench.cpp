@@ -674,7 +674,7 @@ class Workbench {
     if (const engine::FragmentState* f = fragment(status_.selected)) {
       ImGui::Separator();
       ImGui::Text("%s: %zu triangles, %.0f mm^3", f->name.c_str(), f->geometry->mesh().nTriangles(), f->geometry->volume());
-      // A fragment that is not a closed solid cannot be cut as one: offer the repair (issue 8).
+      // A fragment that is not a closed solid cannot be cut as one: offer the repair.
       auto solid = isSolid_.find(f->geometry.get());
       if (solid == isSolid_.end()) {
         const engine::MeshAdjacency a(f->geometry->mesh());

@@ -1,6 +1,6 @@
 #pragma once
-// CollisionSolver: the point-penetration collision forces of a moved fragment (paper 2.2, issue 7
-// item 5). Each step tests a prefix of the moved fragment's surface samples against every other
+// CollisionSolver: the point-penetration collision forces of a moved fragment (paper 2.2).
+// Each step tests a prefix of the moved fragment's surface samples against every other
 // fragment: the distance grid screens (value > errorBound: outside, no force), the others get an
 // exact warm-started closest point (skipped while the last exact answer still proves the point
 // outside: it has moved less than its clearance); each penetrating point pulls with a spring toward the nearest

@@ -4,7 +4,7 @@
 // triangle; the others hold +-band. The sign comes from the parity of crossings along each grid row
 // (exact on a closed mesh; a row through an open mesh is a best guess), computed once at build.
 // value() is trilinear. The interpolant of a 1-Lipschitz function errs by at most errorBound(), so
-// value(p) > errorBound() proves p is outside (issue 7, item 5: a screen before exact queries).
+// value(p) > errorBound() proves p is outside (a screen before exact queries).
 
 #include <memory>
 #include <vector>

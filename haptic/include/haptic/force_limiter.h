@@ -1,5 +1,5 @@
 #pragma once
-// ForceLimiter: the last stage before a device (issue 7, safety). Clamps the force to the device's
+// ForceLimiter: the last stage before a device (safety). Clamps the force to the device's
 // maxForce [N] and the torque to its maxTorque [N*mm], never lets NaN or infinity through, and ramps
 // the output to zero over rampTime [s] while a fault is present (an overrun, a device error, a lost
 // device, a non-finite input), then holds it at zero for holdTime [s] before ramping back up.

@@ -1,5 +1,5 @@
 #pragma once
-// ServoController: what happens in one 1 kHz servo period (issue 7), independent of timing so that
+// ServoController: what happens in one 1 kHz servo period, independent of timing so that
 // tests drive it tick by tick with a ScriptedDevice:
 //   1. read the device (pose, buttons); map it to the world by deviceToWorld and workspaceScale
 //   2. pick up a new scene snapshot or model table when their version changed (no allocation)
