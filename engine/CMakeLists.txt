@@ -6,6 +6,7 @@ add_library(skullcut::engine ALIAS skullcut_engine)
 target_include_directories(skullcut_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skullcut_engine
   PUBLIC skullcut::glm Threads::Threads
-  PRIVATE skullcut_warnings skullcut::tinygltf skullcut::json skullcut::gdcm skullcut::osmesa ZLIB::ZLIB)
+  PRIVATE skullcut_warnings skullcut::tinygltf skullcut::json skullcut::gdcm skullcut::osmesa
+          skullcut::meshoptimizer ZLIB::ZLIB)
 target_compile_definitions(skullcut_engine PRIVATE SKULLCUT_ASSETS_DIR="${SKULLCUT_ASSETS_DIR}"
                            SKULLCUT_CGAL_DATA_TARBALL="${SKULLCUT_CGAL_DATA_TARBALL}")

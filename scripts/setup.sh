@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang libclang-rt-14-dev
   zlib1g-dev libglm-dev libglfw3-dev libimgui-dev libstb-dev nlohmann-json3-dev libtinygltf-dev
-  libcgal-dev libgmp-dev libmpfr-dev libgdcm-dev libhidapi-dev libosmesa6-dev
+  libcgal-dev libgmp-dev libmpfr-dev libgdcm-dev libhidapi-dev libosmesa6-dev libmeshoptimizer-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcgal-demo
   xvfb xauth xdotool
