@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "fragment_meshes.h"
 #include "gl_functions.h"
 
 #pragma GCC diagnostic push
@@ -187,13 +188,8 @@ struct Renderer::Impl {
   gl::Functions gl;
   GLuint meshProgram = 0, flatProgram = 0;
   GLuint flatVao = 0, flatVbo = 0;
-  struct GpuMesh {
-    std::weak_ptr<const FragmentGeometry> owner;
-    GLuint vao = 0, vbo = 0, ebo = 0;
-    GLsizei indexCount = 0;
-    bool used = false;
-  };
-  std::map<const FragmentGeometry*, GpuMesh> meshes;
+  std::unique_ptr<FragmentMeshes> meshes;  // after gl: made once the functions are loaded
+  DrawReport report;
 
   GLuint compile(GLenum type, const std::string& source, const std::string& name) {
     const GLuint s = gl.CreateShader(type);
@@ -235,52 +231,7 @@ struct Renderer::Impl {
 
   GLint uniform(GLuint p, const char* name) { return gl.GetUniformLocation(p, name); }
 
-  void release(GpuMesh& m) {
-    gl.DeleteBuffers(1, &m.vbo);
-    gl.DeleteBuffers(1, &m.ebo);
-    gl.DeleteVertexArrays(1, &m.vao);
-  }
-
-  GpuMesh& upload(const std::shared_ptr<const FragmentGeometry>& geometry) {
-    auto it = meshes.find(geometry.get());
-    if (it != meshes.end() && it->second.owner.lock() == geometry) return it->second;
-    if (it != meshes.end()) {
-      release(it->second);
-      meshes.erase(it);
-    }
-    const TriMesh& mesh = geometry->mesh();
-    // Interleaved position and area-weighted smooth normal, as float (mm fit a float well).
-    std::vector<glm::vec3> normals(mesh.nVertices(), glm::vec3(0.0f));
-    for (const Tri& t : mesh.triangles) {
-      const Vec3 n = glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
-      for (uint32_t v : t) normals[v] += glm::vec3(n);
-    }
-    std::vector<float> data(mesh.nVertices() * 6);
-    for (size_t i = 0; i < mesh.nVertices(); ++i) {
-      const glm::vec3 n = glm::length(normals[i]) > 0.0f ? glm::normalize(normals[i]) : glm::vec3(0.0f, 0.0f, 1.0f);
-      const glm::vec3 p(mesh.positions[i]);
-      std::memcpy(&data[i * 6], &p, sizeof(p));
-      std::memcpy(&data[i * 6 + 3], &n, sizeof(n));
-    }
-    GpuMesh m;
-    m.owner = geometry;
-    gl.GenVertexArrays(1, &m.vao);
-    gl.BindVertexArray(m.vao);
-    gl.GenBuffers(1, &m.vbo);
-    gl.BindBuffer(GL_ARRAY_BUFFER, m.vbo);
-    gl.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-    gl.GenBuffers(1, &m.ebo);
-    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ebo);
-    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(mesh.triangles.size() * sizeof(Tri)), mesh.triangles.data(),
-                  GL_STATIC_DRAW);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
-    gl.EnableVertexAttribArray(1);
-    gl.BindVertexArray(0);
-    m.indexCount = GLsizei(mesh.triangles.size() * 3);
-    return meshes[geometry.get()] = m;
-  }
+  void drawFragments(const SceneSnapshot& scene, const RenderSettings& settings);
 
   void drawFlat(const std::vector<FlatVertex>& vertices, const glm::mat4& viewProjection) {
     if (vertices.empty()) return;
@@ -294,8 +245,10 @@ struct Renderer::Impl {
   }
 };
 
-Renderer::Renderer(ProcLoader getProc, const std::string& shaderDir) : impl_(std::make_unique<Impl>()) {
+Renderer::Renderer(ProcLoader getProc, const std::string& shaderDir, ProxyParams proxy)
+    : impl_(std::make_unique<Impl>()) {
   impl_->gl.load(getProc);
+  impl_->meshes = std::make_unique<FragmentMeshes>(impl_->gl, proxy);
   impl_->meshProgram = impl_->program(shaderDir, "mesh");
   impl_->flatProgram = impl_->program(shaderDir, "flat");
   auto& gl = impl_->gl;
@@ -312,8 +265,8 @@ Renderer::Renderer(ProcLoader getProc, const std::string& shaderDir) : impl_(std
 }
 
 Renderer::~Renderer() {
+  impl_->meshes.reset();
   auto& gl = impl_->gl;
-  for (auto& [key, m] : impl_->meshes) impl_->release(m);
   gl.DeleteBuffers(1, &impl_->flatVbo);
   gl.DeleteVertexArrays(1, &impl_->flatVao);
   gl.DeleteProgram(impl_->meshProgram);
@@ -322,7 +275,44 @@ Renderer::~Renderer() {
 
 std::string Renderer::defaultShaderDir() { return std::string(SKULLCUT_ASSETS_DIR) + "/shaders"; }
 
-size_t Renderer::uploadedMeshes() const { return impl_->meshes.size(); }
+size_t Renderer::uploadedMeshes() const { return impl_->meshes->size(); }
+
+const DrawReport& Renderer::lastDraw() const { return impl_->report; }
+
+size_t Renderer::preparing() const { return impl_->meshes->preparing(); }
+
+// Opaque fragments, pushed back a little so lines drawn on their surface stay visible.
+void Renderer::Impl::drawFragments(const SceneSnapshot& scene, const RenderSettings& settings) {
+  const bool interactive = settings.detail == MeshDetail::Interactive;
+  const SceneSnapshot& drawn = meshes->begin(scene, interactive);
+  report = {};
+  report.heldPrevious = &drawn != &scene;
+  gl.Enable(GL_POLYGON_OFFSET_FILL);
+  gl.PolygonOffset(1.0f, 1.0f);
+  for (const FragmentState& f : drawn.fragments) {
+    if (!f.visible || !f.geometry || f.geometry->mesh().empty()) continue;
+    bool isProxy = false;
+    const FragmentMeshes::Buffers* b = meshes->choose(*f.geometry, interactive && settings.proxies, isProxy);
+    if (!b) {
+      report.missing += 1;
+      continue;
+    }
+    const glm::mat4 model(f.pose.matrix());
+    const glm::mat3 normalMatrix(glm::mat3_cast(glm::quat(f.pose.rotation)));
+    gl.UniformMatrix4fv(uniform(meshProgram, "uModel"), 1, GL_FALSE, glm::value_ptr(model));
+    gl.UniformMatrix3fv(uniform(meshProgram, "uNormalMatrix"), 1, GL_FALSE, glm::value_ptr(normalMatrix));
+    gl.Uniform3fv(uniform(meshProgram, "uColour"), 1, glm::value_ptr(f.colour));
+    gl.Uniform1f(uniform(meshProgram, "uHighlight"), f.id == settings.selected && f.id != 0 ? 1.0f : 0.0f);
+    gl.BindVertexArray(b->vao);
+    gl.DrawElements(GL_TRIANGLES, b->indexCount, GL_UNSIGNED_INT, nullptr);
+    report.fragments += 1;
+    report.proxyFragments += isProxy ? 1 : 0;
+    report.triangles += size_t(b->indexCount / 3);
+  }
+  gl.BindVertexArray(0);
+  gl.Disable(GL_POLYGON_OFFSET_FILL);
+  meshes->end();
+}
 
 std::string Renderer::glVersion() const {
   const GLubyte* v = impl_->gl.GetString(GL_VERSION);
@@ -351,39 +341,11 @@ void Renderer::draw(const SceneSnapshot& scene, const Camera& camera, const Over
   const Vec3 right = glm::normalize(glm::cross(forward, up));
   const glm::vec3 keyLight = glm::normalize(glm::vec3(up * 0.8 - forward * 0.6 + right * 0.3));
 
-  // Opaque fragments, pushed back a little so lines drawn on their surface stay visible.
-  for (auto& [key, m] : r.meshes) m.used = false;
   gl.UseProgram(r.meshProgram);
   gl.UniformMatrix4fv(r.uniform(r.meshProgram, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(viewProjection));
   gl.Uniform3fv(r.uniform(r.meshProgram, "uEye"), 1, glm::value_ptr(glm::vec3(eye)));
   gl.Uniform3fv(r.uniform(r.meshProgram, "uKeyLight"), 1, glm::value_ptr(keyLight));
-  gl.Enable(GL_POLYGON_OFFSET_FILL);
-  gl.PolygonOffset(1.0f, 1.0f);
-  for (const FragmentState& f : scene.fragments) {
-    if (!f.visible || !f.geometry || f.geometry->mesh().empty()) continue;
-    Impl::GpuMesh& m = r.upload(f.geometry);
-    m.used = true;
-    const glm::mat4 model(f.pose.matrix());
-    const glm::mat3 normalMatrix(glm::mat3_cast(glm::quat(f.pose.rotation)));
-    gl.UseProgram(r.meshProgram);
-    gl.UniformMatrix4fv(r.uniform(r.meshProgram, "uModel"), 1, GL_FALSE, glm::value_ptr(model));
-    gl.UniformMatrix3fv(r.uniform(r.meshProgram, "uNormalMatrix"), 1, GL_FALSE, glm::value_ptr(normalMatrix));
-    gl.Uniform3fv(r.uniform(r.meshProgram, "uColour"), 1, glm::value_ptr(f.colour));
-    gl.Uniform1f(r.uniform(r.meshProgram, "uHighlight"), f.id == settings.selected && f.id != 0 ? 1.0f : 0.0f);
-    gl.BindVertexArray(m.vao);
-    gl.DrawElements(GL_TRIANGLES, m.indexCount, GL_UNSIGNED_INT, nullptr);
-  }
-  gl.BindVertexArray(0);
-  gl.Disable(GL_POLYGON_OFFSET_FILL);
-  // Meshes no snapshot drew this frame are dropped (an undo uploads them again).
-  for (auto it = r.meshes.begin(); it != r.meshes.end();) {
-    if (!it->second.used) {
-      r.release(it->second);
-      it = r.meshes.erase(it);
-    } else {
-      ++it;
-    }
-  }
+  r.drawFragments(scene, settings);
 
   // Lines on and near the surface: contours, annotations, the blade (depth-tested).
   const double pixelMm = 2.0 * camera.distance * std::tan(glm::radians(0.5 * camera.fovYDeg)) / height;

@@ -1,8 +1,11 @@
 #include "engine/renderer.h"
 
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -178,6 +181,108 @@ TEST_F(RendererTest, UploadsOncePerGeometryAndDropsWhatIsNoLongerDrawn) {
   renderer.draw(other, front(), {}, kW, kH);
   EXPECT_EQ(renderer.uploadedMeshes(), 1u);  // the phantom's upload was dropped
   EXPECT_THROW(renderer.draw(other, front(), {}, 0, kH), RenderError);
+}
+
+// === Level of detail (MeshDetail::Interactive)
+
+// Draws interactively until the background has made and the renderer uploaded every mesh. The loop is
+// bounded by a count, not by a clock; a draw never waits for the worker, so several are needed.
+void drawUntilPrepared(Renderer& renderer, const SceneSnapshot& s, const Camera& c) {
+  RenderSettings interactive;
+  interactive.detail = MeshDetail::Interactive;
+  for (int i = 0; i < 6000; ++i) {
+    renderer.draw(s, c, {}, kW, kH, interactive);
+    const DrawReport& r = renderer.lastDraw();
+    if (renderer.preparing() == 0 && r.proxyFragments == 0 && r.fragments > 0) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  FAIL() << "the meshes were never prepared";
+}
+
+// The phantom (about 0.45M triangles, over ProxyParams::minTriangles) gets a proxy of a tenth or less of
+// its triangles; drawn at rest, the proxy's image is within a few per cent of the bone's pixels of the
+// full mesh's, at the golden tests' tolerance, and the full mesh in its cache order draws the very image
+// MeshDetail::Full draws.
+TEST_F(RendererTest, TheProxyHasFarFewerTrianglesAndAtRestLooksLikeTheFullMesh) {
+  REQUIRE_OSMESA();
+  OffscreenContext context(kW, kH);
+  Renderer renderer(&OffscreenContext::procAddress);
+  const SceneSnapshot s = scene();
+  drawUntilPrepared(renderer, s, front());
+  RenderSettings full;
+  full.detail = MeshDetail::Interactive;
+  renderer.draw(s, front(), {}, kW, kH, full);
+  const Image fullImage = renderer.readPixels(kW, kH);
+  EXPECT_EQ(renderer.lastDraw().triangles, phantom_->mesh().nTriangles());
+  RenderSettings proxy = full;
+  proxy.proxies = true;
+  renderer.draw(s, front(), {}, kW, kH, proxy);
+  const Image proxyImage = renderer.readPixels(kW, kH);
+  ASSERT_EQ(renderer.lastDraw().proxyFragments, 1u);
+  const size_t proxyTriangles = renderer.lastDraw().triangles;
+  std::printf("phantom %zu triangles, proxy %zu\n", phantom_->mesh().nTriangles(), proxyTriangles);
+  EXPECT_LT(proxyTriangles, phantom_->mesh().nTriangles() / 4);
+
+  size_t bone = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      if (std::memcmp(fullImage.pixel(x, y), fullImage.pixel(0, 0), 3) != 0) bone += 1;
+  ASSERT_GT(bone, size_t(kW * kH / 10));
+  const ImageDifference d = compareImages(fullImage, proxyImage, 12);
+  std::printf("proxy at rest: %zu of %zu bone pixels differ by more than 12\n", d.differingPixels, bone);
+  EXPECT_GT(compareImages(fullImage, proxyImage, 0).differingPixels, 0u);  // it is another mesh
+  EXPECT_LT(double(d.differingPixels) / double(bone), 0.05);
+  // The interactive full mesh (cache order) against the still one (the mesh's order).
+  EXPECT_LE(compareImages(fullImage, draw(s, front()), 12).fraction, 0.002);
+}
+
+// Images, screenshots and the render verb draw MeshDetail::Full (the default): the full mesh, even on a
+// renderer whose proxies are made and even when proxies are asked for.
+TEST_F(RendererTest, RenderingAtFullDetailNeverDrawsAProxy) {
+  REQUIRE_OSMESA();
+  EXPECT_EQ(RenderSettings{}.detail, MeshDetail::Full);
+  EXPECT_FALSE(RenderSettings{}.proxies);
+  OffscreenContext context(kW, kH);
+  Renderer renderer(&OffscreenContext::procAddress);
+  const SceneSnapshot s = scene();
+  drawUntilPrepared(renderer, s, front());
+  RenderSettings still;
+  still.proxies = true;
+  renderer.draw(s, front(), {}, kW, kH, still);
+  EXPECT_EQ(renderer.lastDraw().proxyFragments, 0u);
+  EXPECT_EQ(renderer.lastDraw().triangles, phantom_->mesh().nTriangles());
+  const Image image = renderer.readPixels(kW, kH);  // before draw() makes a context of its own current
+  EXPECT_LE(compareImages(image, draw(s, front()), 12).fraction, 0.002);
+}
+
+// A fragment new to an interactive renderer is not waited for: while its meshes are being made the last
+// scene drawn whole stays in view (after a cut the bone does not blink), and a Full draw of the same
+// scene uploads it at once.
+TEST_F(RendererTest, AnInteractiveDrawNeverWaitsForANewFragment) {
+  REQUIRE_OSMESA();
+  OffscreenContext context(kW, kH);
+  Renderer renderer(&OffscreenContext::procAddress);
+  SceneSnapshot boxOnly;
+  FragmentState box;
+  box.id = 2;
+  box.geometry = FragmentGeometry::make(test::box(Vec3(-20.0), Vec3(20.0)));
+  boxOnly.fragments.push_back(box);
+  drawUntilPrepared(renderer, boxOnly, front());
+  EXPECT_FALSE(renderer.lastDraw().heldPrevious);
+  // The phantom's meshes take the worker a good part of a second; the draw returns at once.
+  SceneSnapshot withPhantom = scene();
+  withPhantom.fragments.push_back(box);
+  RenderSettings interactive;
+  interactive.detail = MeshDetail::Interactive;
+  renderer.draw(withPhantom, front(), {}, kW, kH, interactive);
+  EXPECT_TRUE(renderer.lastDraw().heldPrevious);
+  EXPECT_EQ(renderer.lastDraw().fragments, 1u);  // the box, as before
+  EXPECT_GT(renderer.preparing(), 0u);
+  renderer.draw(withPhantom, front(), {}, kW, kH);  // Full: both, now
+  EXPECT_EQ(renderer.lastDraw().fragments, 2u);
+  EXPECT_EQ(renderer.lastDraw().triangles, phantom_->mesh().nTriangles() + 12);
+  drawUntilPrepared(renderer, withPhantom, front());
+  EXPECT_EQ(renderer.lastDraw().fragments, 2u);
 }
 
 TEST(Camera, PresetsLookWhereTheirNamesSay) {

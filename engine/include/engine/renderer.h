@@ -17,6 +17,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>
 
+#include "engine/draw_mesh.h"
 #include "engine/image.h"
 #include "engine/scene_snapshot.h"
 
@@ -49,6 +50,7 @@ struct Camera {
   Vec3 forward() const;  // unit, from eye to target
   Vec3 up() const;       // unit, perpendicular to forward
   glm::dmat4 view() const;
+  bool operator==(const Camera&) const = default;
   glm::dmat4 projection(double aspect) const;  // near and far planes fitted to distance
 
   // The whole box in view from the named direction, with a margin.
@@ -87,9 +89,31 @@ struct Overlay {
   int hudInsetBottom = 0;   // pixels kept free at the bottom (a status bar over the view)
 };
 
+// How the fragments' meshes reach the view.
+enum class MeshDetail {
+  Full,         // every fragment from its full mesh, uploaded before draw() returns: images, screenshots,
+                // the render verb, the golden tests
+  Interactive,  // the window: meshes are made in the background (draw_mesh.h) and never waited for. A large
+                // fragment shows its proxy first, then its full mesh; while a new fragment has neither yet
+                // (just after a cut or a load) the last scene that could be drawn is drawn instead
+};
+
 struct RenderSettings {
   FragmentId selected = 0;                      // highlighted; 0 for none
   glm::vec3 background{0.11f, 0.12f, 0.14f};
+  MeshDetail detail = MeshDetail::Full;
+  bool proxies = false;  // Interactive only: large fragments from their proxies (interaction_detail.h decides)
+};
+
+// What the last draw() drew.
+struct DrawReport {
+  size_t fragments = 0;       // fragments drawn
+  size_t proxyFragments = 0;  // of those, drawn from their proxy
+  size_t triangles = 0;       // triangles sent, a proxy counted by its own
+  bool heldPrevious = false;  // the last drawable scene was drawn: a new fragment's meshes were not ready
+  size_t missing = 0;         // visible fragments of the scene drawn with nothing uploaded yet
+  // Every visible fragment drawn from its full mesh: the frame's time is the full meshes' time.
+  bool fullDetail() const { return proxyFragments == 0 && !heldPrevious && missing == 0; }
 };
 
 // === Renderer
@@ -99,15 +123,20 @@ class Renderer {
   using ProcLoader = void* (*)(const char* name);
   // Loads the GL functions through getProc and compiles the shaders of shaderDir (default: the
   // assets' shaders). Throws RenderError with the compiler's log when a shader does not build.
-  explicit Renderer(ProcLoader getProc, const std::string& shaderDir = defaultShaderDir());
+  // proxy: which fragments get an interaction proxy, and how coarse (MeshDetail::Interactive only).
+  explicit Renderer(ProcLoader getProc, const std::string& shaderDir = defaultShaderDir(), ProxyParams proxy = {});
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
   // Draws into the current framebuffer's width x height pixels. Fragment meshes are uploaded once
-  // per FragmentGeometry and dropped when no snapshot holds them any more.
+  // per FragmentGeometry and dropped when a draw does not use them.
   void draw(const SceneSnapshot& scene, const Camera& camera, const Overlay& overlay, int width, int height,
             const RenderSettings& settings = {});
+  const DrawReport& lastDraw() const;
+  // Geometries whose meshes are still being made in the background or wait for the next draw to be
+  // uploaded (MeshDetail::Interactive); 0 when everything drawn is uploaded.
+  size_t preparing() const;
   // The current framebuffer's pixels, top row first.
   Image readPixels(int width, int height);
   size_t uploadedMeshes() const;
