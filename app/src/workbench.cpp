@@ -20,6 +20,7 @@
 
 #include "engine/default_data.h"
 #include "engine/image.h"
+#include "engine/interaction_detail.h"
 #include "engine/mesh_topology.h"
 #include "engine/renderer.h"
 #include "engine/volume_io.h"
@@ -102,11 +103,12 @@ class Workbench {
     ImGui_ImplOpenGL3_Init("#version 330 core");
     glfwSwapInterval(o.frames > 0 ? 0 : 1);
     models_.start(channel_);  // collision models of every fragment, built in the background
-    // The 1 kHz servo loop on the chosen device (the mouse proxy by default: the mouse is the haptic
-    // device of a laptop), with the settings the servo benchmark measured best (servo_loop.h).
+    // The servo loop on the chosen device (the mouse proxy by default: the mouse is the haptic device of
+    // a laptop): 1 kHz spinning for a device that renders force, sleeping at a lower rate for one that
+    // renders none (servo_loop.h, servoParamsFor).
     haptic::Device& device = openServoDevice();
     servo_ = std::make_unique<haptic::ServoController>(device, channel_, models_);
-    servoLoop_ = std::make_unique<haptic::ServoLoop>(*servo_, haptic::recommendedServoParams());
+    servoLoop_ = std::make_unique<haptic::ServoLoop>(*servo_, haptic::servoParamsFor(device.info()));
     servoLoop_->start();
     start();
   }
@@ -147,13 +149,15 @@ class Workbench {
   }
 
   int run() {
-    std::vector<double> frameMs;
+    std::vector<double> frameMs, movingMs, restMs;
     while (!glfwWindowShouldClose(window_.handle()) && !quit_) {
       const auto t0 = std::chrono::steady_clock::now();
       glfwPollEvents();
       frame();
       glfwSwapBuffers(window_.handle());
       frameMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      detail_.frameDrawn(frameMs.back(), !renderer_.lastDraw().fullDetail());
+      (drewMoving_ ? movingMs : restMs).push_back(frameMs.back());
       recentMs_.push_back(float(frameMs.back()));
       if (recentMs_.size() > 120) recentMs_.erase(recentMs_.begin());
       if (options_.frames > 0 && int(frameMs.size()) >= options_.frames && worker_.idle()) break;
@@ -163,6 +167,8 @@ class Workbench {
       std::sort(sorted.begin(), sorted.end());
       std::fprintf(stderr, "skullcut workbench: %zu frames, median %.1f ms, p90 %.1f ms\n", sorted.size(),
                    sorted[sorted.size() / 2], sorted[sorted.size() * 9 / 10]);
+      std::fprintf(stderr, "skullcut workbench: median %.1f ms moving (%zu frames), %.1f ms at rest (%zu)\n",
+                   medianOf(movingMs), movingMs.size(), medianOf(restMs), restMs.size());
     }
     const haptic::ServoStats::Summary servo = servoLoop_->stats().summary();
     std::fprintf(stderr,
@@ -173,6 +179,12 @@ class Workbench {
   }
 
  private:
+  static double medianOf(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+
   static std::string autosavePath(const WorkbenchOptions& o) {
     if (!o.autosave.empty()) return o.autosave;
     if (fs::exists(o.input) && fs::path(o.input).extension() != ".json") return o.input + ".autosave.json";
@@ -266,8 +278,7 @@ class Workbench {
     drawGizmo();
     ImGui::Render();
 
-    renderer_.draw(sceneToDraw(), camera_, overlay(), fbWidth_, fbHeight_,
-                   {grabbing_ ? grab_.id : status_.selected});
+    renderer_.draw(sceneToDraw(), camera_, overlay(), fbWidth_, fbHeight_, renderSettings());
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (screenshotWanted_) {
       screenshotWanted_ = false;
@@ -279,6 +290,21 @@ class Workbench {
         localError_ = e.what();
       }
     }
+  }
+
+  // Interactive detail (engine/interaction_detail.h): large fragments from their proxies while the camera
+  // or a grabbed fragment or the plane moves, when the full frames are too slow; a screenshot is full.
+  engine::RenderSettings renderSettings() {
+    const double nowMs =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    if (!(camera_ == drawnCamera_) || grabbing_ || planeDrag_ != PlaneDrag::None) detail_.moved(nowMs);
+    drawnCamera_ = camera_;
+    drewMoving_ = detail_.moving(nowMs);
+    engine::RenderSettings s;
+    s.selected = grabbing_ ? grab_.id : status_.selected;
+    s.detail = screenshotWanted_ ? engine::MeshDetail::Full : engine::MeshDetail::Interactive;
+    s.proxies = detail_.proxies(nowMs);
+    return s;
   }
 
   // The published scene, with the grabbed fragment where the mouse has it now.
@@ -718,7 +744,11 @@ class Workbench {
     const haptic::ServoStats::Summary stats = servoLoop_->stats().summary();
     ImGui::Text("servo on %s, %s: |F| %.2f N", deviceName_.c_str(), haptic::toString(servo.status),
                 glm::length(servo.force));
-    ImGui::Text("p99 period error %.0f us, %llu overruns", stats.periodErrorP99Us, (unsigned long long)stats.overruns);
+    // The servo's mode: spinning to its 1 kHz deadlines for a force device, sleeping for one without force.
+    const haptic::ServoLoopParams& loop = servoLoop_->params();
+    const bool sleeping = loop.wait == haptic::ServoLoopParams::Wait::Sleep;
+    ImGui::Text("%s %.0f Hz: p99 error %.0f us, %llu overruns", sleeping ? "sleep" : "spin", loop.rateHz,
+                stats.periodErrorP99Us, (unsigned long long)stats.overruns);
     ImGui::End();
 
     ImGui::SetNextWindowPos(ImVec2(right, 434), ImGuiCond_Always);
@@ -806,7 +836,9 @@ class Workbench {
   SessionWorker worker_;
   std::shared_ptr<const engine::SceneSnapshot> snapshot_;
   SessionWorker::Status status_;
-  engine::Camera camera_;
+  engine::Camera camera_, drawnCamera_;
+  engine::InteractionDetail detail_;
+  bool drewMoving_ = false;
   bool framed_ = false, quit_ = false;
   int fbWidth_ = 0, fbHeight_ = 0, winWidth_ = 0, winHeight_ = 0;
 

@@ -44,6 +44,24 @@ ServoLoopParams recommendedServoParams() {
   return p;
 }
 
+ServoLoopParams servoParamsFor(const DeviceInfo& device) {
+  if (device.maxForce > 0.0) return recommendedServoParams();
+  ServoLoopParams p;
+  p.wait = ServoLoopParams::Wait::Sleep;
+  p.rateHz = kSleepingServoRateHz;
+  p.tryRealtime = false;
+  return p;
+}
+
+const char* toString(ServoLoopParams::Wait wait) {
+  switch (wait) {
+    case ServoLoopParams::Wait::SleepThenSpin: return "sleep then spin";
+    case ServoLoopParams::Wait::BusyWait: return "busy wait";
+    case ServoLoopParams::Wait::Sleep: return "sleep";
+  }
+  return "?";
+}
+
 bool keepCurrentThreadOffCpu(int cpu) {
   if (cpu < 0 || cpu >= CPU_SETSIZE) return false;
   cpu_set_t set;
@@ -71,6 +89,7 @@ void ServoLoop::stop() {
 }
 
 void ServoLoop::run() noexcept {
+  (void)pthread_setname_np(pthread_self(), "skullcut-servo");  // how top and /proc/PID/task name it
   int pinned = -1;
   if (params_.cpu >= 0 && params_.cpu < CPU_SETSIZE) {
     cpu_set_t set;
@@ -89,7 +108,7 @@ void ServoLoop::run() noexcept {
   stats_.setSetup(realtime, pinned, locked);
   const bool busy = params_.wait == ServoLoopParams::Wait::BusyWait;
   const int64_t period = int64_t(1e9 / (params_.rateHz > 0.0 ? params_.rateHz : kServoRateHz));
-  const int64_t spin = int64_t(params_.spinUs * 1000.0);
+  const int64_t spin = params_.wait == ServoLoopParams::Wait::Sleep ? 0 : int64_t(params_.spinUs * 1000.0);
   int64_t next = nowNs() + period;
   if (params_.phaseUs >= 0.0) {  // the next whole millisecond but one, plus the phase
     const int64_t ms = 1000000, phase = int64_t(params_.phaseUs * 1000.0) % ms;

@@ -219,4 +219,77 @@ TEST(ServoLoop, DeadlinesSitAtTheChosenPhaseOfTheMillisecond) {
   EXPECT_LT(median, 300);
 }
 
+// A device that renders no force (the mouse proxy, maxForce 0) gets the sleeping mode at the lower
+// rate; one that renders force keeps the 1 kHz spinning settings the servo benchmark measured best.
+TEST(ServoLoop, TheDeviceDecidesBetweenSpinningAndSleeping) {
+  DeviceInfo mouse;  // maxForce 0: renders no force
+  const ServoLoopParams sleeping = servoParamsFor(mouse);
+  EXPECT_EQ(sleeping.wait, ServoLoopParams::Wait::Sleep);
+  EXPECT_EQ(sleeping.rateHz, kSleepingServoRateHz);
+  EXPECT_FALSE(sleeping.tryRealtime);
+  EXPECT_EQ(sleeping.cpu, -1);
+  DeviceInfo touch;
+  touch.maxForce = 3.3;  // [N]
+  const ServoLoopParams spinning = servoParamsFor(touch);
+  const ServoLoopParams best = recommendedServoParams();
+  EXPECT_EQ(spinning.wait, best.wait);
+  EXPECT_EQ(spinning.rateHz, kServoRateHz);
+  EXPECT_EQ(spinning.spinUs, best.spinUs);
+  EXPECT_EQ(spinning.cpu, best.cpu);
+  EXPECT_TRUE(spinning.tryRealtime);
+  EXPECT_STREQ(toString(sleeping.wait), "sleep");
+  EXPECT_STREQ(toString(spinning.wait), "sleep then spin");
+}
+
+// Records the servo thread's own CPU time (CLOCK_THREAD_CPUTIME_ID) and the wall clock at each tick.
+class CpuRecorder final : public ServoClient {
+ public:
+  ServoStatus servoTick(double, bool) noexcept override {
+    timespec cpu, wall;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu);
+    clock_gettime(CLOCK_MONOTONIC, &wall);
+    const int64_t c = int64_t(cpu.tv_sec) * 1000000000 + cpu.tv_nsec;
+    const int64_t w = int64_t(wall.tv_sec) * 1000000000 + wall.tv_nsec;
+    if (ticks.fetch_add(1) == 0) firstCpuNs = c, firstWallNs = w;
+    lastCpuNs = c, lastWallNs = w;
+    return ServoStatus::Ok;
+  }
+  double cpuShare() const {
+    return lastWallNs > firstWallNs ? double(lastCpuNs - firstCpuNs) / double(lastWallNs - firstWallNs) : 0.0;
+  }
+  std::atomic<uint64_t> ticks{0};
+  std::atomic<int64_t> firstCpuNs{0}, firstWallNs{0}, lastCpuNs{0}, lastWallNs{0};
+};
+
+// The sleeping mode never spins: every tick follows a sleep (a wake-up recorded), and the thread's CPU
+// time is a small share of the time it ran (the spinning mode's, printed beside it, is most of each
+// period on an idle machine). The share is CPU time over elapsed time, so a loaded machine can only lower
+// it: the bound holds however slow the machine is. It also ticks no faster than its rate allows.
+TEST(ServoLoop, TheSleepingModeSleepsEveryPeriodAndLeavesTheCpu) {
+  DeviceInfo mouse;
+  ServoLoopParams params = servoParamsFor(mouse);
+  CpuRecorder client;
+  ServoLoop loop(client, params);
+  loop.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  loop.stop();
+  const ServoStats::Summary s = loop.stats().summary();
+  ASSERT_GT(s.cycles, 5u);
+  EXPECT_GE(s.wakes + 1, s.cycles);  // each tick slept first (the first may start past its deadline)
+  EXPECT_EQ(s.spinGapMaxUs, 0.0);    // it never spun
+  // At most one tick per 4 ms deadline in 200 ms of running, and the two at the ends.
+  EXPECT_LE(client.ticks.load(), uint64_t(0.2 * kSleepingServoRateHz) + 2);
+  const double sleeping = client.cpuShare();
+
+  CpuRecorder spinningClient;
+  ServoLoopParams spin;  // SleepThenSpin at 1 kHz, 600 us spun before each deadline
+  spin.tryRealtime = false;
+  ServoLoop spinning(spinningClient, spin);
+  spinning.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  spinning.stop();
+  std::printf("servo thread CPU share: sleeping %.3f, sleep then spin %.3f\n", sleeping, spinningClient.cpuShare());
+  EXPECT_LT(sleeping, 0.2);
+}
+
 }  // namespace

@@ -1,7 +1,8 @@
 #pragma once
 // ServoLoop: runs a ServoClient on its own thread at kServoRateHz with absolute deadlines. By default it
 // sleeps with clock_nanosleep(TIMER_ABSTIME) until spinUs before the deadline, then spins (Wait::
-// SleepThenSpin); Wait::BusyWait never sleeps (as CHAI3D and OpenHaptics run their servo threads). It
+// SleepThenSpin); Wait::BusyWait never sleeps (as CHAI3D and OpenHaptics run their servo threads);
+// Wait::Sleep never spins (a device without force, servoParamsFor()). It
 // asks for SCHED_FIFO and goes on silently without it, optionally pinned to one CPU. Deadline accounting
 // (period jitter, wake-up latency, overruns, compute time) is in ServoStats, readable from any thread. A
 // tick that ends past the next deadline is an overrun: the next tick is told (its force ramps to zero)
@@ -21,6 +22,8 @@ struct ServoLoopParams {
     BusyWait,       // spin the whole period: no wake-up latency, but one CPU at 100 % under SCHED_FIFO, and
                     // the kernel's fair server then stops the thread ~50 ms a second for the starved
                     // normal threads of that CPU (measured: max period error 53 ms, 2-7 overruns in 3 s)
+    Sleep,          // sleep to the deadline, never spin: ticks start 20-700 us late, which a device that
+                    // renders no force (the mouse proxy) does not feel; the CPU is free between ticks
   };
   double rateHz = kServoRateHz;
   Wait wait = Wait::SleepThenSpin;
@@ -47,6 +50,13 @@ struct ServoLoopParams {
 // `skullcut bench haptics`: SleepThenSpin, spinUs 600, phaseUs 500, SCHED_FIFO 80, pinned to the last
 // CPU when there are two or more (unpinned, the median p99 was 12-109 us). Not for the servo thread.
 ServoLoopParams recommendedServoParams();
+
+// The settings for a device: recommendedServoParams() when it renders force (DeviceInfo::maxForce > 0),
+// the 1 kHz deadline kept by spinning; otherwise Wait::Sleep at kSleepingServoRateHz, unpinned and without
+// SCHED_FIFO: the forces are still computed for the app to show, and the thread holds no CPU.
+constexpr double kSleepingServoRateHz = 250.0;
+ServoLoopParams servoParamsFor(const DeviceInfo& device);
+const char* toString(ServoLoopParams::Wait wait);  // "sleep then spin", "busy wait", "sleep"
 
 // Pins the calling thread to the CPUs it may use other than cpu (the servo's), so that it and the threads
 // it starts afterwards (llvmpipe's workers inherit it) keep off the servo's CPU. Returns false, changing
