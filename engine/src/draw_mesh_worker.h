@@ -1,7 +1,8 @@
 #pragma once
 // DrawMeshWorker: the renderer's background thread. For each geometry asked for it makes the DrawMeshes
-// (draw_mesh.h) off the render thread, in two stages so that a large fragment shows early: first the
-// proxy (with the full mesh's normals), then the full mesh in vertex-cache order. The render thread
+// (draw_mesh.h) off the render thread, in two stages so that large fragments show early: first the
+// proxies of everything asked for (with the full meshes' normals), then the full meshes in vertex-cache
+// order (a mesh too small for a proxy has its full mesh made in the first stage). The render thread
 // takes what is finished once a frame and uploads it; it never waits for the worker.
 
 #include <condition_variable>
@@ -44,7 +45,8 @@ class DrawMeshWorker {
   ProxyParams params_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::shared_ptr<const FragmentGeometry>> queue_;
+  std::deque<std::shared_ptr<const FragmentGeometry>> queue_;      // first stage
+  std::deque<std::shared_ptr<const FragmentGeometry>> fullQueue_;  // second stage, after every first one
   std::set<const FragmentGeometry*> pending_;  // queued or being made
   std::vector<Finished> finished_;
   bool stop_ = false;
