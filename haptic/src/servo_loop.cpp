@@ -49,7 +49,6 @@ ServoLoopParams servoParamsFor(const DeviceInfo& device) {
   ServoLoopParams p;
   p.wait = ServoLoopParams::Wait::Sleep;
   p.rateHz = kSleepingServoRateHz;
-  p.tryRealtime = false;
   return p;
 }
 

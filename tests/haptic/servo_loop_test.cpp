@@ -226,7 +226,6 @@ TEST(ServoLoop, TheDeviceDecidesBetweenSpinningAndSleeping) {
   const ServoLoopParams sleeping = servoParamsFor(mouse);
   EXPECT_EQ(sleeping.wait, ServoLoopParams::Wait::Sleep);
   EXPECT_EQ(sleeping.rateHz, kSleepingServoRateHz);
-  EXPECT_FALSE(sleeping.tryRealtime);
   EXPECT_EQ(sleeping.cpu, -1);
   DeviceInfo touch;
   touch.maxForce = 3.3;  // [N]

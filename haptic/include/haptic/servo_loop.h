@@ -52,8 +52,9 @@ struct ServoLoopParams {
 ServoLoopParams recommendedServoParams();
 
 // The settings for a device: recommendedServoParams() when it renders force (DeviceInfo::maxForce > 0),
-// the 1 kHz deadline kept by spinning; otherwise Wait::Sleep at kSleepingServoRateHz, unpinned and without
-// SCHED_FIFO: the forces are still computed for the app to show, and the thread holds no CPU.
+// the 1 kHz deadline kept by spinning; otherwise Wait::Sleep at kSleepingServoRateHz, unpinned (SCHED_FIFO
+// still asked for: a thread that sleeps costs the others nothing, and it wakes on time): the forces are
+// still computed for the app to show, and the thread holds no CPU between ticks.
 constexpr double kSleepingServoRateHz = 250.0;
 ServoLoopParams servoParamsFor(const DeviceInfo& device);
 const char* toString(ServoLoopParams::Wait wait);  // "sleep then spin", "busy wait", "sleep"
