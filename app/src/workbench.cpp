@@ -156,8 +156,13 @@ class Workbench {
       frame();
       glfwSwapBuffers(window_.handle());
       frameMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-      detail_.frameDrawn(frameMs.back(), !renderer_.lastDraw().fullDetail());
-      (drewMoving_ ? movingMs : restMs).push_back(frameMs.back());
+      const engine::DrawReport& drawn = renderer_.lastDraw();
+      detail_.frameDrawn(frameMs.back(), !drawn.fullDetail());
+      if (drewMoving_) {
+        movingMs.push_back(frameMs.back());
+      } else if (drawn.fragments > 0 && drawn.fullDetail()) {  // at rest, every fragment drawn in full
+        restMs.push_back(frameMs.back());
+      }
       recentMs_.push_back(float(frameMs.back()));
       if (recentMs_.size() > 120) recentMs_.erase(recentMs_.begin());
       if (options_.frames > 0 && int(frameMs.size()) >= options_.frames && worker_.idle()) break;

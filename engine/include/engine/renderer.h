@@ -50,8 +50,8 @@ struct Camera {
   Vec3 forward() const;  // unit, from eye to target
   Vec3 up() const;       // unit, perpendicular to forward
   glm::dmat4 view() const;
-  bool operator==(const Camera&) const = default;
   glm::dmat4 projection(double aspect) const;  // near and far planes fitted to distance
+  bool operator==(const Camera&) const = default;
 
   // The whole box in view from the named direction, with a margin.
   static Camera framing(const Aabb& box, ViewPreset view);
