@@ -25,8 +25,8 @@ struct DrawMesh {
 
 // The mesh with area-weighted smooth normals (a vertex of no area gets +z). With optimizeOrder the
 // triangles are reordered for the post-transform vertex cache (meshopt_optimizeVertexCache) and the
-// vertices in order of first use (meshopt_optimizeVertexFetch): about 0.1 s a million triangles, worth it
-// for a mesh drawn many times; without it the mesh's own order is kept (one image, one upload).
+// vertices in order of first use (meshopt_optimizeVertexFetch): llvmpipe then draws the 1M-triangle CT
+// skull in 0.7 of the time; without it the mesh's own order is kept (one image: not worth the pass).
 DrawMesh makeDrawMesh(const TriMesh& mesh, bool optimizeOrder);
 
 struct ProxyParams {
@@ -41,7 +41,8 @@ struct ProxyParams {
 // edge collapses towards the target within maxError, keeping the kept vertices' positions and full's
 // smooth normals (so the shading is the full mesh's), vertex-cache ordered and compacted. Empty when the
 // mesh is under minTriangles or the simplification does not reach 3/4 of its triangles (not worth a
-// second mesh). About 0.5 s a million triangles on one core.
+// second mesh). The slowest step of a fragment's meshes: in `bench render` the 1.03M-triangle skull's
+// proxy was on screen 3.3 to 4.8 s after its first frame on the shared 2-core machine (load 13 to 17).
 DrawMesh makeProxyDrawMesh(const DrawMesh& full, const ProxyParams& params = {});
 
 }  // namespace engine
