@@ -25,23 +25,26 @@ nlohmann::ordered_json planeCutReportJson(const cut::PlaneCutReport& p,
   j["smallest_new_angle_deg"] = p.smallestNewAngleDeg;
   j["new_vertices_near_input"] = p.newVerticesNearInput;
   j["unavoidably_near_input"] = p.unavoidablyNearInput;
-  j["clean_vertices"] = p.cleanVertices;
-  j["released_vertices"] = p.releasedVertices;
-  j["settled_vertices"] = p.settledVertices;
-  j["settled_with_new_fan"] = p.settledWithNewFan;
-  j["chords_kept_whole"] = p.chordsKeptWhole;
-  j["chords_flipped"] = p.chordsFlipped;
-  j["flat_ears_moved"] = p.flatEarsMoved;
-  j["cap_flips"] = p.capFlips;
-  j["cap_regions"] = p.capRegions;
-  j["collapsed_edges"] = p.collapsedEdges;
-  j["attempts"] = p.attempts;
   j["volume_input"] = p.inputVolume;
   j["volume_above"] = p.volumeAbove;
   j["volume_below"] = p.volumeBelow;
   j["area_input"] = p.inputArea;
   j["area_cap"] = p.capArea;
-  j["searched_triangles"] = p.searchedTriangles;
+  // What the heuristics that keep new vertices off input ones did (PlaneCutDiagnostics).
+  j["diagnostics"] = {
+      {"clean_vertices", p.diagnostics.cleanVertices},
+      {"released_vertices", p.diagnostics.releasedVertices},
+      {"settled_vertices", p.diagnostics.settledVertices},
+      {"settled_with_new_fan", p.diagnostics.settledWithNewFan},
+      {"chords_kept_whole", p.diagnostics.chordsKeptWhole},
+      {"chords_flipped", p.diagnostics.chordsFlipped},
+      {"flat_ears_moved", p.diagnostics.flatEarsMoved},
+      {"cap_flips", p.diagnostics.capFlips},
+      {"cap_regions", p.diagnostics.capRegions},
+      {"collapsed_edges", p.diagnostics.collapsedEdges},
+      {"attempts", p.diagnostics.attempts},
+      {"searched_triangles", p.diagnostics.searchedTriangles}
+  };
   double measured = pieceList.empty() ? measuredVolume : 0.0;
   nlohmann::ordered_json pieces = nlohmann::ordered_json::array();
   for (const cut::PlaneCutPiece& piece : pieceList) {

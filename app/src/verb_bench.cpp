@@ -65,7 +65,7 @@ nlohmann::ordered_json benchPlane(int repetitions) {
                        {"cgal_over_ours", cgal / oneShot},
                        {"cgal_over_ours_prepared", cgal / prepared},
                        {"ours_prepared_phases_ms", result.report.timingsMs},
-                       {"attempts", result.report.attempts},
+                       {"attempts", result.report.diagnostics.attempts},
                        {"straddling", result.report.straddlingTriangles},
                        {"volume_below_ours", result.report.volumeBelow},
                        {"cgal_triangles", clipped.nTriangles()}});

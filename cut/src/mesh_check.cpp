@@ -5,12 +5,13 @@
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
 #include <numeric>
 
+#include "common/timing.h"
+#include "common/union_find.h"
 #include "engine/mesh_topology.h"
 
 namespace cut {
@@ -24,9 +25,7 @@ using engine::Vec3;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 
-double nowMs() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using detail::nowMs;
 
 Point toPoint(const Vec3& p) { return {p.x, p.y, p.z}; }
 
@@ -136,11 +135,7 @@ std::vector<MeshProblemKind> MeshDiagnosis::kinds() const {
 }
 
 std::vector<uint32_t> degenerateCollapseRoots(const TriMesh& mesh) {
-  std::vector<uint32_t> root = coincidentRoots(mesh);
-  auto find = [&](uint32_t v) {
-    while (root[v] != v) v = root[v] = root[root[v]];
-    return v;
-  };
+  detail::UnionFind roots(coincidentRoots(mesh));
   for (const Tri& t : mesh.triangles) {
     if (!isDegenerateTriangle(mesh, t)) continue;
     int shortest = 0;
@@ -149,11 +144,9 @@ std::vector<uint32_t> degenerateCollapseRoots(const TriMesh& mesh) {
       const Vec3 e = mesh.positions[t[(i + 1) % 3]] - mesh.positions[t[i]];
       if (glm::dot(e, e) < best) best = glm::dot(e, e), shortest = i;
     }
-    const uint32_t a = find(t[shortest]), b = find(t[(shortest + 1) % 3]);
-    if (a != b) root[std::max(a, b)] = std::min(a, b);
+    roots.unite(t[shortest], t[(shortest + 1) % 3]);
   }
-  for (uint32_t v = 0; v < root.size(); ++v) root[v] = find(v);
-  return root;
+  return std::move(roots).roots();
 }
 
 std::vector<std::pair<uint32_t, uint32_t>> selfIntersectingPairs(const TriMesh& mesh, size_t maxPairs) {

@@ -11,7 +11,6 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <glm/geometric.hpp>
@@ -21,6 +20,7 @@
 #include "engine/aabb_tree.h"
 #include "engine/error.h"
 #include "engine/mesh_measures.h"
+#include "common/timing.h"
 #include "engine/mesh_topology.h"
 
 namespace cut {
@@ -36,9 +36,7 @@ using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
 using SurfaceMesh = CGAL::Surface_mesh<Point>;
 
-double nowMs() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using detail::nowMs;
 
 std::string fmt(const char* format, double a = 0, double b = 0, double c = 0) {
   char line[320];

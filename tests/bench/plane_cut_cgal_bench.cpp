@@ -192,8 +192,8 @@ void runOurs(benchmark::State& state, Case* c, int rhoIndex, bool prepared) {
   state.counters["rho_mm"] = params.rho;
   state.counters["pieces"] = double(result->pieces.size());
   state.counters["straddling"] = double(result->report.straddlingTriangles);
-  state.counters["searched"] = double(result->report.searchedTriangles);
-  state.counters["attempts"] = double(result->report.attempts);
+  state.counters["searched"] = double(result->report.diagnostics.searchedTriangles);
+  state.counters["attempts"] = double(result->report.diagnostics.attempts);
   for (const char* phase : {"find", "split", "cap", "cap_check", "retries", "separate", "pieces", "cavities"}) {
     auto it = result->report.timingsMs.find(phase);
     if (it != result->report.timingsMs.end()) state.counters[std::string(phase) + "_ms"] = it->second;

@@ -105,7 +105,7 @@ TEST(PlaneCutCgal, PiecesOfASampleOfCutsAreCleanSolidsForCgal) { expectCleanForC
 // Regression: with a rho band that catches vertices (rho = 0.05 mm on the 2 mm skull triangles),
 // vertices left up to rho off the plane tilted the cap's triangles, and where the surface next to the
 // border is shallow the cap crossed it (2 to 6 face pairs in about a quarter of the pieces). Such
-// vertices are now released from the band (report.releasedVertices) and the cut is made again.
+// vertices are now released from the band (report.diagnostics.releasedVertices) and the cut is made again.
 TEST(PlaneCutCgal, PiecesStayCleanWithAWideRhoBand) { expectCleanForCgal(sample(0.05, 1e-3)); }
 
 namespace {
@@ -150,12 +150,13 @@ std::vector<Case> sampleAndMore() {
 struct Counted {
   size_t cuts = 0, count = 0, pieces = 0;
 };
-Counted checkCutsCounting(size_t cut::PlaneCutReport::*field, const std::vector<Case>& cases = sample(0.05, 1e-3)) {
+Counted checkCutsCounting(size_t cut::PlaneCutDiagnostics::*field,
+                          const std::vector<Case>& cases = sample(0.05, 1e-3)) {
   Counted c;
   std::tie(c.cuts, c.pieces) = checkPropertyCuts(
       [&](const Case&, const cut::PlaneCutResult& r) {
-        c.count += r.report.*field;
-        return r.report.*field > 0;
+        c.count += r.report.diagnostics.*field;
+        return r.report.diagnostics.*field > 0;
       },
       cases);
   return c;
@@ -163,29 +164,29 @@ Counted checkCutsCounting(size_t cut::PlaneCutReport::*field, const std::vector<
 
 }  // namespace
 
-// The cuts whose split points moved off the plane away from input vertices (report.settledVertices):
+// The cuts whose split points moved off the plane away from input vertices (report.diagnostics.settledVertices):
 // their pieces stay clean solids, the caps tilted by up to rho at those points crossing neither
 // themselves nor the surface.
 TEST(PlaneCutCgal, CutsWithSettledSplitPointsGiveCleanSolids) {
-  const Counted c = checkCutsCounting(&cut::PlaneCutReport::settledVertices);
+  const Counted c = checkCutsCounting(&cut::PlaneCutDiagnostics::settledVertices);
   std::printf("%zu cuts with %zu settled split points, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   EXPECT_GT(c.cuts, 8u);  // why: 12 of these cuts move split points (21 before the cap regions)
 }
 
 // The cuts in which cap triangles that crossed the surface next to them flipped an edge to the other
-// diagonal of their quad (report.capFlips): the flipped triangles cross neither the rest of the cap nor
+// diagonal of their quad (report.diagnostics.capFlips): the flipped triangles cross neither the rest of the cap nor
 // the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithCapFlipsGiveCleanSolids) {
-  const Counted c = checkCutsCounting(&cut::PlaneCutReport::capFlips);
+  const Counted c = checkCutsCounting(&cut::PlaneCutDiagnostics::capFlips);
   std::printf("%zu cuts with %zu cap flips, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   EXPECT_GT(c.cuts, 20u);  // why: 81 of these cuts flip 632 cap edges
 }
 
 // The cuts in which a split point's move would have turned its cap fan over or left it, so that the
-// fan or the cap around it was triangulated anew (report.settledWithNewFan): the new triangles cross
+// fan or the cap around it was triangulated anew (report.diagnostics.settledWithNewFan): the new triangles cross
 // neither the rest of the cap nor the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
-  const Counted c = checkCutsCounting(&cut::PlaneCutReport::settledWithNewFan, sampleAndMore());
+  const Counted c = checkCutsCounting(&cut::PlaneCutDiagnostics::settledWithNewFan, sampleAndMore());
   std::printf("%zu cuts with %zu new cap fans, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   // why: 3 of these cuts triangulate 3 fans or regions anew (6 before the cap regions made more releases
   // needless; in the sample alone, 51 cuts and 202 fans before the cap flips)
@@ -193,13 +194,13 @@ TEST(PlaneCutCgal, CutsWithNewCapFansGiveCleanSolids) {
 }
 
 // The cuts with chords (edges inside one side between two border vertices) left whole, where the cap
-// does not take them or takes the other diagonal of its two triangles at them (report.chordsKeptWhole,
+// does not take them or takes the other diagonal of its two triangles at them (report.diagnostics.chordsKeptWhole,
 // chordsFlipped): no edge has three triangles or four, and the flipped cap triangles cross nothing.
 TEST(PlaneCutCgal, CutsWithChordsKeptWholeGiveCleanSolids) {
   size_t chords = 0, flipped = 0;
   const auto [cuts, pieces] = checkPropertyCuts([&](const Case&, const cut::PlaneCutResult& r) {
-    chords += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
-    return r.report.chordsKeptWhole > 0;
+    chords += r.report.diagnostics.chordsKeptWhole, flipped += r.report.diagnostics.chordsFlipped;
+    return r.report.diagnostics.chordsKeptWhole > 0;
   });
   std::printf("%zu cuts with %zu chords kept whole (%zu flipped), %zu pieces checked\n", cuts, chords, flipped, pieces);
   EXPECT_GT(cuts, 5u);     // why: 27 of these cuts keep 44 chords whole
@@ -214,26 +215,26 @@ TEST(PlaneCutCgal, FansTriangulatedOffTheSurfaceGiveCleanSolids) {
   const cut::Plane plane{Vec3(-0.01762247228311864, 0.0073343177275981275, 0.14456436582646559),
                          Vec3(1.2317783680085328, 2.1587285288067357, -1.4264788954012206)};
   const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.001125075905288172});
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_EQ(r.report.diagnostics.settledWithNewFan, 1u);
   // man.off intersects itself: its pieces may keep those pairs of its triangles, and no others.
   const auto inputPairs = selfIntersectingPairs(m);
   EXPECT_FALSE(inputPairs.empty());
   EXPECT_GE(expectPiecesCleanForCgal(r, 23, inputPairs), 2u);
 }
 
-// The cuts in which a crossing no flip held took the cap triangles around it anew (report.capRegions):
+// The cuts in which a crossing no flip held took the cap triangles around it anew (report.diagnostics.capRegions):
 // the new triangles cross neither the rest of the cap nor the surface, and the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithCapRegionsGiveCleanSolids) {
-  const Counted c = checkCutsCounting(&cut::PlaneCutReport::capRegions, sampleAndMore());
+  const Counted c = checkCutsCounting(&cut::PlaneCutDiagnostics::capRegions, sampleAndMore());
   std::printf("%zu cuts with %zu cap regions, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   EXPECT_GT(c.cuts, 10u);  // why: 18 of these cuts take 21 regions anew
 }
 
 // The cuts in which an edge too short for a split point rho from both its ends was split at its released
-// end (report.collapsedEdges): the border runs through that vertex, up to rho off the plane, and the
+// end (report.diagnostics.collapsedEdges): the border runs through that vertex, up to rho off the plane, and the
 // pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithEdgesSplitAtTheirEndGiveCleanSolids) {
-  const Counted c = checkCutsCounting(&cut::PlaneCutReport::collapsedEdges, sampleAndMore());
+  const Counted c = checkCutsCounting(&cut::PlaneCutDiagnostics::collapsedEdges, sampleAndMore());
   std::printf("%zu cuts with %zu edges split at their end, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   EXPECT_GT(c.cuts, 0u);  // why: 1 of these cuts splits 1 edge at its end
 }
@@ -245,14 +246,14 @@ TEST(PlaneCutCgal, TheBenchsSmallPieceWithAnEdgeSplitAtItsEndIsClean) {
   const TriMesh m = test::benchSkullMesh();
   const auto [point, normal] = test::benchCutPlane(m, true);
   const cut::PlaneCutResult r = cut::cutByPlane(m, {point, normal}, {1e-4 * glm::length(m.bounds().size())});
-  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_EQ(r.report.diagnostics.collapsedEdges, 1u);
   EXPECT_GE(expectPiecesCleanForCgal(r, -1), 2u);
 }
 
 // The cuts in which a triangle wholly within rho of the plane, an ear of the border, went to the other side
-// so that the border runs along its third edge (report.flatEarsMoved): the pieces stay clean solids.
+// so that the border runs along its third edge (report.diagnostics.flatEarsMoved): the pieces stay clean solids.
 TEST(PlaneCutCgal, CutsWithFlatEarsMovedGiveCleanSolids) {
-  const Counted c = checkCutsCounting(&cut::PlaneCutReport::flatEarsMoved, sampleAndMore());
+  const Counted c = checkCutsCounting(&cut::PlaneCutDiagnostics::flatEarsMoved, sampleAndMore());
   std::printf("%zu cuts with %zu flat ears moved, %zu pieces checked\n", c.cuts, c.count, c.pieces);
   EXPECT_GT(c.cuts, 5u);  // why: 10 of these cuts move 16 ears
 }
@@ -265,7 +266,7 @@ TEST(PlaneCutCgal, ASecondCutWithACornerReleasedGivesCleanSolids) {
   const cut::Plane plane{Vec3(-0.02658968109778781, 0.26326805250527502, -0.075351455483764207),
                          Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const cut::PlaneCutResult r = cut::cutByPlane(m, plane, {0.0014511856008119705});
-  EXPECT_EQ(r.report.attempts, 2u);
+  EXPECT_EQ(r.report.diagnostics.attempts, 2u);
   const auto inputPairs = selfIntersectingPairs(m);
   EXPECT_EQ(inputPairs.size(), 3u);
   EXPECT_GE(expectPiecesCleanForCgal(r, 4, inputPairs), 2u);

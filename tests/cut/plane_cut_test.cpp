@@ -202,18 +202,19 @@ TEST(PlaneCut, RandomPlanesThroughRealMeshesKeepEveryPromise) {
         EXPECT_TRUE(above && below);
         expectPromises(m.mesh, plane, rho, r);
         ++cuts, ++here;
-        cleanVertices += r.report.cleanVertices;
+        cleanVertices += r.report.diagnostics.cleanVertices;
         nearAll += r.report.newVerticesNearInput, unavoidable += r.report.unavoidablyNearInput;
-        attempts += r.report.attempts;
-        settled += r.report.settledVertices, newFans += r.report.settledWithNewFan;
-        chordsWhole += r.report.chordsKeptWhole, flipped += r.report.chordsFlipped;
-        capFlips += r.report.capFlips, capRegions += r.report.capRegions, flatEars += r.report.flatEarsMoved;
+        attempts += r.report.diagnostics.attempts;
+        settled += r.report.diagnostics.settledVertices, newFans += r.report.diagnostics.settledWithNewFan;
+        chordsWhole += r.report.diagnostics.chordsKeptWhole, flipped += r.report.diagnostics.chordsFlipped;
+        capFlips += r.report.diagnostics.capFlips, capRegions += r.report.diagnostics.capRegions;
+        flatEars += r.report.diagnostics.flatEarsMoved;
         // Without released vertices, new vertices near input ones come only from input features finer
         // than rho; releasing vertices (to keep the cap off the surface) may add some, and says so.
-        nearInput += r.report.newVerticesNearInput > 0 && r.report.releasedVertices == 0;
-        released += r.report.releasedVertices > 0;
-        if (r.report.releasedVertices > 0) {
-          releasedVertices += r.report.releasedVertices;
+        nearInput += r.report.newVerticesNearInput > 0 && r.report.diagnostics.releasedVertices == 0;
+        released += r.report.diagnostics.releasedVertices > 0;
+        if (r.report.diagnostics.releasedVertices > 0) {
+          releasedVertices += r.report.diagnostics.releasedVertices;
           nearAfterRelease += r.report.newVerticesNearInput;
         }
       } catch (const cut::CutError& e) {
@@ -321,8 +322,8 @@ TEST(PlaneCut, AVertexWithinRhoOverAShallowSurfaceIsCutAsItIs) {
   ASSERT_TRUE(MeshAdjacency(m).isClosed());
   const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.cleanVertices, 1u);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.cleanVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
   EXPECT_EQ(r.report.splitEdges, 1u);  // why: the lifted corner to the lower pole
   EXPECT_EQ(r.report.maxBorderDistance, 0.0);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
@@ -335,7 +336,7 @@ TEST(PlaneCut, AVertexWithinRhoOverASteepSurfaceStaysOnThePlane) {
   const TriMesh m = liftedOctahedron(1.0, rho);  // why: the edge down meets the plane 0.7 rho from the corner
   const Plane plane{Vec3(0, 0, 0), Vec3(0, 0, 1)};
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.cleanVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.cleanVertices, 0u);
   EXPECT_EQ(r.report.splitEdges, 0u);
   EXPECT_DOUBLE_EQ(r.report.maxBorderDistance, 0.5 * rho);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
@@ -357,8 +358,8 @@ TEST(PlaneCut, ABorderFoldWithinRhoReleasesTheFoldsVerticesOnly) {
     const double d = glm::dot(n, p - plane.point);
     offThePlane += d != 0.0 && std::abs(d) <= rho;
   }
-  EXPECT_GT(r.report.attempts, 1u);  // why: the first attempt's border folds
-  EXPECT_LT(r.report.releasedVertices, (offThePlane - r.report.cleanVertices) / 2);
+  EXPECT_GT(r.report.diagnostics.attempts, 1u);  // why: the first attempt's border folds
+  EXPECT_LT(r.report.diagnostics.releasedVertices, (offThePlane - r.report.diagnostics.cleanVertices) / 2);
 }
 
 // Regression: where the cap crossed the surface, every corner of the crossing pair that could be released
@@ -372,9 +373,9 @@ TEST(PlaneCut, ACrossingCapTriangleFlipsAnEdgeRatherThanReleaseAVertex) {
                     Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const double rho = 0.00087455906880896277;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.attempts, 1u);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.capFlips, 3u);
+  EXPECT_EQ(r.report.diagnostics.attempts, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.capFlips, 3u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -387,8 +388,8 @@ TEST(PlaneCut, CapFlipsKeepTheSkullsCapOffTheSurface) {
                     Vec3(0.60697570333469275, 0.19059879769959817, -0.01158332556437831)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.capFlips, 2u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.capFlips, 2u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -405,8 +406,8 @@ TEST(PlaneCut, ReleasesOfOneAttemptSeeEachOther) {
                     Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
   const double rho = 0.0013667048297665335;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 3u);
-  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 3u);
+  EXPECT_EQ(r.report.diagnostics.collapsedEdges, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -420,9 +421,9 @@ TEST(PlaneCut, AChordTheCapDoesNotTakeStaysWhole) {
                     Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.chordsKeptWhole, 1u);
-  EXPECT_EQ(r.report.chordsFlipped, 0u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.chordsKeptWhole, 1u);
+  EXPECT_EQ(r.report.diagnostics.chordsFlipped, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -436,8 +437,8 @@ TEST(PlaneCut, AShortChordTheCapTakesIsFlippedNotSplit) {
                     Vec3(0.63630510360007797, -1.3667821579956796, -1.8756767319872569)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.chordsFlipped, 1u);
-  EXPECT_GE(r.report.chordsKeptWhole, r.report.chordsFlipped);
+  EXPECT_EQ(r.report.diagnostics.chordsFlipped, 1u);
+  EXPECT_GE(r.report.diagnostics.chordsKeptWhole, r.report.diagnostics.chordsFlipped);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -451,9 +452,9 @@ TEST(PlaneCut, AChordWhoseQuadIsNotConvexFlipsASideOfItFirst) {
                     Vec3(0.57789714697797379, 0.18385550845112536, 0.15720185054005628)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.chordsKeptWhole, 1u);
-  EXPECT_EQ(r.report.chordsFlipped, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.chordsKeptWhole, 1u);
+  EXPECT_EQ(r.report.diagnostics.chordsFlipped, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -469,8 +470,8 @@ TEST(PlaneCut, SplitPointsNextToAReleasedVertexMoveAwayFromIt) {
                     Vec3(0.18062296987233348, -0.14694538743760382, 0.11897849790348372)};
   const double rho = 0.2288024820262228;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_GT(r.report.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
-  EXPECT_GT(r.report.settledVertices, 0u);
+  EXPECT_GT(r.report.diagnostics.releasedVertices, 0u);  // why: the first attempt's cap crosses the surface
+  EXPECT_GT(r.report.diagnostics.settledVertices, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_GT(r.report.maxBorderDistance, 0.0);
   EXPECT_LE(r.report.maxBorderDistance, rho);
@@ -485,8 +486,8 @@ TEST(PlaneCut, ASplitPointWhoseMoveWouldTurnItsFanOverGetsANewFan) {
                     Vec3(0.24112216620216353, 0.66228450126308702, -0.90672068008927642)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 1u);
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
@@ -502,8 +503,8 @@ TEST(PlaneCut, ASplitPointMovesOutOfTheCapPastItsOldBorderEdge) {
                     Vec3(-0.76797649599898377, 0.2220789106111713, 0.60344130573378318)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.settledVertices, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
@@ -519,8 +520,8 @@ TEST(PlaneCut, ANewFanThatWouldCrossTheSurfaceTakesAnotherTriangulation) {
                     Vec3(1.2317783680085328, 2.1587285288067357, -1.4264788954012206)};
   const double rho = 0.001125075905288172;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.settledVertices, 4u);
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_EQ(r.report.diagnostics.settledVertices, 4u);
+  EXPECT_EQ(r.report.diagnostics.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -534,9 +535,9 @@ TEST(PlaneCut, ACrossingNoFlipHoldsTakesTheCapAroundItAnew) {
                     Vec3(-1.990599557754708, -1.3079143312274613, 0.43802260872294274)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.capRegions, 1u);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.attempts, 1u);
+  EXPECT_EQ(r.report.diagnostics.capRegions, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.attempts, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -551,9 +552,9 @@ TEST(PlaneCut, APointMovingOutOfTheCapTakesTheCapAroundItsFanAnew) {
                     Vec3(-0.91341254626826229, -0.67580467177404957, 1.8895476468029049)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 1u);
-  EXPECT_EQ(r.report.settledWithNewFan, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.settledVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.settledWithNewFan, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -568,9 +569,9 @@ TEST(PlaneCut, AChordNoFlipFreesIsLeftOutOfTheCapAroundIt) {
                     Vec3(-1.0546044803341832, 0.81787351421163446, -1.4585169351666638)};
   const double rho = 0.0016024358976938829;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.attempts, 1u);
-  EXPECT_EQ(r.report.chordsKeptWhole, 8u);
-  EXPECT_GT(r.report.chordsFlipped, 0u);
+  EXPECT_EQ(r.report.diagnostics.attempts, 1u);
+  EXPECT_EQ(r.report.diagnostics.chordsKeptWhole, 8u);
+  EXPECT_GT(r.report.diagnostics.chordsFlipped, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -585,9 +586,9 @@ TEST(PlaneCut, AnEdgeTooShortForASplitPointIsSplitAtItsReleasedEnd) {
   const Plane plane{point, normal};
   const double rho = 1e-4 * glm::length(m.bounds().size());  // as in the bench
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.attempts, 2u);
-  EXPECT_GT(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.collapsedEdges, 1u);
+  EXPECT_EQ(r.report.diagnostics.attempts, 2u);
+  EXPECT_GT(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.collapsedEdges, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
   EXPECT_LE(r.report.maxBorderDistance, rho);
 }
@@ -603,8 +604,8 @@ TEST(PlaneCut, ASplitPointNearAnotherPartOfTheSurfaceMovesAwayFromIt) {
                     Vec3(-2.4391058390843425, 1.5387149418682953, 1.4623781495192101)};
   const double rho = 0.001432112272514973;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 2u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.settledVertices, 2u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -619,8 +620,8 @@ TEST(PlaneCut, ALongChordTheCapTakesIsFlippedNotSplit) {
                     Vec3(0.78420818532072945, -0.9337628528139833, 1.7265164895281302)};
   const double rho = 0.0016024358976938829;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.chordsKeptWhole, 3u);
-  EXPECT_EQ(r.report.chordsFlipped, 2u);
+  EXPECT_EQ(r.report.diagnostics.chordsKeptWhole, 3u);
+  EXPECT_EQ(r.report.diagnostics.chordsFlipped, 2u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -836,7 +837,7 @@ TEST(PlaneCut, OpenCutsSettleTheirSplitPointsAndKeepEveryPromise) {
         const PlaneCutResult r = cut::cutByPlane(m.mesh, plane, {0.05, true});
         EXPECT_FALSE(r.report.capped);
         expectPromises(m.mesh, plane, 0.05, r);
-        settled += r.report.settledVertices, near += r.report.newVerticesNearInput, ++cuts;
+        settled += r.report.diagnostics.settledVertices, near += r.report.newVerticesNearInput, ++cuts;
       } catch (const cut::CutError&) {
         // a plane that misses the mesh
       }
@@ -1087,14 +1088,14 @@ TEST(PlaneCut, TheSearchesFollowTheSmallerPiece) {
     for (const cut::PlaneCutPiece& p : r.pieces) largest = std::max(largest, p.mesh().nTriangles());
     const size_t others = skull.nTriangles() - std::min(skull.nTriangles(), largest);
     std::printf("plane at %.2f of the height: %zu of %zu triangles searched, %zu outside the largest piece\n", height,
-                r.report.searchedTriangles, skull.nTriangles(), others);
+                r.report.diagnostics.searchedTriangles, skull.nTriangles(), others);
     // why: the searches of both sides run in turns of 256 triangles each, the last patch of a turn
     // taking at most its neighbours whole, and stop when only the largest piece's runs; so that one
     // takes at most what the others took plus a turn each, never the whole mesh.
     const size_t turn = 256 + cut::CutTarget::kPatchSize * maxBoundary;
-    EXPECT_LE(r.report.searchedTriangles, 2 * others + turn * (r.pieces.size() + 2 * r.report.borderLoops));
+    EXPECT_LE(r.report.diagnostics.searchedTriangles, 2 * others + turn * (r.pieces.size() + 2 * r.report.borderLoops));
     if (height > 0.9) {
-      EXPECT_LT(r.report.searchedTriangles, skull.nTriangles() / 4);
+      EXPECT_LT(r.report.diagnostics.searchedTriangles, skull.nTriangles() / 4);
     }
   }
 }
@@ -1110,8 +1111,8 @@ TEST(PlaneCut, AFlatEarOfTheBorderGoesToTheOtherSide) {
                     Vec3(0.29305924100694486, 0.82373305632571259, 1.6229204963417745)};
   const double rho = 0.05;  // as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.flatEarsMoved, 1u);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.flatEarsMoved, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -1125,8 +1126,8 @@ TEST(PlaneCut, ASplitPointTakesThePlaceOnItsOtherSideWhereTheNearerFails) {
                     Vec3(0.14697470129877119, 2.2733451340715694, -0.73454766728706533)};
   const double rho = 0.0013337020986712138;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.settledVertices, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -1159,9 +1160,9 @@ TEST(PlaneCut, ASplitPointNoPlaceHeldIsFreedByReleasingTheCornerNearIt) {
                     Vec3(-0.29339910595939322, 0.83246186992667026, 0.41701112085036396)};
   const double rho = 0.0014511856008119705;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 1u);
-  EXPECT_EQ(r.report.attempts, 2u);
-  EXPECT_GT(r.report.settledVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.attempts, 2u);
+  EXPECT_GT(r.report.diagnostics.settledVertices, 0u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }
 
@@ -1175,7 +1176,7 @@ TEST(PlaneCut, AnotherSolidsBorderDoesNotHoldASplitPointInPlace) {
                     Vec3(-0.66694335752937073, 1.7789243360910374, 0.44977402538745631)};
   const double rho = 0.012603420529879974;  // 1e-3 of the bounding box's diagonal, as in the property test
   const PlaneCutResult r = cutKeepingPromises(m, plane, rho);
-  EXPECT_EQ(r.report.releasedVertices, 0u);
-  EXPECT_EQ(r.report.settledVertices, 1u);
+  EXPECT_EQ(r.report.diagnostics.releasedVertices, 0u);
+  EXPECT_EQ(r.report.diagnostics.settledVertices, 1u);
   EXPECT_EQ(r.report.newVerticesNearInput, 0u);
 }

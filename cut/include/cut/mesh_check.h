@@ -1,5 +1,5 @@
 #pragma once
-// Mesh diagnosis (issue 8): what is wrong with a mesh, in words a surgeon understands, where (a count
+// Mesh diagnosis: what is wrong with a mesh, in words a surgeon understands, where (a count
 // and a bounding box per problem), and which tools can work on it. `skullcut check` prints it; the
 // workbench offers repair (mesh_repair.h) when a loaded mesh cannot be cut as a solid.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Mesh repair (issue 8): a dirty segmentation made closed, manifold, oriented outward and free of
+// Mesh repair: a dirty segmentation made closed, manifold, oriented outward and free of
 // self-intersections, with a report of what each step changed. `skullcut repair` prints it; the workbench
 // offers it when checkMesh says a mesh cannot be cut as a solid.
 //

@@ -27,19 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/aabb_tree.h"
-#include "engine/error.h"
+#include "cut/cut_error.h"
+#include "cut/cut_target.h"
 #include "engine/mesh.h"
-#include "engine/mesh_topology.h"
 
 namespace cut {
-
-// Why a cut was refused: the plane misses, the input is not manifold, the plane touches the surface
-// tangentially, the section's loops touch. The input is never modified.
-class CutError : public engine::GeometryError {
- public:
-  using engine::GeometryError::GeometryError;
-};
 
 struct Plane {
   engine::Vec3 point{0.0};             // mm, any point of the plane
@@ -75,24 +67,10 @@ class PlaneCutPiece {
 };
 constexpr uint32_t kCapTriangle = 0xffffffffu;
 
-struct PlaneCutReport {
-  double rho = 0;
-  bool capped = false;
-  size_t straddlingTriangles = 0;  // triangles with a vertex above and one below
-  size_t splitEdges = 0;           // = new vertices
-  size_t newTriangles = 0;         // sub-triangles of the split triangles
-  size_t capTriangles = 0;
-  size_t borderLoops = 0;
-  size_t piecesAbove = 0, piecesBelow = 0;
-  // New vertices within rho of an input vertex. Zero unless the input has features finer than rho
-  // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane),
-  // or a split point could not move away from it (see settledVertices); where a split point near a
-  // corner on the plane stays, a second cut releases that corner and is kept if it leaves fewer.
-  size_t newVerticesNearInput = 0;
-  // Of those, the ones that no cut keeping the surface as it is could avoid: split points of an edge whose
-  // ends lie further than rho from the plane, on either side of it, every point of which within rho of
-  // the plane lies within rho of an input vertex (the input is finer than rho there).
-  size_t unavoidablyNearInput = 0;
+// What the heuristics that keep new vertices off input ones did in a cut (cut/src/plane/'s additions
+// to the paper): for the regression tests about them and for report.json's "diagnostics"; a user reads
+// PlaneCutReport.
+struct PlaneCutDiagnostics {
   // Vertices within rho (and off the plane) cut as above or below rather than as on the plane, because
   // splitting their edges at the plane puts no new vertex within rho of a triangle's corner: the border
   // runs through points exactly on the plane there.
@@ -127,15 +105,35 @@ struct PlaneCutReport {
   // Crossings no flip held where the cap triangles around the crossing cap triangle (up to three rings) were
   // triangulated anew with triangles that each hold off the surface: regions, in the attempt that made the cut.
   size_t capRegions = 0;
+  // Far triangles the breadth-first searches took: the smaller pieces whole, and of the largest only
+  // as many as the searches took in turn before the others ended (section 3.3.6).
+  size_t searchedTriangles = 0;
+  size_t attempts = 1;  // cuts made: more than one when vertices were released (both cuts' where a second was made)
+};
+
+struct PlaneCutReport {
+  double rho = 0;
+  bool capped = false;
+  size_t straddlingTriangles = 0;  // triangles with a vertex above and one below
+  size_t splitEdges = 0;           // = new vertices
+  size_t newTriangles = 0;         // sub-triangles of the split triangles
+  size_t capTriangles = 0;
+  size_t borderLoops = 0;
+  size_t piecesAbove = 0, piecesBelow = 0;
+  // New vertices within rho of an input vertex. Zero unless the input has features finer than rho
+  // there (a triangle thinner than rho, or an edge shorter than 2 rho between two vertices on the plane),
+  // or a split point could not move away from it (see diagnostics.settledVertices); where a split point near a
+  // corner on the plane stays, a second cut releases that corner and is kept if it leaves fewer.
+  size_t newVerticesNearInput = 0;
+  // Of those, the ones that no cut keeping the surface as it is could avoid: split points of an edge whose
+  // ends lie further than rho from the plane, on either side of it, every point of which within rho of
+  // the plane lies within rho of an input vertex (the input is finer than rho there).
+  size_t unavoidablyNearInput = 0;
   double maxBorderDistance = 0;                              // mm, largest distance of a border vertex from the plane
   double shortestNewEdge = 0;                                // mm, over edges with a new vertex (0 when there is none)
   double smallestNewAngleDeg = 0;                            // over the new triangles (split and cap)
   double inputVolume = 0, volumeAbove = 0, volumeBelow = 0;  // mm^3
   double inputArea = 0, capArea = 0;                         // mm^2
-  // Far triangles the breadth-first searches took: the smaller pieces whole, and of the largest only
-  // as many as the searches took in turn before the others ended (section 3.3.6).
-  size_t searchedTriangles = 0;
-  size_t attempts = 1;  // cuts made: more than one when vertices were released (both cuts' where a second was made)
   // find (the section), label, split, border, cap, cap_check (of the last attempt), retries (the
   // attempts before it), separate (the searches after the attempts), pieces (all but the largest),
   // cavities, measure; settle (the split points moved off input vertices, on a second thread while
@@ -143,78 +141,12 @@ struct PlaneCutReport {
   // searches by far region and the copies of the small regions); one-shot calls only: prepare (the
   // CutTarget) and compact (the largest piece's mesh); cut (the whole call), in ms
   std::map<std::string, double> timingsMs;
+  PlaneCutDiagnostics diagnostics;
 };
 
 struct PlaneCutResult {
   std::vector<PlaneCutPiece> pieces;  // above pieces first, each side's largest first
   PlaneCutReport report;
-};
-
-// A mesh prepared for cutting: its adjacency, connected components (with each one's triangles, volume
-// and bounds), volume and area, built once in O(#T) and reused by every cut of the same fragment (the
-// scene keeps one per fragment geometry, cut::cutTargetFor). tree: the fragment's AabbTree over the
-// same mesh, if it has one; the cut then finds the triangles near the plane through it instead of
-// visiting every vertex. Holds references: the mesh (and the tree) must outlive it unchanged.
-class CutTarget {
- public:
-  explicit CutTarget(const engine::TriMesh& mesh, const engine::AabbTree* tree = nullptr);
-  const engine::TriMesh& mesh() const { return *mesh_; }
-  const engine::AabbTree* tree() const { return tree_; }
-  const engine::MeshAdjacency& adjacency() const { return adjacency_; }
-  const engine::Components& components() const { return components_; }
-  double volume() const { return volume_; }                            // mm^3
-  double area() const { return area_; }                                // mm^2
-  bool isReferenced(uint32_t v) const { return referenced_[v] != 0; }  // used by a triangle
-  // Component c's triangles (input indices, ascending), signed volume (mm^3) and bounds.
-  std::span<const uint32_t> componentTriangles(uint32_t c) const {
-    return {componentOrder_.data() + componentBegin_[c], componentBegin_[c + 1] - componentBegin_[c]};
-  }
-  double componentVolume(uint32_t c) const { return componentVolume_[c]; }
-  const engine::Aabb& componentBounds(uint32_t c) const { return componentBounds_[c]; }
-
-  // The triangles in connected patches of at most kPatchSize (grown breadth-first in input order), each
-  // with the triangles outside it that share an edge with it. A search of the cut takes a patch that
-  // no section triangle is in as a whole (it is connected and on one side), so the searches cost about
-  // #T / kPatchSize plus the triangles of the patches the plane passes through.
-  static constexpr uint32_t kPatchSize = 64;
-  struct Patches {
-    std::vector<uint32_t> of;                                   // #T: the patch of each triangle
-    std::vector<uint8_t> index;                                 // #T: its place in the patch
-    std::vector<uint32_t> begin, triangles;                     // patch p's triangles: [begin[p], begin[p+1])
-    std::vector<uint32_t> boundaryBegin, boundary;              // the triangles next to patch p, likewise,
-                                                                // grouped by their patch:
-    std::vector<uint32_t> neighbourBegin, neighbour, runBegin;  // patch p's neighbours [neighbourBegin[p],
-                                                                // neighbourBegin[p+1]); neighbour k's
-                                                                // triangles: boundary[runBegin[k], runBegin[k+1])
-    std::vector<uint32_t> componentBegin, componentPatches;     // component c's patches, likewise
-    std::vector<double> sixVolume;                              // per patch: six times its signed volume (mm^3)
-    std::vector<engine::Aabb> bounds;                           // per patch
-    // The vertices renumbered in patch order (by first use, patch after patch), so that a copy of
-    // whole patches looks up vertices nearly in sequence: inputOf[k] is the input vertex of ordered
-    // vertex k, orderOf its inverse (#V; 0xffffffff for a vertex no triangle uses).
-    std::vector<uint32_t> inputOf, orderOf;
-    std::vector<uint32_t> vertexBegin, vertices;  // patch p's vertices (ordered ids) in order of first use by
-                                                  // its triangles: [vertexBegin[p], vertexBegin[p+1])
-    std::vector<uint8_t> corners;       // per entry of triangles, 3: each corner's place among its patch's vertices
-    std::vector<uint8_t> sharedVertex;  // per entry of vertices: a triangle of another patch uses it too
-    uint32_t count() const { return uint32_t(begin.size() - 1); }
-    uint32_t size(uint32_t p) const { return begin[p + 1] - begin[p]; }
-  };
-  const Patches& patches() const { return *patches_; }
-  // Shared with the pieces that keep marks on the input (the largest piece of a cut).
-  const std::shared_ptr<const Patches>& sharedPatches() const { return patches_; }
-
- private:
-  const engine::TriMesh* mesh_;
-  const engine::AabbTree* tree_;
-  engine::MeshAdjacency adjacency_;
-  engine::Components components_;
-  double volume_, area_;
-  std::vector<uint8_t> referenced_;
-  std::vector<uint32_t> componentBegin_, componentOrder_;
-  std::vector<double> componentVolume_;
-  std::vector<engine::Aabb> componentBounds_;
-  std::shared_ptr<const Patches> patches_;
 };
 
 // Cuts mesh by plane. Precondition: edge-manifold mesh (CutError otherwise). Throws CutError when the
@@ -225,7 +157,7 @@ class CutTarget {
 // smaller side; the other pieces are copied (a large one streamed from the marks on two threads), and
 // the largest is left as marks on the input until its mesh is asked for (PlaneCutPiece). Uses two
 // threads (one per side). Cuts twice where a split point stays near a corner on the plane that releasing
-// may free (rare: 1 of the property test's 1598 cuts); the cut that leaves fewer new vertices near input
+// may free (rare); the cut that leaves fewer new vertices near input
 // ones is returned.
 PlaneCutResult cutByPlane(const CutTarget& target, const Plane& plane, const PlaneCutParams& params = {});
 // One-shot: prepares the target (adjacency, components, patches), cuts, and compacts every piece.

@@ -1,5 +1,5 @@
 #pragma once
-// Cuts of scene fragments as single undoable steps (issue 3, item 6): what the app's plane tool, the
+// Cuts of scene fragments as single undoable steps: what the app's plane tool, the
 // `plan` verb and the haptic plane tool call. The plane is given in world coordinates and taken into
 // the fragment's frame; the pieces keep the fragment's pose. On any failure (CutError, a plane that
 // misses) the scene is exactly as before: nothing is committed until every piece is made.

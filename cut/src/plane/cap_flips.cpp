@@ -1,3 +1,6 @@
+// Not the paper's: where a cap triangle crosses the surface next to it, the cap edges are flipped to the
+// other diagonal of their quad, or the cap around it triangulated anew, where that holds it off the
+// surface; only the crossings left release a vertex (release.cpp).
 
 #include "plane/cap_flips.h"
 
@@ -26,9 +29,8 @@
 namespace cut::plane {
 
 constexpr int kFlipDepth = 2;
-// Over the property test's cuts: with 3 rings and 12 corners 21 cuts release (38 vertices), against 46
-// without the regions; 17 with 5 rings, but the 1M skull's small piece took 5.5 ms rather than 2.1; 24
-// with 10 corners, 30 with 8.
+// Regions of up to three rings and twelve corners: more rings free few more crossings at a much higher
+// cost on large sections.
 constexpr int kRegionRings = 3;
 constexpr uint32_t kRegionCorners = 12;
 std::vector<std::pair<uint32_t, uint32_t>> flipCapOffSurface(

@@ -1,3 +1,6 @@
+// Not the paper's: the vertices within rho of the plane whose edges all meet the plane rho from every
+// corner are cut as above or below from the first attempt, so that the border runs through points on the
+// plane there and tilts no cap triangle.
 
 #include "plane/clean_vertices.h"
 

@@ -1,3 +1,5 @@
+// A far region of a piece (section 3.3.6's searches take whole patches and single triangles) copied into
+// a mesh of its own, its vertices numbered in order of first use, with its volume.
 
 #include "plane/copy_region.h"
 

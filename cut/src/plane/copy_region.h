@@ -37,8 +37,7 @@ struct RegionCopy {
 // Copies the cells (below #T a triangle, else #T + a patch taken whole) into into (empty), with their
 // volume, leaving room for spareTriangles and spareVertices more. A whole patch reads its corners from the patch lists
 // and looks up only the vertices it shares with other patches, by ordered id (nearly in sequence); a triangle looks up
-// each corner. copyId is begun here. It writes through pointers into sized arrays: with appends it took about 30%
-// longer (30k triangles of the 1M skull, 2026-12-21), and about 40% longer again with a lookup per corner.
+// each corner. copyId is begun here. It writes through pointers into sized arrays, which is faster than appends.
 void copyRegion(const TriMesh& mesh, const CutTarget::Patches& patches, const std::vector<uint32_t>& cells,
                 size_t spareTriangles, size_t spareVertices, IdMap& copyId, RegionCopy& into);
 

@@ -1,3 +1,5 @@
+// A piece left as marks on the input, compacted into its mesh when first asked for (on two threads), and
+// the piece's storage that does it once.
 
 #include "plane/marked_piece.h"
 

@@ -1,3 +1,5 @@
+// Polygons in the plane of the cut, for the cap's flips, regions and the settled split points' fans: the
+// triangulation with the largest smallest angle, and the polygon a region of cap triangles makes.
 
 #include "plane/polygon.h"
 

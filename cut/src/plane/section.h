@@ -36,8 +36,7 @@ inline uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)
 
 // Entries (edgeKey, value) put in the order of their keys (both vertices below nVertices), so that
 // entries of one edge end up together: two counting passes, by the larger vertex and then by the
-// smaller. Entries of one edge keep their order. (Buckets by the smaller vertex, each sorted, took
-// 1.7 times as long for the 14k uses of the 1M skull's small piece: a sort call per bucket.)
+// smaller. Entries of one edge keep their order (two linear passes, no sort call per bucket).
 template <class T>
 void sortByEdge(std::vector<std::pair<uint64_t, T>>& entries, size_t nVertices) {
   std::vector<uint32_t> count(nVertices + 1);
@@ -92,5 +91,14 @@ struct SectionCut {
   // own (else empty: one cap).
   std::vector<uint32_t> borderSolid;
 };
+
+// Appends an element (triangle t, on side +1 or -1, from input triangle parent; created: a split
+// sub-triangle) to cut.
+inline void emitElement(SectionCut& cut, const Tri& t, int8_t side, uint32_t parent, bool created) {
+  cut.tris.push_back(t);
+  cut.side.push_back(side);
+  cut.parent.push_back(parent);
+  cut.isNew.push_back(created);
+}
 
 }  // namespace cut::plane

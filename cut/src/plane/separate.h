@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "engine/mesh_topology.h"
+#include "common/union_find.h"
 #include "plane/section.h"
 
 namespace cut::plane {
@@ -65,12 +66,8 @@ class Floods {
         head_(count, 0),
         taken_(count),
         count_(count, 0) {
-    std::iota(root_.begin(), root_.end(), 0u);
   }
-  uint32_t find(uint32_t f) {
-    while (root_[f] != f) f = root_[f] = root_[root_[f]];
-    return f;
-  }
+  uint32_t find(uint32_t f) { return root_.find(f); }
   // Search f starts at (or meets another search at) triangle t.
   void seed(uint32_t f, uint32_t t) {
     f = find(f);
@@ -85,7 +82,7 @@ class Floods {
   // Runs the searches in turns, on this thread, until at most one is still running: returns that
   // one (the largest piece's), or kFree. (Both sides in one round-robin: the work is then at most
   // twice what the finished searches took, whatever the scheduler does; with the patches taken whole
-  // it is cheap enough that a thread per side gained nothing measurable, 2026-12-13.)
+  // it is cheap enough that a thread per side would gain nothing.)
   uint32_t run() {
     std::vector<uint32_t> running;
     for (uint32_t f = 0; f < root_.size(); ++f)
@@ -211,7 +208,7 @@ class Floods {
   uint32_t merge(uint32_t a, uint32_t b) {
     if (a == b) return a;
     if (queue_[a].size() < queue_[b].size()) std::swap(a, b);
-    root_[b] = a;
+    root_.attach(b, a);
     count_[a] += count_[b];
     queue_[a].insert(queue_[a].end(), queue_[b].begin() + long(head_[b]), queue_[b].end());
     queue_[b].resize(head_[b]);
@@ -225,7 +222,7 @@ class Floods {
   const CutTarget::Patches& patches_;
   Ownership& own_;
   uint32_t nt_;
-  std::vector<uint32_t> root_;
+  detail::UnionFind root_;  // searches that met are one
   std::vector<std::vector<uint32_t>> queue_;  // cells taken, in order; pending from head_
   std::vector<size_t> head_;
   std::vector<std::vector<std::vector<uint32_t>>> taken_;  // cells of searches merged into this one

@@ -1,3 +1,5 @@
+// Which solid a component of the input belongs to (a cavity to the smallest solid around it), and
+// whether a point lies inside a closed mesh: for the caps of overlapping solids and for cavities.
 
 #include "plane/solids.h"
 
