@@ -19,6 +19,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "common/timing.h"
 #include "cut/contour_cut.h"
 #include "cut/contour_gap.h"
 #include "engine/mesh_measures.h"
@@ -35,9 +36,7 @@ inline constexpr uint32_t kNone = 0xffffffffu;
 // contour lingering near the vertex); beyond, going through it again would make the contour touch itself.
 inline constexpr uint32_t kNearWalks = 8;
 
-inline double nowMs() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+using detail::nowMs;
 
 inline uint64_t edgeKey(uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); }
 
