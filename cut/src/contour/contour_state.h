@@ -19,7 +19,7 @@
 #include <unordered_set>
 #include <vector>
 
-#include "common/timing.h"
+#include "../common/timing.h"
 #include "cut/contour_cut.h"
 #include "cut/contour_gap.h"
 #include "engine/mesh_measures.h"
