@@ -22,17 +22,21 @@
 #include <type_traits>
 
 #include "engine/error.h"
+#include "gdcm_quiet.h"
 
 namespace engine {
-namespace {
 
-namespace fs = std::filesystem;
-
-void quietGdcm() {
+void detail::quietGdcm() {
   gdcm::Trace::DebugOff();
   gdcm::Trace::WarningOff();
   gdcm::Trace::ErrorOff();
 }
+
+namespace {
+
+namespace fs = std::filesystem;
+
+using detail::quietGdcm;
 
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();

@@ -10,7 +10,6 @@
 #include <gdcmJPEG2000Codec.h>
 #include <gdcmJPEGLSCodec.h>
 #include <gdcmMediaStorage.h>
-#include <gdcmTrace.h>
 #include <gdcmUIDGenerator.h>
 
 #include <algorithm>
@@ -27,17 +26,14 @@
 
 #include "engine/error.h"
 #include "engine/volume_io.h"
+#include "gdcm_quiet.h"
 
 namespace engine {
 namespace {
 
 namespace fs = std::filesystem;
 
-void quietGdcm() {
-  gdcm::Trace::DebugOff();
-  gdcm::Trace::WarningOff();
-  gdcm::Trace::ErrorOff();
-}
+using detail::quietGdcm;
 
 template <uint16_t Group, uint16_t Element, class T>
 void put(gdcm::DataSet& ds, const T& value) {

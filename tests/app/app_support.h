@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,12 @@ struct Result {
   int code;
   std::string out, err;
 };
+
+// A JSON file the binary wrote (report.json, status.json).
+inline nlohmann::json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
 
 // Runs skullcut with args (shell-quoted by the caller), capturing stdout and stderr.
 inline Result skullcut(const std::string& args, const std::string& dir) {

@@ -16,10 +16,7 @@ using nlohmann::json;
 
 namespace {
 
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
+using test::readJson;
 
 TEST(PlanPanel, TwoLandmarksPlacedWithTheMouseTheirDistanceAndATypedMove) {
   if (std::system("command -v xvfb-run >/dev/null 2>&1 && command -v xdotool >/dev/null 2>&1") != 0)

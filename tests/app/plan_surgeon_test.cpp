@@ -16,10 +16,7 @@ using nlohmann::json;
 
 namespace {
 
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
+using test::readJson;
 
 struct P {
   double x, y, z;

@@ -21,10 +21,7 @@ using nlohmann::json;
 
 namespace {
 
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
+using test::readJson;
 
 void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 

@@ -20,10 +20,7 @@ namespace {
 
 using nlohmann::json;
 
-json readJson(const std::string& path) {
-  std::ifstream in(path);
-  return json::parse(in);
-}
+using test::readJson;
 
 bool haveXvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
 
