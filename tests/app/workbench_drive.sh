@@ -9,13 +9,7 @@ dir=$2
 W=1200
 H=800
 
-wait_for() {  # wait_for SECONDS CONDITION
-  local deadline=$((SECONDS + $1))
-  until eval "$2"; do
-    if [ $SECONDS -ge $deadline ]; then echo "workbench_drive: timed out waiting for: $2" >&2; return 1; fi
-    sleep 0.2
-  done
-}
+source "$(dirname "$0")/drive_support.sh"
 
 start() {  # start EXTRA-ARGS...: the workbench on the phantom, in the background
   "$exe" workbench phantom --size ${W}x${H} --autosave "$dir/autosave.json" --status "$dir/status.json" \
