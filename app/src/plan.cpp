@@ -274,7 +274,7 @@ ordered_json PlanSession::runOp(const json& step, const std::string& op) {
     return report;
   }
   if (op == "repair") {
-    // Issue 8: a dirty segmentation made closed and manifold (docs/repair.md), as one step.
+    // A dirty segmentation made closed and manifold (docs/repair.md), as one step.
     const engine::FragmentId id = fragmentOf(step);
     const engine::FragmentState& f = scene_.fragment(id);
     cut::RepairParams params;
